@@ -7,7 +7,7 @@ directions; the experiment's gains K_p, K_v, σ.
     python3 diagrams/experiment_force_regulation.py [--scenario_text "{...}"]
 """
 
-from tjhic_drake.paper_run import run_script
+from tjhic_drake.run.execute import run_script
 
 if __name__ == "__main__":
     run_script("experiment_force_regulation", __doc__.splitlines()[0],

@@ -8,7 +8,7 @@ experiment's gains.
     python3 diagrams/experiment_surface_cleaning.py [--scenario_text "{...}"]
 """
 
-from tjhic_drake.paper_run import run_script
+from tjhic_drake.run.execute import run_script
 
 if __name__ == "__main__":
     run_script("experiment_surface_cleaning", __doc__.splitlines()[0],

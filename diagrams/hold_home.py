@@ -2,7 +2,8 @@
 
 A first look at the station: the arm, the wrist sensor and pad, the table, in Meshcat,
 recorded to a self-contained HTML file. Gravity compensation is Drake's InverseDynamics
-(gravity mode) on the controller's model of the arm.
+(gravity mode) on the controller's model of the arm, in the controller's slot of the
+station.
 
     python3 diagrams/hold_home.py [--scenario_text "{simulation_duration: 5}"]
 """
@@ -10,32 +11,35 @@ recorded to a self-contained HTML file. Gravity compensation is Drake's InverseD
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder
 
-from tjhic_drake.cli import make_argument_parser, prepare_output_dir, run_main
-from tjhic_drake.controller_model import make_controller_model
-from tjhic_drake.outputs import write_diagram, write_scenario
-from tjhic_drake.run import run_simulation
-from tjhic_drake.scenario import load_scenario
-from tjhic_drake.station import add_station
-from tjhic_drake.visualization import add_visualization
+from tjhic_drake.controller import make_arm_model
+from tjhic_drake.run.checks import check_scenario_against_arm
+from tjhic_drake.run.cli import make_argument_parser, prepare_output_dir, run_main
+from tjhic_drake.run.outputs import write_graphviz, write_scenario
+from tjhic_drake.run.scenario import load_scenario
+from tjhic_drake.run.simulate import run_simulation
+from tjhic_drake.run.visualization import add_visualization
+from tjhic_drake.station import make_station
 
 
 def main(args) -> int:
     scenario = load_scenario(args.scenario_file, args.scenario_name, args.scenario_text)
     out = prepare_output_dir(args.out)
+    arm = make_arm_model(scenario.directives, scenario.station.end_effector_frame,
+                         scenario.controller.controller_model)
+    check_scenario_against_arm(scenario, arm)
     builder = DiagramBuilder()
-    station = add_station(builder, scenario)
-    model, model_context = make_controller_model(scenario.directives,
-                                                 scenario.controller.controller_model)
+    station = builder.AddSystem(make_station(scenario))
     gravity = builder.AddNamedSystem("gravity_compensation", InverseDynamics(
-        model, InverseDynamics.InverseDynamicsMode.kGravityCompensation, model_context))
-    builder.Connect(station.plant.get_state_output_port(station.robot),
+        arm.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation, arm.context))
+    robot = scenario.station.robot_model
+    builder.Connect(station.GetOutputPort(f"{robot}.state_estimated"),
                     gravity.get_input_port_estimated_state())
     builder.Connect(gravity.get_output_port_generalized_force(),
-                    station.plant.get_actuation_input_port(station.robot))
+                    station.GetInputPort(f"{robot}.actuation"))
     visualization = add_visualization(builder, station, scenario.visualization)
     diagram = builder.Build()
     write_scenario(scenario, out)
-    write_diagram(diagram, out)
+    write_graphviz(diagram, out, "diagram")
     status, _ = run_simulation(
         diagram, scenario.simulation_duration,
         before_start=lambda _: visualization and visualization.start_recording())

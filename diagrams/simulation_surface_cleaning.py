@@ -8,7 +8,7 @@ task keeps q2 = 0.
     python3 diagrams/simulation_surface_cleaning.py [--scenario_text "{desired_force: -10}"]
 """
 
-from tjhic_drake.paper_run import run_script
+from tjhic_drake.run.execute import run_script
 
 if __name__ == "__main__":
     run_script("simulation_surface_cleaning", __doc__.splitlines()[0],

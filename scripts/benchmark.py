@@ -39,14 +39,14 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 MODULES = {
-    "CTGM": ("tjhic_drake.ctgm", "CartesianTrajectoryGenerator"),
-    "FKM": ("tjhic_drake.fkm", "ForwardKinematicsModule"),
-    "HICM": ("tjhic_drake.hicm", "HybridImpedanceModule"),
-    "ATJCM": ("tjhic_drake.atjcm", "AugmentedTransposeJacobianController"),
-    "sensor": ("tjhic_drake.force_sensor", "WristForceSensor"),
+    "CTGM": ("tjhic_drake.controller.ctgm", "CartesianTrajectoryGenerator"),
+    "FKM": ("tjhic_drake.controller.fkm", "ForwardKinematicsModule"),
+    "HICM": ("tjhic_drake.controller.hicm", "HybridImpedanceModule"),
+    "ATJCM": ("tjhic_drake.controller.atjcm", "AugmentedTransposeJacobianController"),
+    "sensor": ("tjhic_drake.station.wrist_force_sensor", "WristForceSensor"),
 }
 OTHER = {
-    "watchdog": ("tjhic_drake.watchdog", "Watchdog"),
+    "watchdog": ("tjhic_drake.run.watchdog", "Watchdog"),
     "contact_monitor": ("tjhic_drake.contact_monitor", "PadContactForce"),
 }
 
@@ -148,8 +148,8 @@ class TickTimers:
 # ---------------------------------------------------------------------------------------
 
 def main_scenario(text: str = "{}"):
-    from tjhic_drake.cli import DIAGRAMS_DIR
-    from tjhic_drake.scenario import load_scenario
+    from tjhic_drake.run.cli import DIAGRAMS_DIR
+    from tjhic_drake.run.scenario import load_scenario
 
     name = "simulation_surface_cleaning"
     return load_scenario(DIAGRAMS_DIR / f"{name}.scenario.yaml", name, text)
@@ -167,7 +167,7 @@ def reference_torques(scenario, window: float):
     """Runs B once, logging the applied torque at every plant step; returns the torque
     each plant step applied (N, n) and B's final plant state."""
     from pydrake.systems.analysis import Simulator
-    from tjhic_drake.paper_run import build_run
+    from tjhic_drake.run.execute import build_run
 
     h = scenario.plant_config.time_step
     scenario = quiet(scenario, window)
@@ -220,7 +220,7 @@ def time_diagram(diagram, window: float) -> tuple[float, float]:
 
 def measure_pair(scenario, window, repeats, check_replay=True):
     """Interleaved A/B timings: {floor: [µs/step], tjhic: [µs/step], replay_error}."""
-    from tjhic_drake.paper_run import build_run
+    from tjhic_drake.run.execute import build_run
 
     h = scenario.plant_config.time_step
     applied, x_B = reference_torques(scenario, window)
@@ -247,7 +247,7 @@ def measure_pair(scenario, window, repeats, check_replay=True):
 
 
 def module_costs(scenario, window):
-    from tjhic_drake.paper_run import build_run
+    from tjhic_drake.run.execute import build_run
 
     timers = TickTimers(scenario.controller.control_period)
     timers.install({**MODULES, **OTHER})
@@ -271,22 +271,22 @@ def null_structure(scenario, window, repeats) -> "float | None":
     import importlib
 
     patches = {
-        ("tjhic_drake.fkm", "ForwardKinematicsModule", "_calc_kinematics"):
+        ("tjhic_drake.controller.fkm", "ForwardKinematicsModule", "_calc_kinematics"):
             lambda self, context, value: [self._state.Eval(context)] and None,
-        ("tjhic_drake.force_sensor", "WristForceSensor", "_calc_F_e"):
+        ("tjhic_drake.station.wrist_force_sensor", "WristForceSensor", "_calc_F_e"):
             lambda self, context, output: (self._reactions.Eval(context),
                                            self._kinematics.Eval(context),
                                            output.SetFromVector(np.zeros(6))) and None,
-        ("tjhic_drake.hicm", "HybridImpedanceModule", "_update"):
+        ("tjhic_drake.controller.hicm", "HybridImpedanceModule", "_update"):
             lambda self, context, state: [port.Eval(context) for port in (
                 self._S, self._F_d, self._Xddot_d, self._Xdot_d, self._F_e)] and None,
-        ("tjhic_drake.hicm", "HybridImpedanceModule", "_calc_X_r"):
+        ("tjhic_drake.controller.hicm", "HybridImpedanceModule", "_calc_X_r"):
             lambda self, context, output: (self._X_d.Eval(context),
                                            output.SetFromVector(np.zeros(12))) and None,
-        ("tjhic_drake.atjcm", "AugmentedTransposeJacobianController", "_update"):
+        ("tjhic_drake.controller.atjcm", "AugmentedTransposeJacobianController", "_update"):
             lambda self, context, state: (self._X_r.Eval(context), self._z_d.Eval(context),
                                           self._kinematics.Eval(context)) and None,
-        ("tjhic_drake.ctgm", "CartesianTrajectoryGenerator", "_update"):
+        ("tjhic_drake.controller.ctgm", "CartesianTrajectoryGenerator", "_update"):
             lambda self, context, state: None,
     }
     saved = []
@@ -296,12 +296,12 @@ def null_structure(scenario, window, repeats) -> "float | None":
             if not hasattr(cls, method) or not hasattr(cls, "__init__"):
                 return None
             saved.append((cls, method, getattr(cls, method)))
-        probe = importlib.import_module("tjhic_drake.atjcm").AugmentedTransposeJacobianController
+        probe = importlib.import_module("tjhic_drake.controller.atjcm").AugmentedTransposeJacobianController
         if not hasattr(probe, "_compute"):
             return None
         for (module, name, method), function in patches.items():
             setattr(getattr(importlib.import_module(module), name), method, function)
-        import tjhic_drake.paper_run as paper_run
+        import tjhic_drake.run.execute as paper_run
 
         # (The pre-run checks would read the no-op kinematics: skip them.)
         saved.append((paper_run, "check_task_against_arm",
@@ -326,7 +326,7 @@ def html_size(scenario, window) -> tuple[float, float]:
     """(MB of recording.html per simulated minute, MB of the page without any frames):
     the slope and intercept of the page's size between a 1 s and a ``window`` recording
     (the intercept is Meshcat's viewer and the scene's meshes)."""
-    from tjhic_drake.paper_run import execute_run
+    from tjhic_drake.run.execute import execute_run
 
     sizes = []
     for duration in (1.0, window):

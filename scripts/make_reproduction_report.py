@@ -15,11 +15,11 @@ import shutil
 import sys
 from pathlib import Path
 
-from tjhic_drake.cli import DIAGRAMS_DIR
-from tjhic_drake.figures import write_figures
-from tjhic_drake.paper_run import execute_run
-from tjhic_drake.scenario import load_scenario
-from tjhic_drake.signal_log import load_log
+from tjhic_drake.run.cli import DIAGRAMS_DIR
+from tjhic_drake.run.figures import write_figures
+from tjhic_drake.run.execute import execute_run
+from tjhic_drake.run.scenario import load_scenario
+from tjhic_drake.run.signal_log import load_log
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"

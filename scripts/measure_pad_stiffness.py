@@ -1,6 +1,6 @@
 """Measures the pad's effective contact stiffness by pressing it statically on the table.
 
-Presses the eraser pad at 2-40 N on the table (the press rig of tjhic_drake.press_rig,
+Presses the eraser pad at 2-40 N on the table (the press rig of tjhic_drake.station.press_rig,
 with a scenario's surface settings), and prints the penetration, the secant stiffness
 F/δ at each force and the least-squares slope over all of them.
 
@@ -10,9 +10,9 @@ F/δ at each force and the least-squares slope over all of them.
 import argparse
 import sys
 
-from tjhic_drake.contact_model import SurfaceConfig
-from tjhic_drake.press_rig import BOX_TABLE_URL, TABLE_URL, PressRig, fit_stiffness
-from tjhic_drake.scenario import Scenario
+from tjhic_drake.station.contact_model import SurfaceConfig
+from tjhic_drake.station.press_rig import BOX_TABLE_URL, TABLE_URL, PressRig, fit_stiffness
+from tjhic_drake.run.scenario import Scenario
 
 
 def main() -> int:

@@ -28,10 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from tjhic_drake.cli import DIAGRAMS_DIR
-from tjhic_drake.paper_run import execute_run
-from tjhic_drake.scenario import apply_overrides, load_scenario
-from tjhic_drake.signal_log import load_log
+from tjhic_drake.run.cli import DIAGRAMS_DIR
+from tjhic_drake.run.execute import execute_run
+from tjhic_drake.run.scenario import apply_overrides, load_scenario
+from tjhic_drake.run.signal_log import load_log
 
 ROOT = Path(__file__).resolve().parent.parent
 # The contact-loss limit goes with the start: X_d is 5 cm above the table.
@@ -64,14 +64,14 @@ CASES = {
                        "station: {joint_friction: {coulomb: [2, 2, 2, 2, 1, 1, 1], "
                        "viscous: [2, 2, 2, 2, 2, 2, 2]}}", "standard"),
     "noise": ("sensor noise 0.2 N (2 mN·m) std, no filter",
-              f"controller: {{force_sensor: {{noise_std: {NOISE}}}}}", "standard"),
+              f"station: {{force_sensor: {{noise_std: {NOISE}}}}}", "standard"),
     "noise_filtered": ("sensor noise 0.2 N std, 10 ms low-pass filter",
-                       f"controller: {{force_sensor: {{noise_std: {NOISE}, {FILTER}}}}}",
+                       f"station: {{force_sensor: {{noise_std: {NOISE}, {FILTER}}}}}",
                        "standard"),
     "bias": ("sensor bias (0.2, -0.1, 0.5) N, no filter",
-             f"controller: {{force_sensor: {{bias: {BIAS}}}}}", "standard"),
+             f"station: {{force_sensor: {{bias: {BIAS}}}}}", "standard"),
     "bias_filtered": ("sensor bias (0.2, -0.1, 0.5) N, 10 ms low-pass filter",
-                      f"controller: {{force_sensor: {{bias: {BIAS}, {FILTER}}}}}",
+                      f"station: {{force_sensor: {{bias: {BIAS}, {FILTER}}}}}",
                       "standard"),
     "stiffness_1000": ("surface 1000 N/m", "surface: {stiffness: 1000}", "standard"),
     "stiffness_3000": ("surface 3000 N/m", "surface: {stiffness: 3000}", "standard"),
@@ -108,15 +108,15 @@ CASES = {
 # For a failing case, what a user can do about it, measured: case → (advice, override
 # on top of the case's own).
 REMEDIES = {
-    "noise_filtered": ("a faster filter, 2 ms", "controller: {force_sensor: "
+    "noise_filtered": ("a faster filter, 2 ms", "station: {force_sensor: "
                        "{filter_time_constant: 0.002}}"),
-    "bias_filtered": ("a faster filter, 2 ms", "controller: {force_sensor: "
+    "bias_filtered": ("a faster filter, 2 ms", "station: {force_sensor: "
                       "{filter_time_constant: 0.002}}"),
     "rate_250Hz": ("the experiment's softer gains (K_p σ / 2 = 2.6 kN/m) and a 10 ms "
                    "sensor filter against aliasing",
                    "controller: {atjcm: {K_p: [650, 650, 650, 450, 450, 450, 50], "
-                   "sigma: [8, 8, 8, 15, 22, 22, 22], K_v: [35, 35, 35, 25, 20, 15, 5]}, "
-                   "force_sensor: {filter_time_constant: 0.01}}"),
+                   "sigma: [8, 8, 8, 15, 22, 22, 22], K_v: [35, 35, 35, 25, 20, 15, 5]}}, "
+                   "station: {force_sensor: {filter_time_constant: 0.01}}"),
     "rate_500Hz": ("the experiment's softer gains (K_p σ / 2 = 2.6 kN/m)",
                    "controller: {atjcm: {K_p: [650, 650, 650, 450, 450, 450, 50], "
                    "sigma: [8, 8, 8, 15, 22, 22, 22], K_v: [35, 35, 35, 25, 20, 15, 5]}}"),

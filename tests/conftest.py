@@ -3,10 +3,13 @@
 import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
+from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import ModelDirectives
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import FixedOffsetFrame, RevoluteJoint, SpatialInertia, UnitInertia
 
-from tjhic_drake.controller_model import ControllerModelConfig, make_controller_model
-from tjhic_drake.station import MODELS_DIR
+from tjhic_drake.controller import ControllerModelConfig, make_arm_model
+from tjhic_drake.models import MODELS_DIR
 
 SCENE_FILE = MODELS_DIR / "surface_cleaning.dmd.yaml"
 
@@ -17,9 +20,16 @@ def scene_directives():
 
 
 @pytest.fixture(scope="session")
-def controller_model():
+def arm():
+    """The controller's exact model of the arm and its tool (ArmModel)."""
+    return make_arm_model(scene_directives(), "eraser_pad::pad_contact",
+                          ControllerModelConfig())
+
+
+@pytest.fixture(scope="session")
+def controller_model(arm):
     """(plant, context) of the controller's exact model of the arm and its tool."""
-    return make_controller_model(scene_directives(), ControllerModelConfig())
+    return arm.plant, arm.context
 
 
 def random_positions(plant, rng, count):
@@ -27,3 +37,24 @@ def random_positions(plant, rng, count):
     lower = np.maximum(plant.GetPositionLowerLimits(), -np.pi)
     upper = np.minimum(plant.GetPositionUpperLimits(), np.pi)
     return [rng.uniform(lower, upper) for _ in range(count)]
+
+
+def six_joint_arm(time_step: float = 0.0):
+    """A 6R arm built here, not REDIESTRO (axes z y y x y x, 1 kg links 0.3 m apart, base
+    welded to the world, one actuator per joint with a 100 N·m limit), finalized, and its
+    tool frame "tool" 0.1 m beyond the last joint: (plant, tool frame)."""
+    plant = MultibodyPlant(time_step)
+    parent = plant.world_body()
+    axes = ([0, 0, 1], [0, 1, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0])
+    for i, axis in enumerate(axes):
+        body = plant.AddRigidBody(f"b{i}", SpatialInertia(
+            1.0, np.zeros(3), UnitInertia.SolidCube(0.1)))
+        X_PJ = RigidTransform(RollPitchYaw(0.1 * i, -0.2, 0.3), [0.05, 0.02, 0.3])
+        frame = plant.AddFrame(FixedOffsetFrame(f"f{i}", parent.body_frame(), X_PJ))
+        joint = plant.AddJoint(RevoluteJoint(f"j{i}", frame, body.body_frame(), axis))
+        plant.AddJointActuator(f"a{i}", joint, effort_limit=100.0)
+        parent = body
+    tool = plant.AddFrame(FixedOffsetFrame("tool", parent.body_frame(),
+                                           RigidTransform([0.0, 0.0, 0.1])))
+    plant.Finalize()
+    return plant, tool

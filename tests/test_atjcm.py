@@ -10,12 +10,11 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from conftest import random_positions, scene_directives
-from tjhic_drake.additional_tasks import PostureTask
-from tjhic_drake.atjcm import AtjcmConfig, AugmentedTransposeJacobianController
-from tjhic_drake.errors import ConfigurationError, ModelError
-from tjhic_drake.fkm import ForwardKinematicsModule, Kinematics
-from tjhic_drake.potentials import QuadraticPotential
-from tjhic_drake.station import make_parser
+from tjhic_drake.controller.additional_tasks import PostureTask
+from tjhic_drake.controller.atjcm import AtjcmConfig, AugmentedTransposeJacobianController
+from tjhic_drake.controller.fkm import ForwardKinematicsModule, Kinematics
+from tjhic_drake.controller.potentials import QuadraticPotential
+from tjhic_drake.models import make_parser
 from tjhic_drake.task_space import pose_vector
 from pydrake.multibody.parsing import ModelDirectives, ProcessModelDirectives
 
@@ -128,25 +127,9 @@ def test_gravity_compensation_holds_the_arm_still(controller_model):
     assert np.max(np.abs(q - q0[:, None])) < 1e-6
 
 
-def test_bad_gains_are_named_errors(controller_model):
-    plant = controller_model[0]
-    with pytest.raises(ConfigurationError, match="K_v"):
-        AugmentedTransposeJacobianController(plant, AtjcmConfig(K_v=[1.0] * 6))
-    with pytest.raises(ConfigurationError, match="K_v"):
-        AugmentedTransposeJacobianController(plant, AtjcmConfig(K_v=[0.0] * 7))
-    with pytest.raises(ConfigurationError, match="K_p"):
-        AugmentedTransposeJacobianController(plant, AtjcmConfig(K_p=[1.0] * 6,
-                                                                sigma=[1.0] * 6))
-    with pytest.raises(ConfigurationError, match="sigma"):
-        AugmentedTransposeJacobianController(plant, AtjcmConfig(sigma=[-1.0] * 7))
-    with pytest.raises(ConfigurationError, match="potential"):
-        AugmentedTransposeJacobianController(plant, AtjcmConfig(potential="cubic"))
-    with pytest.raises(ConfigurationError, match="control_period"):
-        AugmentedTransposeJacobianController(plant, AtjcmConfig(), control_period=-1.0)
-
-
-def test_unfinalized_plant_is_a_named_error():
+def test_an_unfinalized_plant_is_refused():
+    """An internal invariant (a user's scenario never gets this far: run.checks)."""
     from pydrake.multibody.plant import MultibodyPlant
 
-    with pytest.raises(ModelError, match="not finalized"):
+    with pytest.raises(ValueError, match="finalized"):
         AugmentedTransposeJacobianController(MultibodyPlant(0.0), AtjcmConfig())

@@ -11,8 +11,8 @@ import sys
 
 import pytest
 
-from tjhic_drake.cli import DIAGRAMS_DIR
-from tjhic_drake.paper_run import run_script
+from tjhic_drake.run.cli import DIAGRAMS_DIR
+from tjhic_drake.run.execute import run_script
 
 MAIN = "simulation_surface_cleaning"
 

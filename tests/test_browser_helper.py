@@ -15,9 +15,9 @@ from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
 
 from browser import (BrowserUnavailable, HeadlessChromium, find_chromedriver,
                      find_chromium, inspect_meshcat_recording)
-from tjhic_drake.contact_model import SurfaceConfig
-from tjhic_drake.press_rig import PressRig
-from tjhic_drake.scenario import Scenario
+from tjhic_drake.station.contact_model import SurfaceConfig
+from tjhic_drake.station.press_rig import PressRig
+from tjhic_drake.run.scenario import Scenario
 
 FPS = 32
 DURATION_S = 2.0

@@ -6,14 +6,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tjhic_drake.contact_model import (
+from tjhic_drake.station.contact_model import (
     SurfaceConfig,
     pad_hydroelastic_modulus,
 )
-from tjhic_drake.errors import ConfigurationError, ModelError
-from tjhic_drake.press_rig import BOX_TABLE_URL, TABLE_URL, PressRig, fit_stiffness
-from tjhic_drake.scenario import Scenario
-from tjhic_drake.station import MODELS_DIR
+from tjhic_drake.errors import ConfigurationError
+from tjhic_drake.station.press_rig import BOX_TABLE_URL, TABLE_URL, PressRig, fit_stiffness
+from tjhic_drake.run.scenario import Scenario
+from tjhic_drake.models import MODELS_DIR
 
 PAD_SIZE = np.array([0.20, 0.15, 0.05])
 # Contact forces (N) of the paper's operating range, 2-40 N.
@@ -49,24 +49,21 @@ def test_default_pad_model_holds_the_derived_modulus():
     assert float(written) == pytest.approx(derived, rel=1e-6)
 
 
-@pytest.mark.parametrize("stiffness", [0.0, -5.0, float("nan")])
-def test_bad_stiffness_is_a_named_error(stiffness):
-    with pytest.raises(ConfigurationError, match="surface.stiffness"):
-        pad_hydroelastic_modulus(stiffness, PAD_SIZE)
-
-
 def test_too_soft_for_the_pad_says_what_would_work():
     with pytest.raises(ConfigurationError, match=r"at least \d+ N/m"):
         pad_hydroelastic_modulus(500.0, PAD_SIZE, 20.0)
 
 
 def test_pressed_face_must_be_the_large_one():
-    with pytest.raises(ModelError, match="thinnest"):
+    with pytest.raises(ConfigurationError, match="thinnest"):
         pad_hydroelastic_modulus(10000.0, [0.05, 0.15, 0.20])
 
 
 def test_surface_config_validation_names_the_field():
     with pytest.raises(ConfigurationError, match="surface.mu_dynamic"):
-        SurfaceConfig(mu_static=0.3, mu_dynamic=0.5).validate()
+        SurfaceConfig(mu_static=0.3, mu_dynamic=0.5).validate("surface")
     with pytest.raises(ConfigurationError, match="surface.height_offset"):
-        SurfaceConfig(height_offset=1.0).validate()
+        SurfaceConfig(height_offset=1.0).validate("surface")
+    for stiffness in (0.0, -5.0, float("nan")):
+        with pytest.raises(ConfigurationError, match="surface.stiffness"):
+            SurfaceConfig(stiffness=stiffness).validate("surface")

@@ -2,17 +2,15 @@
 
 import numpy as np
 import pytest
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
-from tjhic_drake.ctgm import (
+from tjhic_drake.controller.ctgm import (
     CartesianTrajectoryGenerator,
     SelectionSegment,
     TaskConfig,
     Waypoint,
 )
 from tjhic_drake.errors import ConfigurationError
-from tjhic_drake.fkm import Kinematics
 from tjhic_drake.task_space import pose_parts, pose_vector, rotation_exp, rotation_log
 
 X_START = RigidTransform(RollPitchYaw(np.pi, 0.05, 0.3), [0.55, -0.05, 0.45])
@@ -21,10 +19,8 @@ X_START = RigidTransform(RollPitchYaw(np.pi, 0.05, 0.3), [0.55, -0.05, 0.45])
 def make_dut(task, desired_force=-20.0, targets=(None,), X=X_START, z=(0.0,)):
     dut = CartesianTrajectoryGenerator(task, desired_force, targets)
     context = dut.CreateDefaultContext()
-    r = len(z)
-    dut.GetInputPort("kinematics").FixValue(context, AbstractValue.Make(
-        Kinematics.from_values(np.zeros(6 + r), np.zeros(6 + r), pose_vector(X),
-                               np.asarray(z, dtype=float), np.eye(6 + r))))
+    dut.GetInputPort("X").FixValue(context, pose_vector(X))
+    dut.GetInputPort("z").FixValue(context, np.asarray(z, dtype=float))
     dut.ExecuteInitializationEvents(context)
     return dut, context
 
@@ -174,7 +170,9 @@ def test_additional_task_references():
 
 @pytest.mark.parametrize("task,field", [
     (TaskConfig(waypoints=[]), "task.waypoints"),
-    (TaskConfig(waypoints=[Waypoint(1.0)]), r"task.waypoints\[0\].time"),
+    (TaskConfig(force_breakpoints=[[0.0, 0.0], [1.0]]), r"task.force_breakpoints\[1\]"),
+    (TaskConfig(force_breakpoints=[[0.0, 0.0], [0.0, -20.0]]), r"task.force_breakpoints"),
+    (TaskConfig(waypoints=[Waypoint(1.0)]), r"task.waypoints\[\*\].time"),
     (TaskConfig(waypoints=[Waypoint(0.0), Waypoint(0.0)]), "task.waypoints"),
     (TaskConfig(waypoints=[Waypoint(0.0, offset=[1.0, 2.0])]), "offset"),
     (TaskConfig(force_direction=[0.0, 0.0, 2.0]), "task.force_direction"),
@@ -185,5 +183,7 @@ def test_additional_task_references():
     (TaskConfig(selection=[SelectionSegment(1.0)]), "task.selection"),
 ])
 def test_bad_task_is_a_named_error(task, field):
+    """TaskConfig.validate, the CTGM's part of loading a scenario (test_validation.py
+    goes through the loader)."""
     with pytest.raises(ConfigurationError, match=field):
-        CartesianTrajectoryGenerator(task, -20.0, (None,))
+        task.validate("task", -20.0)

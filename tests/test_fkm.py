@@ -6,10 +6,9 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from conftest import random_positions
-from tjhic_drake.additional_tasks import FramePositionTask, PostureTask
-from tjhic_drake.errors import ConfigurationError, ModelError
-from tjhic_drake.fkm import ForwardKinematicsModule
+from conftest import six_joint_arm, random_positions
+from tjhic_drake.controller.additional_tasks import FramePositionTask, PostureTask
+from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.task_space import orientation_error, pose_parts, pose_vector, rotation_log
 
 EE = "eraser_pad::pad_contact"
@@ -160,48 +159,25 @@ def _angle_axis(theta, axis):
     return AngleAxis(theta, axis)
 
 
-def test_bad_input_is_a_named_error(plant):
-    with pytest.raises(ModelError, match="no such frame.*rediestro::flange"):
-        ForwardKinematicsModule(plant, "rediestro::no_such_frame", [PostureTask(2)])
-    with pytest.raises(ConfigurationError, match="n − 6 = 1 task"):
+def test_plants_that_break_its_invariants_are_refused(plant):
+    """Internal invariants (users' scenarios are checked before, in run.checks): J must
+    be square, the plant finalized, the base welded."""
+    with pytest.raises(ValueError, match="n − 6 = 1"):
         ForwardKinematicsModule(plant, EE, [])
-    with pytest.raises(ConfigurationError, match="PostureTask.joint"):
-        ForwardKinematicsModule(plant, EE, [PostureTask(8)])
-    with pytest.raises(ModelError, match="not finalized"):
+    with pytest.raises(ValueError, match="finalized"):
         ForwardKinematicsModule(MultibodyPlant(0.0), EE, [PostureTask(2)])
     floating = MultibodyPlant(0.0)
-    from tjhic_drake.station import make_parser
+    from tjhic_drake.models import make_parser
     make_parser(floating).AddModels(url="package://tjhic_drake/eraser_pad/eraser_pad.sdf")
     floating.Finalize()
-    with pytest.raises(ModelError, match="floating base"):
+    with pytest.raises(ValueError, match="floating base"):
         ForwardKinematicsModule(floating, "eraser_pad::pad_contact", [PostureTask(2)])
 
 
 def test_any_plant_a_six_joint_arm_without_additional_tasks():
     """The FKM is not tied to REDIESTRO: on a 6-joint arm built here (no additional task,
     so J = J_e is square), pose and Jacobian match the plant and finite differences."""
-    from pydrake.math import RollPitchYaw
-    from pydrake.multibody.tree import (
-        FixedOffsetFrame,
-        RevoluteJoint,
-        SpatialInertia,
-        UnitInertia,
-    )
-
-    plant = MultibodyPlant(0.0)
-    parent = plant.world_body()
-    axes = ([0, 0, 1], [0, 1, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0])
-    for i, axis in enumerate(axes):
-        body = plant.AddRigidBody(f"b{i}", SpatialInertia(
-            1.0, np.zeros(3), UnitInertia.SolidCube(0.1)))
-        X_PJ = RigidTransform(RollPitchYaw(0.1 * i, -0.2, 0.3), [0.05, 0.02, 0.3])
-        frame = plant.AddFrame(FixedOffsetFrame(f"f{i}", parent.body_frame(), X_PJ))
-        joint = plant.AddJoint(RevoluteJoint(f"j{i}", frame, body.body_frame(), axis))
-        plant.AddJointActuator(f"a{i}", joint)
-        parent = body
-    tool = plant.AddFrame(FixedOffsetFrame("tool", parent.body_frame(),
-                                           RigidTransform([0.0, 0.0, 0.1])))
-    plant.Finalize()
+    plant, tool = six_joint_arm()
     dut = ForwardKinematicsModule(plant, "tool", [])
     context = plant.CreateDefaultContext()
     for q in [rng.uniform(-2, 2, 6) for _ in range(5)]:

@@ -2,35 +2,28 @@
 
 import numpy as np
 import pytest
-from pydrake.common.value import AbstractValue
 
-from tjhic_drake.contact_model import SurfaceConfig
-from tjhic_drake.errors import ConfigurationError, ModelError
-from tjhic_drake.fkm import Kinematics
-from tjhic_drake.force_sensor import ForceSensorConfig, WristForceSensor
-from tjhic_drake.press_rig import PressRig
-from tjhic_drake.scenario import Scenario
-from tjhic_drake.task_space import pose_vector
+from tjhic_drake.run.scenario import Scenario
+from tjhic_drake.station.contact_model import SurfaceConfig
+from tjhic_drake.station.press_rig import PressRig
+from tjhic_drake.station.wrist_force_sensor import WristForceSensor
 
 
-def make_rig(tilt_rpy=(0.0, 0.0, 0.0), **sensor_options):
+def make_rig(tilt_rpy=(0.0, 0.0, 0.0), compensate_weight=True):
     rig = PressRig(SurfaceConfig(), Scenario().plant_config, tilt_rpy=tilt_rpy)
     dut = rig.builder.AddSystem(WristForceSensor(
-        rig.plant, rig.sensor_joint, rig.pad_contact, ForceSensorConfig(**sensor_options)))
+        rig.plant, rig.sensor_joint, rig.pad_contact, compensate_weight))
     rig.builder.Connect(rig.plant.get_reaction_forces_output_port(),
                         dut.GetInputPort("reaction_forces"))
+    rig.builder.Connect(rig.plant.get_body_poses_output_port(),
+                        dut.GetInputPort("body_poses"))
     rig.build()
     return rig, dut
 
 
 def sensor_reading(rig, dut, context):
-    """F_e with the kinematics input holding the pad's true pose E in W."""
-    plant_context = rig.plant.GetMyContextFromRoot(context)
-    dut_context = dut.GetMyContextFromRoot(context)
-    X = pose_vector(rig.pad_contact.CalcPoseInWorld(plant_context))
-    dut.GetInputPort("kinematics").FixValue(dut_context, AbstractValue.Make(
-        Kinematics.from_values(np.zeros(7), np.zeros(7), X, np.zeros(1), np.eye(7))))
-    return dut.GetOutputPort("F_e").Eval(dut_context)
+    """F_e as the sensor computes it from the rig's true plant."""
+    return dut.GetOutputPort("F_e").Eval(dut.GetMyContextFromRoot(context))
 
 
 @pytest.mark.parametrize("tilt_rpy", [(0.0, 0.0, 0.0), (0.03, -0.02, 0.4)])
@@ -64,22 +57,3 @@ def test_weight_compensation_in_free_space():
             np.testing.assert_allclose(F_e, np.zeros(6), atol=1e-9)
         else:
             np.testing.assert_allclose(F_e[:3], [0.0, 0.0, 9.81 * pad_mass], atol=1e-9)
-
-
-def test_bias_is_added():
-    bias = [0.5, -0.25, 1.0, 0.01, 0.02, -0.03]
-    rig, dut = make_rig(bias=bias)
-    result, context = rig.press(-rig.moving_weight, duration=0.1)
-    np.testing.assert_allclose(sensor_reading(rig, dut, context), bias, atol=1e-9)
-
-
-def test_bad_configuration_is_a_named_error():
-    rig = PressRig(SurfaceConfig(), Scenario().plant_config)
-    with pytest.raises(ConfigurationError, match="noise_std"):
-        WristForceSensor(rig.plant, rig.sensor_joint, rig.pad_contact,
-                         ForceSensorConfig(noise_std=[0.1, 0.1]))
-    with pytest.raises(ConfigurationError, match="filter_time_constant"):
-        WristForceSensor(rig.plant, rig.sensor_joint, rig.pad_contact,
-                         ForceSensorConfig(filter_time_constant=-1.0))
-    with pytest.raises(ModelError, match="not a weld"):
-        WristForceSensor(rig.plant, rig.slider, rig.pad_contact, ForceSensorConfig())

@@ -2,12 +2,9 @@
 
 import numpy as np
 import pytest
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
-from tjhic_drake.errors import ConfigurationError
-from tjhic_drake.fkm import Kinematics
-from tjhic_drake.hicm import HicmConfig, HybridImpedanceModule, validate_selection
+from tjhic_drake.controller.hicm import HicmConfig, HybridImpedanceModule
 from tjhic_drake.task_space import pose_parts, pose_vector, rotation_log
 
 T = 0.001
@@ -24,14 +21,12 @@ def make_dut(config=HicmConfig(), period=T):
 
 def fix_inputs(dut, context, X_d=X0, Xdot_d=np.zeros(6), Xddot_d=np.zeros(6),
                F_d=np.zeros(6), F_e=np.zeros(6), S=S_SURFACE, X=X0, Xdot=np.zeros(6)):
+    # X, Xdot: the measured pose and velocity, as the FKM provides them (read at
+    # initialization only).
     values = dict(X_d=pose_vector(X_d), Xdot_d=Xdot_d, Xddot_d=Xddot_d, F_d=F_d,
-                  F_e=F_e, S=S)
+                  F_e=F_e, S=S, X=pose_vector(X), Xdot=Xdot)
     for name, value in values.items():
         dut.GetInputPort(name).FixValue(context, value)
-    # The measured pose and velocity, as the FKM provides them (read at initialization).
-    dut.GetInputPort("kinematics").FixValue(context, AbstractValue.Make(
-        Kinematics.from_values(np.zeros(7), np.zeros(7), pose_vector(X), np.zeros(1),
-                               np.eye(7), Xdot)))
 
 
 def step(dut, context):
@@ -43,9 +38,8 @@ def step(dut, context):
 def test_port_sizes():
     dut, _ = make_dut()
     sizes = {dut.get_input_port(i).get_name(): dut.get_input_port(i).size()
-             for i in range(dut.num_input_ports() - 1)}
-    assert sizes == dict(X_d=12, Xdot_d=6, Xddot_d=6, F_d=6, F_e=6, S=6)
-    assert dut.get_input_port(6).get_name() == "kinematics"
+             for i in range(dut.num_input_ports())}
+    assert sizes == dict(X_d=12, Xdot_d=6, Xddot_d=6, F_d=6, F_e=6, S=6, X=12, Xdot=6)
     assert [dut.get_output_port(i).size() for i in range(3)] == [12, 6, 6]
 
 
@@ -154,31 +148,86 @@ def test_position_axis_step_follows_the_impedance():
         np.testing.assert_allclose(deviation, [-0.05 * decay, 0.0, 0.0], atol=1e-12)
 
 
-@pytest.mark.parametrize("field,value", [
-    ("M_position", [477.0] * 5),
-    ("B_force", [450.0, 450.0, 0.0, 450.0, 450.0, 450.0]),
-    ("K_position", [-1.0] * 6),
-    ("M_force", [float("nan")] * 6),
-])
-def test_bad_gains_are_named_errors(field, value):
-    config = HicmConfig(**{field: value})
-    with pytest.raises(ConfigurationError, match=f"controller.hicm.{field}"):
-        HybridImpedanceModule(config)
+def free_space_z(t, z0, F_d, M, B, v0=0.0):
+    """Eq. (2)'s closed form on one axis: M z̈ + B ż = F_d from z(0) = z0, ż(0) = v0."""
+    decay = np.exp(-B * t / M)
+    v_inf = F_d / B
+    return (z0 + v_inf * t + (v0 - v_inf) * M / B * (1.0 - decay),
+            v_inf + (v0 - v_inf) * decay)
 
 
-def test_bad_period_is_a_named_error():
-    with pytest.raises(ConfigurationError, match="control_period"):
-        HybridImpedanceModule(HicmConfig(), 0.0)
+def test_force_axis_ignores_the_desired_motion_through_its_feed_forward():
+    """On a force axis the feed-forward −M_d Ẍ_d − B_d Ẋ_d of u cancels X_d's own motion,
+    so X_r obeys eq. (1) alone, M_d Ẍ_r + B_d Ẋ_r = F_d − F_e, whatever X_d does: here
+    X_d descends along z at 30 mm/s while the reference, from rest, approaches at F_d / B_d
+    exactly as if X_d stood still (closed form, 1e-12)."""
+    M, B, F_d, speed = 5.0, 450.0, -20.0, -0.03
+    dut, context = make_dut()
+    F = np.zeros(6)
+    F[Z] = F_d
+    velocity = np.zeros(6)
+    velocity[Z] = speed
+    fix_inputs(dut, context, F_d=F, Xdot_d=velocity)
+    dut.ExecuteInitializationEvents(context)
+    z0 = X0.translation()[Z]
+    for k in range(1, 301):
+        X_d = RigidTransform(X0.rotation(), X0.translation() + [0.0, 0.0, speed * k * T])
+        dut.GetInputPort("X_d").FixValue(context, pose_vector(X_d))
+        step(dut, context)
+        z, zdot = free_space_z(k * T, z0, F_d, M, B)
+        assert dut.GetOutputPort("X_r").Eval(context)[Z] == pytest.approx(z, abs=1e-12)
+        assert dut.GetOutputPort("Xdot_r").Eval(context)[Z] == pytest.approx(zdot, abs=1e-12)
 
 
-@pytest.mark.parametrize("S", [[1, 1, 0.5, 1, 1, 1], [1, 1, 0], np.ones((6, 6))])
-def test_selection_must_be_a_0_1_diagonal(S):
-    with pytest.raises(ConfigurationError, match="S"):
-        validate_selection(S)
+def test_time_varying_selection_switches_between_eqs_1_and_3():
+    """S_z = 1 for 0.2 s, then 0 until 0.5 s, then 1 again, with F_d = −20 N on z and
+    F_e = 0. Position-controlled, the axis ignores F_d and X_r stays at X_d. Force-
+    controlled, it approaches at F_d / B_d from rest (eq. 2, with the force row's M, B).
+    Position-controlled again, the deviation Δ = z_r − z_d decays from the state the
+    force phase left, as M ë + B ė + K e = 0 with the position row's gains. Each phase
+    against its closed form at the sample times (1e-12)."""
+    F_d = -20.0
+    M_f, B_f = 5.0, 450.0
+    M, B, K = 477.0, 1100.0, 1100.0
+    dut, context = make_dut()
+    F = np.zeros(6)
+    F[Z] = F_d
+    S_position = np.ones(6)
+    fix_inputs(dut, context, F_d=F, S=S_position)
+    dut.ExecuteInitializationEvents(context)
+    z0 = X0.translation()[Z]
+    switch_1, switch_2 = 200, 500
+    for k in range(1, 1001):
+        dut.GetInputPort("S").FixValue(context, S_SURFACE if switch_1 <= k - 1 < switch_2
+                                       else S_position)
+        step(dut, context)
+        z_r = dut.GetOutputPort("X_r").Eval(context)[Z]
+        zdot_r = dut.GetOutputPort("Xdot_r").Eval(context)[Z]
+        if k <= switch_1:
+            expected = (z0, 0.0)
+        elif k <= switch_2:
+            expected = free_space_z((k - switch_1) * T, z0, F_d, M_f, B_f)
+        else:
+            e0, edot0 = free_space_z((switch_2 - switch_1) * T, z0, F_d, M_f, B_f)
+            expected = _damped(e0 - z0, edot0, (k - switch_2) * T, M, B, K)
+            expected = (z0 + expected[0], expected[1])
+        assert (z_r, zdot_r) == (pytest.approx(expected[0], abs=1e-12),
+                                 pytest.approx(expected[1], abs=1e-12)), k
+    assert e0 - z0 < -0.01   # the force phase did move the reference (12.8 mm)
 
 
-def test_selection_accepts_a_diagonal_matrix():
-    np.testing.assert_array_equal(validate_selection(np.diag(S_SURFACE)), S_SURFACE)
+def _damped(e0, edot0, t, M, B, K):
+    """(e, ė) of M ë + B ė + K e = 0 from (e0, ė0), underdamped."""
+    omega = np.sqrt(K / M)
+    zeta = B / (2.0 * np.sqrt(K * M))
+    assert zeta < 1.0
+    sigma, omega_d = zeta * omega, omega * np.sqrt(1.0 - zeta**2)
+    c1, c2 = e0, (edot0 + sigma * e0) / omega_d
+    decay = np.exp(-sigma * t)
+    cos, sin = np.cos(omega_d * t), np.sin(omega_d * t)
+    e = decay * (c1 * cos + c2 * sin)
+    edot = decay * ((-sigma * c1 + omega_d * c2) * cos + (-sigma * c2 - omega_d * c1) * sin)
+    return e, edot
 
 
 def test_force_travel_limit_stops_the_reference_when_there_is_no_contact():
@@ -197,8 +246,3 @@ def test_force_travel_limit_stops_the_reference_when_there_is_no_contact():
                        dut.GetOutputPort("Xdot_r").Eval(context)[Z])
     assert ends[0.0][0] == pytest.approx(-20.0 / 450.0 * 3.0, abs=2e-3)
     assert ends[0.05] == (pytest.approx(-0.05, abs=1e-15), 0.0)
-
-
-def test_force_travel_limit_must_not_be_negative():
-    with pytest.raises(ConfigurationError, match="force_travel_limit"):
-        HybridImpedanceModule(HicmConfig(force_travel_limit=-0.1))

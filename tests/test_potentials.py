@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 
-from tjhic_drake.errors import ConfigurationError
-from tjhic_drake.potentials import PaperPotential, QuadraticPotential
+from tjhic_drake.controller.potentials import PaperPotential, QuadraticPotential
 
 K_P = np.array([650.0, 650.0, 650.0, 450.0, 450.0, 450.0, 50.0])
 SIGMA = np.array([8.0, 8.0, 8.0, 15.0, 22.0, 22.0, 22.0])
@@ -73,13 +72,3 @@ def test_small_error_stiffness_is_K_p_sigma_over_2(dut):
     stiffness = np.array([(dut.gradient(h * e) - dut.gradient(-h * e))[i] / (2 * h)
                           for i, e in enumerate(np.eye(7))])
     np.testing.assert_allclose(stiffness, K_P * SIGMA / 2, rtol=1e-6)
-
-
-@pytest.mark.parametrize("K_p,sigma,field", [
-    (K_P[:6], SIGMA, "sigma"),
-    (-K_P, SIGMA, "K_p"),
-    (K_P, np.zeros(7), "sigma"),
-])
-def test_bad_gains_are_named_errors(K_p, sigma, field):
-    with pytest.raises(ConfigurationError, match=field):
-        PaperPotential(K_p, sigma)

@@ -6,9 +6,9 @@ import io
 import pytest
 
 from browser import inspect_meshcat_recording
-from tjhic_drake.cli import DIAGRAMS_DIR
-from tjhic_drake.paper_run import execute_run
-from tjhic_drake.scenario import load_scenario
+from tjhic_drake.run.cli import DIAGRAMS_DIR
+from tjhic_drake.run.execute import execute_run
+from tjhic_drake.run.scenario import load_scenario
 
 DURATION = 4.0  # s; the sliding experiment touches the table at about 2 s
 
@@ -36,7 +36,8 @@ def test_recording_plays_the_run_in_a_browser(recording):
     assert report["console_errors"] == [], report["console_errors"]
     missing = [path for path, found in report["found_paths"].items() if not found]
     assert missing == [], missing
-    assert report["commands"][-1] == "set_animation"
+    # The animation is the last thing the page sets, but for the camera's target.
+    assert [c for c in report["commands"] if c != "set_target"][-1] == "set_animation"
     # One clip per moving object; the animation covers the whole run, to one frame.
     frame = scenario.visualization.publish_period
     assert report["animation_duration_s"] == pytest.approx(DURATION, abs=1.5 * frame)

@@ -9,10 +9,10 @@ import sys
 import numpy as np
 import pytest
 
-from tjhic_drake.cli import DIAGRAMS_DIR
-from tjhic_drake.paper_run import execute_run
-from tjhic_drake.scenario import load_scenario
-from tjhic_drake.signal_log import SIGNALS, load_log
+from tjhic_drake.run.cli import DIAGRAMS_DIR
+from tjhic_drake.run.execute import execute_run
+from tjhic_drake.run.scenario import load_scenario
+from tjhic_drake.run.signal_log import SIGNALS, load_log
 
 # scenario name → simulated seconds: a few seconds past first contact.
 SHORT_RUNS = {

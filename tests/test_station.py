@@ -1,4 +1,6 @@
-"""The station: the scenario file loads, the scene builds offline, and it simulates."""
+"""The station: the scene builds offline into a Diagram with a driver's ports, holds still
+under gravity compensation through those ports alone, and its sensor reads the wrench
+the true plant carries."""
 
 import numpy as np
 import pytest
@@ -6,11 +8,12 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder
 
-from tjhic_drake.cli import DIAGRAMS_DIR
-from tjhic_drake.controller_model import make_controller_model
-from tjhic_drake.errors import ConfigurationError
-from tjhic_drake.scenario import load_scenario
-from tjhic_drake.station import MODELS_DIR, add_station
+from tjhic_drake.controller import make_arm_model
+from tjhic_drake.models import MODELS_DIR
+from tjhic_drake.run.cli import DIAGRAMS_DIR
+from tjhic_drake.run.scenario import load_scenario
+from tjhic_drake.station import WRENCH_PORT, make_station
+from tjhic_drake.station.contact_model import pad_hydroelastic_modulus
 
 HOLD_HOME = DIAGRAMS_DIR / "hold_home.scenario.yaml"
 
@@ -23,47 +26,81 @@ def test_no_model_comes_from_drake_models():
             assert "drake_models" not in path.read_text(), path
 
 
-def test_scenario_builds_and_holds_for_one_second():
-    """The hold-home scenario: build the station, hold it with gravity compensation from
-    the controller's model, simulate 1 s: no NaN, the arm stays at its start (the exact
-    model leaves only the plant's joint damping and the 1-step torque latency)."""
+def test_ports_are_a_drivers():
     scenario = load_scenario(HOLD_HOME, "hold_home")
+    dut = make_station(scenario)
+    assert dut.get_name() == "station"
+    inputs = {dut.get_input_port(i).get_name(): dut.get_input_port(i).size()
+              for i in range(dut.num_input_ports())}
+    assert inputs == {"rediestro.actuation": 7}
+    outputs = {dut.get_output_port(i).get_name() for i in range(dut.num_output_ports())}
+    assert outputs == {"rediestro.state_estimated", "rediestro.position_measured",
+                       "rediestro.velocity_estimated", WRENCH_PORT, "contact_results",
+                       "query_object", "body_poses"}
+    assert dut.GetOutputPort("rediestro.state_estimated").size() == 14
+    assert dut.GetOutputPort(WRENCH_PORT).size() == 6
+
+
+def test_pad_modulus_is_the_one_derived_from_the_stiffness():
+    """The pad's hydroelastic modulus in the built scene is pad_hydroelastic_modulus of
+    surface.stiffness (contact_model's closed form)."""
+    scenario = load_scenario(HOLD_HOME, "hold_home", "{surface: {stiffness: 23000}}")
+    station = make_station(scenario)
+    plant = station.GetSubsystemByName("plant")
+    inspector = station.GetSubsystemByName("scene_graph").model_inspector()
+    (pad,) = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("pad"))
+    modulus = inspector.GetProximityProperties(pad).GetProperty(
+        "hydroelastic", "hydroelastic_modulus")
+    expected = pad_hydroelastic_modulus(23000.0, inspector.GetShape(pad).size(), 20.0)
+    assert modulus == pytest.approx(expected, rel=1e-12)
+
+
+def hold(text="", duration=1.0):
+    """The hold-home scene held by gravity compensation through the station's ports;
+    returns (scenario, station, root context after ``duration``)."""
+    scenario = load_scenario(HOLD_HOME, "hold_home", text)
+    arm = make_arm_model(scenario.directives, scenario.station.end_effector_frame,
+                         scenario.controller.controller_model)
     builder = DiagramBuilder()
-    station = add_station(builder, scenario)
-    model, model_context = make_controller_model(scenario.directives,
-                                                 scenario.controller.controller_model)
+    station = builder.AddSystem(make_station(scenario))
     gravity = builder.AddSystem(InverseDynamics(
-        model, InverseDynamics.InverseDynamicsMode.kGravityCompensation, model_context))
-    builder.Connect(station.plant.get_state_output_port(station.robot),
+        arm.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation, arm.context))
+    builder.Connect(station.GetOutputPort("rediestro.state_estimated"),
                     gravity.get_input_port_estimated_state())
     builder.Connect(gravity.get_output_port_generalized_force(),
-                    station.plant.get_actuation_input_port(station.robot))
+                    station.GetInputPort("rediestro.actuation"))
     diagram = builder.Build()
     simulator = Simulator(diagram)
-    simulator.AdvanceTo(1.0)
-    plant_context = station.plant.GetMyContextFromRoot(simulator.get_context())
-    q = station.plant.GetPositions(plant_context, station.robot)
-    assert np.all(np.isfinite(station.plant.GetPositionsAndVelocities(plant_context)))
+    simulator.AdvanceTo(duration)
+    return scenario, station, station.GetMyContextFromRoot(simulator.get_context())
+
+
+def test_holds_still_under_gravity_compensation_and_the_sensor_reads_nothing():
+    """1 s held by the controller model's gravity compensation: no NaN, the arm stays at
+    its start (the exact model leaves only the plant's joint damping and the one-step
+    torque latency), and the weight-compensated wrist sensor of a tool at rest in free
+    space reads 0."""
+    scenario, station, context = hold()
+    q = station.GetOutputPort("rediestro.position_measured").Eval(context)
+    state = station.GetOutputPort("rediestro.state_estimated").Eval(context)
+    assert np.all(np.isfinite(state))
+    np.testing.assert_array_equal(state[:7], q)
     np.testing.assert_allclose(q, scenario.initial_position, atol=1e-6)
-    assert station.pad_hydroelastic_modulus > 0
-    assert station.sensor_joint.num_velocities() == 0
+    np.testing.assert_allclose(station.GetOutputPort(WRENCH_PORT).Eval(context),
+                               np.zeros(6), atol=1e-6)
 
 
-def test_initial_position_of_the_wrong_size_is_a_named_error():
-    scenario = load_scenario(HOLD_HOME, "hold_home", "{initial_position: [0.0, 0.1]}")
-    with pytest.raises(ConfigurationError, match="initial_position"):
-        add_station(DiagramBuilder(), scenario)
-
-
-def test_unknown_scenario_field_is_a_named_error():
-    with pytest.raises(ConfigurationError, match="surfcae"):
-        load_scenario(HOLD_HOME, "hold_home", "{surfcae: {stiffness: 100}}")
+def test_sensor_bias_reaches_the_port():
+    bias = [0.5, -0.25, 1.0, 0.01, 0.02, -0.03]
+    _, station, context = hold(f"{{station: {{force_sensor: {{bias: {bias}}}}}}}", 0.1)
+    np.testing.assert_allclose(station.GetOutputPort(WRENCH_PORT).Eval(context), bias,
+                               atol=1e-6)
 
 
 def test_joint_friction_opposes_motion_and_reaches_the_coulomb_level():
     """τ_f = −c tanh(q̇/v_s) − b q̇: zero at rest, opposing the velocity, and −c sign(q̇)
     − b q̇ (the Coulomb-plus-viscous limit) well above the smoothing velocity."""
-    from tjhic_drake.joint_friction import JointFriction, JointFrictionConfig
+    from tjhic_drake.station.joint_friction import JointFriction, JointFrictionConfig
 
     c = np.array([2.0, 2.0, 2.0, 2.0, 1.0, 1.0, 1.0])
     b = np.full(7, 0.5)
@@ -75,8 +112,6 @@ def test_joint_friction_opposes_motion_and_reaches_the_coulomb_level():
         assert np.all(tau * v <= 0)
         fast = np.abs(v) > 0.1
         np.testing.assert_allclose(tau[fast], (-c * np.sign(v) - b * v)[fast], rtol=1e-8)
-    with pytest.raises(ConfigurationError, match="station.joint_friction.coulomb"):
-        JointFriction(7, JointFrictionConfig(coulomb=[1.0, -1.0]))
 
 
 def test_height_offset_moves_the_table_found_in_an_included_file():
@@ -86,8 +121,8 @@ def test_height_offset_moves_the_table_found_in_an_included_file():
     for offset in (0.0, 0.013):
         scenario = load_scenario(HOLD_HOME, "hold_home",
                                  f"{{surface: {{height_offset: {offset}}}}}")
-        station = add_station(DiagramBuilder(), scenario)
-        context = station.plant.CreateDefaultContext()
-        heights.append(station.plant.EvalBodyPoseInWorld(
-            context, station.table_body).translation()[2])
+        plant = make_station(scenario).GetSubsystemByName("plant")
+        context = plant.CreateDefaultContext()
+        heights.append(plant.EvalBodyPoseInWorld(
+            context, plant.GetBodyByName("table_top")).translation()[2])
     assert heights[1] - heights[0] == pytest.approx(0.013, abs=1e-15)

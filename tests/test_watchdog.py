@@ -5,6 +5,7 @@ with status "aborted" and a reason naming the cause, the log up to that moment, 
 figures and (where visualization is on) the recording.
 """
 
+import io
 import json
 import os
 import signal
@@ -15,24 +16,29 @@ import time
 import numpy as np
 import pytest
 
-from tjhic_drake.cli import DIAGRAMS_DIR
-from tjhic_drake.paper_run import execute_run
-from tjhic_drake.potentials import PaperPotential
-from tjhic_drake.scenario import load_scenario
-from tjhic_drake.signal_log import load_log
+from tjhic_drake.run.cli import DIAGRAMS_DIR
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import EventStatus
+
+from tjhic_drake.run.execute import build_run, execute_run, write_results
+from tjhic_drake.run.simulate import run_simulation
+from tjhic_drake.run.scenario import load_scenario
+from tjhic_drake.run.signal_log import load_log
 
 SLIDE = "experiment_surface_cleaning"   # touches the table at about 1.8 s
 MAIN = "simulation_surface_cleaning"    # descends from 0.52 m at 44 mm/s
 
 
-def run(tmp_path, name, text, potential=None, duration=4.0, visualization=False):
-    scenario = load_scenario(
+def load(name, text, duration, visualization):
+    return load_scenario(
         DIAGRAMS_DIR / f"{name}.scenario.yaml", name,
         f"{{simulation_duration: {duration}, visualization: {{enabled: "
         f"{'true' if visualization else 'false'}}}, {text}}}")
-    import io
-    metrics = execute_run(scenario, tmp_path, progress=False, potential=potential,
-                          stream=io.StringIO())
+
+
+def run(tmp_path, name, text, duration=4.0, visualization=False):
+    scenario = load(name, text, duration, visualization)
+    metrics = execute_run(scenario, tmp_path, progress=False, stream=io.StringIO())
     assert metrics == json.loads((tmp_path / "metrics.json").read_text())
     log, _ = load_log(tmp_path / "log.npz")
     return metrics, log
@@ -48,37 +54,51 @@ def check_aborted(metrics, log, words, before):
     assert abs(log["t"][-1] - metrics["sim_time_s"]) <= 0.0105
 
 
-class NaNAfter(PaperPotential):
-    """The paper's potential until its n-th call, then NaN (a broken custom potential)."""
+def run_broken(tmp_path, break_it, duration=4.0, visualization=False):
+    """The sliding experiment, run through the public pieces (build_run, a Simulator,
+    run_simulation, write_results) with ``break_it(run, simulator)`` applied at 0.5 s,
+    as a fault would strike in the middle of a run."""
+    run = build_run(load(SLIDE, "", duration, visualization))
+    simulator = Simulator(run.diagram)
+    simulator.Initialize()
+    if run.visualization is not None:
+        run.visualization.start_recording()
+    simulator.AdvanceTo(0.5)
+    break_it(run, simulator)
+    status, simulator = run_simulation(run.diagram, duration, simulator=simulator,
+                                       progress=False)
+    metrics = write_results(run, simulator.get_context(), status, tmp_path,
+                            stream=io.StringIO())
+    assert metrics == json.loads((tmp_path / "metrics.json").read_text())
+    log, _ = load_log(tmp_path / "log.npz")
+    return metrics, log
 
-    def __init__(self, K_p, sigma, calls, error=None):
-        super().__init__(K_p, sigma)
-        self.calls, self.error = calls, error
 
-    def gradient(self, y_err):
-        self.calls -= 1
-        if self.calls < 0:
-            if self.error:
-                raise self.error
-            return np.full_like(y_err, np.nan)
-        return super().gradient(y_err)
-
-
-GAINS = ([650, 650, 650, 450, 450, 450, 50], [8, 8, 8, 15, 22, 22, 22])
+def corrupt_the_reference(run, simulator):
+    """NaN in the HICM's state, as a broken upstream computation would leave it."""
+    hicm = run.controller.GetSubsystemByName("HICM")
+    context = hicm.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    context.SetDiscreteState(np.full(12, np.nan))
 
 
 def test_nan_command_stops_the_run_and_the_recording_is_kept(tmp_path):
-    metrics, log = run(tmp_path, SLIDE, "", NaNAfter(*GAINS, calls=500),
-                       visualization=True)
-    check_aborted(metrics, log, ["non-finite torque"], 1.0)
+    metrics, log = run_broken(tmp_path, corrupt_the_reference, visualization=True)
+    check_aborted(metrics, log, ["ATJCM", "non-finite torque"], 1.0)
+    assert metrics["sim_time_s"] == pytest.approx(0.5, abs=0.0015)
     assert np.all(np.isfinite(log["q"]))        # the NaN never reached the arm
     assert (tmp_path / "recording.html").stat().st_size > 1e6
     assert (tmp_path / "figures" / "fig8_force.png").exists()
 
 
-def test_exception_inside_the_diagram(tmp_path):
-    metrics, log = run(tmp_path, SLIDE, "",
-                       NaNAfter(*GAINS, calls=700, error=ZeroDivisionError("broken")))
+def test_exception_inside_the_simulation(tmp_path):
+    def raise_later(run, simulator):
+        def monitor(context):
+            if context.get_time() > 0.7:
+                raise ZeroDivisionError("broken")
+            return EventStatus.Succeeded()
+        simulator.set_monitor(monitor)
+
+    metrics, log = run_broken(tmp_path, raise_later)
     check_aborted(metrics, log, ["ZeroDivisionError", "broken"], 1.0)
 
 

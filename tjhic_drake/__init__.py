@@ -1,1 +1,1 @@
-"""Transpose-Jacobian Hybrid Impedance Control (TJ-HIC) on Drake."""
+

@@ -1,8 +1,8 @@
-"""Named exceptions of tjhic_drake.
+"""The one error type a user can cause: :class:`ConfigurationError`.
 
-Every error a user can cause by a bad scenario, model or configuration is a subclass of
-:class:`TjhicDrakeError`, and its message says which field was wrong, the value given, and
-what would be valid.
+Every bad scenario field, model file or frame name raises it, with a message that names
+the field, the value given and what would be valid (``<field> = <value>: <expected>``).
+The diagram scripts print it as one line and exit with status 2.
 """
 
 from __future__ import annotations
@@ -15,26 +15,28 @@ class TjhicDrakeError(Exception):
 
 
 class ConfigurationError(TjhicDrakeError, ValueError):
-    """A configuration or scenario value is invalid (wrong size, sign, type, or range)."""
+    """A scenario or model value is invalid (type, size, sign, range, or a name that the
+    model does not have).
 
+    Attributes:
+        field: the scenario field at fault, e.g. "controller.atjcm.K_v".
+    """
 
-class ModelError(TjhicDrakeError, ValueError):
-    """A model (plant, frame, joint, geometry) does not fit what the code needs."""
+    def __init__(self, field: str, message: str):
+        super().__init__(message)
+        self.field = field
 
 
 def format_value(value: Any) -> str:
     """Short printable form of a bad value for an error message."""
-    try:
-        import numpy as np
+    import numpy as np
 
-        if isinstance(value, np.ndarray):
-            return np.array2string(value, precision=6, threshold=20)
-    except ImportError:  # pragma: no cover
-        pass
+    if isinstance(value, np.ndarray):
+        return np.array2string(value, precision=6, threshold=20)
     text = repr(value)
     return text if len(text) <= 200 else text[:197] + "..."
 
 
 def config_error(field: str, value: Any, expected: str) -> ConfigurationError:
-    """Builds the standard message: ``<field> = <value>: <expected>``."""
-    return ConfigurationError(f"{field} = {format_value(value)}: {expected}")
+    """The standard message: ``<field> = <value>: <expected>``."""
+    return ConfigurationError(field, f"{field} = {format_value(value)}: {expected}")

@@ -24,8 +24,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from tjhic_drake.contact_model import SurfaceConfig, apply_surface_config
-from tjhic_drake.station import make_parser
+from tjhic_drake.models import make_parser
+from tjhic_drake.station.contact_model import SurfaceConfig, apply_surface_config
 
 PAD_URL = "package://tjhic_drake/eraser_pad/eraser_pad.sdf"
 TABLE_URL = "package://tjhic_drake/table/table_plane.sdf"   # as in the main scene
@@ -57,11 +57,12 @@ class PressRig:
     """
 
     def __init__(self, surface: SurfaceConfig, plant_config: MultibodyPlantConfig,
-                 tilt_rpy=(0.0, 0.0, 0.0), use_sampled_output_ports: bool = False,
-                 table_url: str = TABLE_URL):
+                 tilt_rpy=(0.0, 0.0, 0.0), table_url: str = TABLE_URL):
         builder = DiagramBuilder()
+        # Unsampled output ports: the contact results and the weld's reaction are those
+        # of the state the rig settled in, not of the step before it.
         config = copy.copy(plant_config)
-        config.use_sampled_output_ports = use_sampled_output_ports
+        config.use_sampled_output_ports = False
         plant, scene_graph = AddMultibodyPlant(config, builder)
         parser = make_parser(plant)
         (pad,) = parser.AddModels(url=PAD_URL)

@@ -13,7 +13,7 @@ import time
 import typing
 
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import Context, Diagram
+from pydrake.systems.framework import Diagram
 
 
 @dc.dataclass
@@ -64,7 +64,7 @@ class _InterruptFlag:
 def run_simulation(
     diagram: Diagram,
     duration: float,
-    context: typing.Optional[Context] = None,
+    simulator: typing.Optional[Simulator] = None,
     progress: bool = True,
     chunk: float = 0.25,
     before_start: typing.Optional[typing.Callable[[Simulator], None]] = None,
@@ -73,7 +73,8 @@ def run_simulation(
     """Simulates ``diagram`` from its initial state for ``duration`` seconds.
 
     Args:
-        context: the root context to simulate (default: a new default context).
+        simulator: an initialized Simulator of ``diagram`` to continue from where it is
+            (default: a new one, initialized here).
         progress: print simulated time and real-time factor about every 5 s of wall time.
         chunk: s of simulated time between checks for Ctrl-C and progress lines.
         before_start: called with the initialized Simulator just before time advances
@@ -82,12 +83,15 @@ def run_simulation(
     Returns:
         (RunStatus, the Simulator, whose context holds everything logged so far).
     """
-    simulator = Simulator(diagram, context) if context is not None else Simulator(diagram)
+    initialize = simulator is None
+    if initialize:
+        simulator = Simulator(diagram)
     wall_start = time.perf_counter()
     status, reason = "completed", ""
     with _InterruptFlag() as interrupt:
         try:
-            simulator.Initialize()
+            if initialize:
+                simulator.Initialize()
             if before_start is not None:
                 before_start(simulator)
             wall_start = time.perf_counter()

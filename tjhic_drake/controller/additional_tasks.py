@@ -12,9 +12,11 @@ scalar kinematic function φ(q) with its Jacobian ∂φ/∂q (1 x n) and a desir
   task, does not freeze any joint.
 
 Each config is a YAML-loadable dataclass (scenario field ``controller.additional_tasks``,
-tagged ``!PostureTask`` / ``!FramePositionTask``); :meth:`make_evaluator` binds it to a
-plant once, and the evaluator's ``calc(plant, context, q) -> (φ, ∂φ/∂q as an (n,) row)``
-runs in the FKM's per-tick path.
+tagged ``!PostureTask`` / ``!FramePositionTask``); :meth:`validate` checks it when the
+scenario loads (the joint number and the frame against the arm are checked once the arm's
+model is built, tjhic_drake.run.checks); :meth:`make_evaluator` binds it to a plant once,
+and the evaluator's ``calc(plant, context, q) -> (φ, ∂φ/∂q as an (n,) row)`` runs in the
+FKM's per-tick path.
 """
 
 import dataclasses as dc
@@ -24,7 +26,8 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from tjhic_drake.errors import config_error
-from tjhic_drake.scoped_names import find_frame
+from tjhic_drake.models import find_frame
+from tjhic_drake.validation import require_finite, require_vector
 
 
 @dc.dataclass
@@ -39,11 +42,17 @@ class PostureTask:
     joint: int = 2
     target: typing.Optional[float] = 0.0
 
+    def validate(self, field: str) -> None:
+        if isinstance(self.joint, bool) or not isinstance(self.joint, int) \
+                or self.joint < 1:
+            raise config_error(f"{field}.joint", self.joint,
+                               "must be a joint number 1, 2, ... (1-based, as q2)")
+        if self.target is not None:
+            require_finite(f"{field}.target", self.target, "rad")
+
     def make_evaluator(self, plant) -> "_PostureEvaluator":
         n = plant.num_velocities()
-        if not 1 <= self.joint <= n:
-            raise config_error("PostureTask.joint", self.joint,
-                               f"must be a joint number from 1 to {n}")
+        assert 1 <= self.joint <= n
         return _PostureEvaluator(self.joint - 1, n)
 
 
@@ -61,11 +70,16 @@ class FramePositionTask:
     axis: typing.List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
     target: typing.Optional[float] = None
 
+    def validate(self, field: str) -> None:
+        u = require_vector(f"{field}.axis", self.axis, 3)
+        if not np.linalg.norm(u) > 0:
+            raise config_error(f"{field}.axis", self.axis,
+                               "must be a nonzero 3-vector (a world direction)")
+        if self.target is not None:
+            require_finite(f"{field}.target", self.target, "m")
+
     def make_evaluator(self, plant) -> "_FramePositionEvaluator":
         u = np.asarray(self.axis, dtype=float)
-        if u.shape != (3,) or not np.linalg.norm(u) > 0:
-            raise config_error("FramePositionTask.axis", self.axis,
-                               "must be a nonzero 3-vector (a world direction)")
         frame = find_frame(plant, self.frame, "FramePositionTask.frame")
         return _FramePositionEvaluator(plant, frame, u / np.linalg.norm(u))
 

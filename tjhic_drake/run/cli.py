@@ -15,7 +15,7 @@ from pathlib import Path
 from tjhic_drake.errors import TjhicDrakeError
 
 #: The folder holding the diagram scripts and their scenario files.
-DIAGRAMS_DIR = Path(__file__).resolve().parent.parent / "diagrams"
+DIAGRAMS_DIR = Path(__file__).resolve().parents[2] / "diagrams"
 
 
 def make_argument_parser(script: str, description: str, scenario_name: str,
@@ -72,6 +72,6 @@ def prepare_output_dir(path: Path) -> Path:
         probe.unlink()
     except OSError as e:
         raise ConfigurationError(
-            f"--out = '{path}': cannot write there ({e.strerror or e}); give a folder "
+            "--out", f"--out = '{path}': cannot write there ({e.strerror or e}); give a folder "
             "you can write to, e.g. --out out/my_run") from None
     return path

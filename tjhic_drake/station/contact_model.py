@@ -31,7 +31,8 @@ import dataclasses as dc
 
 import numpy as np
 
-from tjhic_drake.errors import ModelError, config_error
+from tjhic_drake.errors import config_error
+from tjhic_drake.validation import require_nonnegative, require_positive, require_range
 
 
 @dc.dataclass
@@ -65,30 +66,19 @@ class SurfaceConfig:
     hunt_crossley_dissipation: float = 10.0
     relaxation_time: float = 0.02
 
-    def validate(self, prefix: str = "surface") -> None:
-        """Raises ConfigurationError naming the first invalid field."""
-        positive = {
-            "stiffness": "a positive effective contact stiffness in N/m, e.g. 10000",
-            "reference_force": "a positive force in N, e.g. 20",
-        }
-        for name, expected in positive.items():
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise config_error(f"{prefix}.{name}", value, f"must be {expected}")
-        if not np.isfinite(self.height_offset) or abs(self.height_offset) > 0.2:
-            raise config_error(
-                f"{prefix}.height_offset", self.height_offset,
-                "must be a finite offset in metres within ±0.2 m")
+    def validate(self, field: str) -> None:
+        """Checks every field (called once, when the scenario loads); whether the
+        stiffness suits the pad is checked once the pad's model is known
+        (pad_hydroelastic_modulus)."""
+        require_positive(f"{field}.stiffness", self.stiffness, "N/m", 10000)
+        require_positive(f"{field}.reference_force", self.reference_force, "N", 20)
+        require_range(f"{field}.height_offset", self.height_offset, -0.2, 0.2, "m")
         for name in ("mu_static", "mu_dynamic", "hunt_crossley_dissipation",
                      "relaxation_time"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0):
-                raise config_error(f"{prefix}.{name}", value,
-                                   "must be a finite number >= 0")
+            require_nonnegative(f"{field}.{name}", getattr(self, name))
         if self.mu_dynamic > self.mu_static:
-            raise config_error(
-                f"{prefix}.mu_dynamic", self.mu_dynamic,
-                f"must not exceed surface.mu_static = {self.mu_static}")
+            raise config_error(f"{field}.mu_dynamic", self.mu_dynamic,
+                               f"must not exceed {field}.mu_static = {self.mu_static}")
 
 
 def pressed_face_area_moment(delta: float, width: float, length: float) -> float:
@@ -98,13 +88,11 @@ def pressed_face_area_moment(delta: float, width: float, length: float) -> float
 
 def _check_pad_size(size: np.ndarray) -> tuple[float, float, float]:
     width, length, thickness = (float(s) for s in size)
-    if min(width, length, thickness) <= 0:
-        raise ModelError(f"pad box size {size}: every side must be positive")
     if thickness > min(width, length):
-        raise ModelError(
-            f"pad box size {size}: the pressed face must be the box's largest (its z "
-            "side the thinnest), because Drake's box pressure field is scaled by the "
-            "smallest half size")
+        raise config_error(
+            "station.pad_body", f"box {size.tolist()}", "the pressed face must be the "
+            "pad box's largest (its z side the thinnest), because Drake's box pressure "
+            "field is scaled by the smallest half size")
     return width, length, thickness
 
 
@@ -114,12 +102,6 @@ def pad_hydroelastic_modulus(stiffness: float, size: np.ndarray,
     contact force ``reference_force`` (N), for a compliant box of ``size`` (w, l, h)
     pressed on its w x l face against a rigid plane (module docstring)."""
     width, length, thickness = _check_pad_size(np.asarray(size))
-    if not (np.isfinite(stiffness) and stiffness > 0):
-        raise config_error("surface.stiffness", stiffness,
-                           "must be a positive stiffness in N/m")
-    if not (np.isfinite(reference_force) and reference_force > 0):
-        raise config_error("surface.reference_force", reference_force,
-                           "must be a positive force in N")
     half = thickness / 2
     delta = reference_force / stiffness
     if delta >= 0.8 * min(half, width / 2, length / 2):
@@ -143,24 +125,24 @@ def apply_surface_config(plant, scene_graph, pad_body, table_body,
     from pydrake.geometry import Box, RoleAssign
     from pydrake.multibody.plant import CoulombFriction
 
-    surface.validate()
     inspector = scene_graph.model_inspector()
     pad_ids = plant.GetCollisionGeometriesForBody(pad_body)
     table_ids = plant.GetCollisionGeometriesForBody(table_body)
     if len(pad_ids) != 1 or not isinstance(inspector.GetShape(pad_ids[0]), Box):
-        raise ModelError(
-            f"body '{pad_body.name()}' must have exactly one collision geometry, a Box "
-            f"(the compliant pad); it has {len(pad_ids)}")
+        raise config_error(
+            "station.pad_body", pad_body.scoped_name().get_full(), "must have exactly one "
+            f"collision geometry, a Box (the compliant pad); it has {len(pad_ids)}")
     if not table_ids:
-        raise ModelError(f"body '{table_body.name()}' has no collision geometry")
+        raise config_error("station.table_body", table_body.scoped_name().get_full(),
+                           "has no collision geometry")
     modulus = pad_hydroelastic_modulus(
         surface.stiffness, inspector.GetShape(pad_ids[0]).size(),
         surface.reference_force)
     for geometry_id in list(pad_ids) + list(table_ids):
         props = inspector.GetProximityProperties(geometry_id)
         if props is None:
-            raise ModelError(f"geometry {inspector.GetName(geometry_id)} has no "
-                             "proximity properties")
+            raise config_error("directives", inspector.GetName(geometry_id),
+                               "this collision geometry has no proximity properties")
         props = type(props)(props)
         props.UpdateProperty("material", "coulomb_friction",
                              CoulombFriction(surface.mu_static, surface.mu_dynamic))

@@ -1,20 +1,26 @@
 """Meshcat visualization of a run, and its recording as a self-contained HTML file.
 
 The recording uses Drake's own machinery: MeshcatVisualizer (illustration geometry) and
-ContactVisualizer (hydroelastic contact forces and moments) draw into one Meshcat, and
+ContactVisualizer (hydroelastic contact forces and moments) draw into one Meshcat from
+the station's ``query_object`` and ``contact_results`` ports, and
 ``Meshcat.StartRecording`` stores every frame they send into an animation, which
 ``Meshcat.StaticHtml`` embeds, with the viewer itself, in one file that plays in a
-browser with no server and no network.
+browser with no server and no network. The camera starts framed on the scene's bodies
+(the arm and the table), not on the whole floor.
 """
 
 import dataclasses as dc
 from pathlib import Path
 
+import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
 from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from tjhic_drake.station import Station
+#: The direction the camera looks at the scene from (front-right, above), W.
+CAMERA_DIRECTION = np.array([1.2, -1.6, 0.9]) / np.linalg.norm([1.2, -1.6, 0.9])
 
 
 @dc.dataclass
@@ -44,22 +50,37 @@ class Visualization:
         return path
 
 
-def add_visualization(builder: DiagramBuilder, station: Station, options,
-                      meshcat: "Meshcat | None" = None) -> "Visualization | None":
-    """Adds the visualizers for ``options`` (scenario.VisualizationOptions), or nothing
-    when they are disabled."""
+def camera_pose(plant: MultibodyPlant) -> tuple[np.ndarray, np.ndarray]:
+    """(camera position, target) in W framing every body of ``plant`` at its default
+    pose: the target is the centre of the bodies' bounding box, the camera 2.2 times its
+    half-diagonal (at least 0.5 m) away along CAMERA_DIRECTION."""
+    context = plant.CreateDefaultContext()
+    points = np.array([plant.EvalBodyPoseInWorld(context, plant.get_body(BodyIndex(i)))
+                       .translation() for i in range(1, plant.num_bodies())])  # 0: world
+    low, high = points.min(axis=0), points.max(axis=0)
+    target = 0.5 * (low + high)
+    radius = max(0.5, 0.5 * float(np.linalg.norm(high - low)))
+    return target + 2.2 * radius * CAMERA_DIRECTION, target
+
+
+def add_visualization(builder: DiagramBuilder, station: Diagram, options
+                      ) -> "Visualization | None":
+    """Adds the visualizers for ``options`` (scenario.VisualizationOptions) on the
+    station's ports, or nothing when they are disabled."""
     if not options.enabled:
         return None
-    if meshcat is None:
-        meshcat = Meshcat()
+    meshcat = Meshcat()
+    camera, target = camera_pose(station.GetSubsystemByName("plant"))
+    meshcat.SetCameraPose(camera, target)
     illustration = MeshcatVisualizer.AddToBuilder(
-        builder, station.scene_graph, meshcat,
+        builder, station.GetOutputPort("query_object"), meshcat,
         MeshcatVisualizerParams(role=Role.kIllustration,
                                 publish_period=options.publish_period))
     contact = None
     if options.show_contact:
         contact = ContactVisualizer.AddToBuilder(
-            builder, station.plant, meshcat,
+            builder, station.GetOutputPort("contact_results"),
+            station.GetOutputPort("query_object"), meshcat,
             ContactVisualizerParams(publish_period=options.publish_period,
                                     newtons_per_meter=100.0))
     return Visualization(meshcat, illustration, contact, options)

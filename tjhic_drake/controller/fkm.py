@@ -11,9 +11,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
 
-from tjhic_drake.additional_tasks import AdditionalTask
-from tjhic_drake.errors import ModelError, config_error
-from tjhic_drake.scoped_names import find_frame
+from tjhic_drake.controller.additional_tasks import AdditionalTask
+from tjhic_drake.models import find_frame
 from tjhic_drake.task_space import TASK_DIM
 
 
@@ -55,23 +54,19 @@ def resolve_frame(plant: MultibodyPlant, frame: "Frame | str") -> Frame:
     return find_frame(plant, frame, "end-effector frame")
 
 
-def check_controller_plant(plant: MultibodyPlant, who: str) -> int:
-    """Checks that ``plant`` can be a controller model (finalized, n revolute-like joints,
-    no floating base, one actuator per joint); returns n."""
-    if not isinstance(plant, MultibodyPlant):
-        raise ModelError(f"{who}: expected a MultibodyPlant, got {type(plant).__name__}")
-    if not plant.is_finalized():
-        raise ModelError(f"{who}: the plant is not finalized; call plant.Finalize() "
-                         "before building the controller")
+def require_arm_plant(plant: MultibodyPlant, num_tasks: "int | None" = None) -> int:
+    """The invariants the paper's modules rely on (checked for users' scenarios by
+    tjhic_drake.run.checks): a finalized plant, no floating base, n ≥ 6 joints and, when
+    ``num_tasks`` is given, r = n − 6 additional tasks so that J is square. Returns n."""
+    if not (isinstance(plant, MultibodyPlant) and plant.is_finalized()):
+        raise ValueError("expected a finalized MultibodyPlant of the arm")
     n = plant.num_velocities()
-    if plant.num_positions() != n or n == 0:
-        raise ModelError(
-            f"{who}: the controller model must have one position per velocity (no "
-            f"floating base); it has {plant.num_positions()} positions and {n} "
-            "velocities. Weld the arm's base to the world")
-    if plant.num_actuated_dofs() != n:
-        raise ModelError(f"{who}: every joint must be actuated; the plant has {n} "
-                         f"velocities and {plant.num_actuated_dofs()} actuated dofs")
+    if plant.num_positions() != n or n < TASK_DIM:
+        raise ValueError(f"the arm model must have n >= 6 joints and no floating base; it "
+                         f"has {plant.num_positions()} positions, {n} velocities")
+    if num_tasks is not None and TASK_DIM + num_tasks != n:
+        raise ValueError(f"{num_tasks} additional task(s) for a {n}-joint arm: the "
+                         f"augmented Jacobian needs n − 6 = {n - TASK_DIM} (eq. 11)")
     return n
 
 
@@ -110,14 +105,9 @@ class ForwardKinematicsModule(LeafSystem):
     def __init__(self, plant: MultibodyPlant, end_effector_frame: "Frame | str",
                  additional_tasks: typing.Sequence[AdditionalTask]):
         super().__init__()
-        n = check_controller_plant(plant, "FKM")
+        n = require_arm_plant(plant, len(additional_tasks))
         evaluators = [task.make_evaluator(plant) for task in additional_tasks]
         r = len(evaluators)
-        if TASK_DIM + r != n:
-            raise config_error(
-                "controller.additional_tasks", list(additional_tasks),
-                f"must hold n − 6 = {n - TASK_DIM} task(s) for this {n}-joint arm so "
-                "that the augmented Jacobian is square (eq. 11)")
         self._plant = plant
         self._frame = resolve_frame(plant, end_effector_frame)
         self._world = plant.world_frame()

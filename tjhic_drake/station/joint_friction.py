@@ -18,7 +18,7 @@ import typing
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from tjhic_drake.errors import config_error
+from tjhic_drake.validation import require_positive, require_vector
 
 
 @dc.dataclass
@@ -39,19 +39,18 @@ class JointFrictionConfig:
     def enabled(self) -> bool:
         return bool(self.coulomb) or bool(self.viscous)
 
-    def arrays(self, n: int) -> tuple[np.ndarray, np.ndarray]:
-        """(c, b), validated for an n-joint arm."""
-        out = []
+    def validate(self, field: str) -> None:
+        """Checks every field; that each list has one entry per joint is checked
+        against the arm's model (tjhic_drake.run.checks)."""
         for name in ("coulomb", "viscous"):
-            value = np.asarray(getattr(self, name) or [0.0] * n, dtype=float)
-            if value.shape != (n,) or not np.all(np.isfinite(value)) or np.any(value < 0):
-                raise config_error(f"station.joint_friction.{name}", getattr(self, name),
-                                   f"must be empty or {n} numbers >= 0, one per joint")
-            out.append(value)
-        if not (np.isfinite(self.smoothing_velocity) and self.smoothing_velocity > 0):
-            raise config_error("station.joint_friction.smoothing_velocity",
-                               self.smoothing_velocity, "must be a positive speed in rad/s")
-        return out[0], out[1]
+            require_vector(f"{field}.{name}", getattr(self, name), nonnegative=True,
+                           what="numbers, one per joint (empty: none)")
+        require_positive(f"{field}.smoothing_velocity", self.smoothing_velocity, "rad/s")
+
+    def arrays(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """(c, b) for an n-joint arm (zeros where a list is empty)."""
+        return tuple(np.asarray(getattr(self, name) or [0.0] * n, dtype=float)
+                     for name in ("coulomb", "viscous"))
 
 
 class JointFriction(LeafSystem):
@@ -65,6 +64,7 @@ class JointFriction(LeafSystem):
     def __init__(self, num_joints: int, config: JointFrictionConfig):
         super().__init__()
         self._c, self._b = config.arrays(num_joints)
+        assert self._c.shape == self._b.shape == (num_joints,)
         self._v_s = config.smoothing_velocity
         self._n = num_joints
         self._state = self.DeclareVectorInputPort("state", 2 * num_joints)

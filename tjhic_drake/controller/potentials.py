@@ -7,14 +7,13 @@ others may be used. A potential here is any object with
     value(y_err)    -> float          U(ỹ)
     gradient(y_err) -> ndarray (n,)   ∇U(ỹ)
 
-Both built-ins are sums of one term per task coordinate.
+Both built-ins are sums of one term per task coordinate. Their gains are validated where
+the scenario is loaded (AtjcmConfig.validate); the constructors trust them.
 """
 
 import typing
 
 import numpy as np
-
-from tjhic_drake.errors import config_error
 
 
 class PotentialFunction(typing.Protocol):
@@ -24,14 +23,6 @@ class PotentialFunction(typing.Protocol):
 
     def gradient(self, y_err: np.ndarray) -> np.ndarray: ...
 
-
-def _positive_vector(name: str, value, size: int) -> np.ndarray:
-    array = np.asarray(value, dtype=float)
-    if array.shape != (size,) or not np.all(np.isfinite(array)) or np.any(array <= 0):
-        raise config_error(name, value, f"must be {size} positive numbers (one per task "
-                           "coordinate: x y z, three orientation, then the additional "
-                           "tasks)")
-    return array
 
 
 class PaperPotential:
@@ -46,8 +37,9 @@ class PaperPotential:
     """
 
     def __init__(self, K_p, sigma):
-        self.K_p = _positive_vector("controller.atjcm.K_p", K_p, len(np.atleast_1d(K_p)))
-        self.sigma = _positive_vector("controller.atjcm.sigma", sigma, self.K_p.size)
+        self.K_p = np.asarray(K_p, dtype=float)
+        self.sigma = np.asarray(sigma, dtype=float)
+        assert self.K_p.shape == self.sigma.shape
         self._half_sigma = 0.5 * self.sigma
         self._scale = 2.0 * self.K_p / self.sigma
 
@@ -65,8 +57,7 @@ class QuadraticPotential:
     (Miyazaki and Arimoto 1985). Unbounded; k (N/m, N·m/rad) is the stiffness."""
 
     def __init__(self, stiffness):
-        self.stiffness = _positive_vector("controller.atjcm.stiffness", stiffness,
-                                          len(np.atleast_1d(stiffness)))
+        self.stiffness = np.asarray(stiffness, dtype=float)
 
     def value(self, y_err: np.ndarray) -> float:
         return float(0.5 * self.stiffness @ (y_err * y_err))

@@ -7,19 +7,17 @@ import dataclasses as dc
 import typing
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.systems.analysis import DiscreteTimeApproximation
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import LinearSystem
 
-from tjhic_drake.errors import config_error
-from tjhic_drake.fkm import Kinematics
 from tjhic_drake.task_space import (
     TASK_DIM,
     pose_parts,
     rotation_exp,
     rotation_log,
 )
+from tjhic_drake.validation import require_nonnegative, require_vector
 
 
 @dc.dataclass
@@ -48,36 +46,20 @@ class HicmConfig:
     B_force: typing.List[float] = dc.field(default_factory=lambda: [450.0] * 6)
     force_travel_limit: float = 0.0
 
+    def validate(self, field: str) -> None:
+        """Checks every field (called once, when the scenario loads)."""
+        require_nonnegative(f"{field}.force_travel_limit", self.force_travel_limit, "m",
+                            " (0: no limit)")
+        for name in _GAINS:
+            require_vector(f"{field}.{name}", getattr(self, name), TASK_DIM, positive=True,
+                           what="numbers (axes x y z α β γ)")
+
     def arrays(self) -> dict[str, np.ndarray]:
-        """The five gain vectors, validated (positive, finite, 6 entries each)."""
-        if not (np.isfinite(self.force_travel_limit) and self.force_travel_limit >= 0):
-            raise config_error("controller.hicm.force_travel_limit",
-                               self.force_travel_limit, "must be >= 0 m (0: no limit)")
-        out = {}
-        for field in dc.fields(self):
-            if field.name == "force_travel_limit":
-                continue
-            value = np.asarray(getattr(self, field.name), dtype=float)
-            if value.shape != (TASK_DIM,) or not np.all(np.isfinite(value)) \
-                    or np.any(value <= 0):
-                raise config_error(f"controller.hicm.{field.name}",
-                                   getattr(self, field.name),
-                                   "must be 6 positive numbers (axes x y z α β γ)")
-            out[field.name] = value
-        return out
+        """The five gain vectors as arrays."""
+        return {name: np.asarray(getattr(self, name), dtype=float) for name in _GAINS}
 
 
-def validate_selection(S, field: str = "S") -> np.ndarray:
-    """S as a (6,) 0/1 array (the diagonal of the selection matrix), or a named error."""
-    array = np.asarray(S, dtype=float)
-    if array.shape == (TASK_DIM, TASK_DIM):
-        if np.any(array != np.diag(np.diag(array))):
-            raise config_error(field, S, "must be diagonal (one 0/1 entry per axis)")
-        array = np.diag(array)
-    if array.shape != (TASK_DIM,) or not np.all((array == 0) | (array == 1)):
-        raise config_error(field, S, "must be the 6 diagonal entries of S, each 1 "
-                           "(position-controlled) or 0 (force-controlled)")
-    return array
+_GAINS = ("M_position", "B_position", "K_position", "M_force", "B_force")
 
 
 class HybridImpedanceModule(LeafSystem):
@@ -120,19 +102,17 @@ class HybridImpedanceModule(LeafSystem):
 
     Ports::
 
-        X_d (12), Xdot_d (6), Xddot_d (6), F_d (6), F_e (6), S (6), kinematics (FKM)
+        X_d (12), Xdot_d (6), Xddot_d (6), F_d (6), F_e (6), S (6), X (12), Xdot (6)
             ──▶ HICM ──▶ X_r (12), Xdot_r (6), Xddot_r (6)
 
-    The measured pose and velocity (kinematics, from the FKM) are read only at
-    initialization, for eq. (5b).
+    The measured pose X and velocity Ẋ (from the FKM) are read only at initialization,
+    for eq. (5b).
     """
 
     def __init__(self, config: HicmConfig, control_period: float = 0.001):
         super().__init__()
         gains = config.arrays()
-        if not (np.isfinite(control_period) and control_period > 0):
-            raise config_error("controller.control_period", control_period,
-                               "must be a positive period in s, e.g. 0.001")
+        assert control_period > 0
         self.control_period = control_period
         self._M = {1: gains["M_position"], 0: gains["M_force"]}
         self._B = {1: gains["B_position"], 0: gains["B_force"]}
@@ -159,8 +139,8 @@ class HybridImpedanceModule(LeafSystem):
         self._F_d = self.DeclareVectorInputPort("F_d", TASK_DIM)
         self._F_e = self.DeclareVectorInputPort("F_e", TASK_DIM)
         self._S = self.DeclareVectorInputPort("S", TASK_DIM)
-        self._kinematics = self.DeclareAbstractInputPort(
-            "kinematics", AbstractValue.Make(Kinematics(TASK_DIM + 1, 1)))
+        self._X = self.DeclareVectorInputPort("X", 12)
+        self._Xdot = self.DeclareVectorInputPort("Xdot", TASK_DIM)
         self.DeclareDiscreteState(2 * TASK_DIM)  # [Δ (6); Δ̇ (6)]
         self.DeclareVectorOutputPort("X_r", 12, self._calc_X_r)
         self.DeclareVectorOutputPort("Xdot_r", TASK_DIM, self._calc_Xdot_r)
@@ -194,13 +174,12 @@ class HybridImpedanceModule(LeafSystem):
         discrete_state.set_value(new)
 
     def _initialize(self, context, discrete_state) -> None:
-        kin = self._kinematics.Eval(context)
-        p, R = pose_parts(kin.X)                            # eq. (5b): X_r(0) = X(0)
+        p, R = pose_parts(self._X.Eval(context))            # eq. (5b): X_r(0) = X(0)
         p_d, R_d = pose_parts(self._X_d.Eval(context))
         new = np.empty(2 * TASK_DIM)
         new[0:3] = p - p_d
         new[3:6] = rotation_log(R @ R_d.T)
-        new[TASK_DIM:] = kin.Xdot - self._Xdot_d.Eval(context)       # Ẋ_r(0) = Ẋ(0)
+        new[TASK_DIM:] = self._Xdot.Eval(context) - self._Xdot_d.Eval(context)  # Ẋ_r(0) = Ẋ(0)
         discrete_state.set_value(new)
 
     def _calc_X_r(self, context, output) -> None:

@@ -12,6 +12,7 @@ import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from tjhic_drake.errors import config_error
+from tjhic_drake.validation import require_nonnegative, require_positive, require_vector
 
 
 @dc.dataclass
@@ -38,18 +39,15 @@ class WatchdogConfig:
     workspace_min: typing.List[float] = dc.field(default_factory=lambda: [-1.5, -1.5, -0.2])
     workspace_max: typing.List[float] = dc.field(default_factory=lambda: [1.5, 1.5, 2.0])
 
-    def validate(self) -> None:
+    def validate(self, field: str) -> None:
         for name in ("period", "max_contact_force", "min_sigma", "singular_duration"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise config_error(f"watchdog.{name}", value, "must be positive")
-        if not (np.isfinite(self.joint_limit_tolerance) and self.joint_limit_tolerance >= 0):
-            raise config_error("watchdog.joint_limit_tolerance", self.joint_limit_tolerance,
-                               "must be >= 0 rad")
-        low = np.asarray(self.workspace_min, dtype=float)
-        high = np.asarray(self.workspace_max, dtype=float)
-        if low.shape != (3,) or high.shape != (3,) or np.any(low >= high):
-            raise config_error("watchdog.workspace_min/max",
+            require_positive(f"{field}.{name}", getattr(self, name))
+        require_nonnegative(f"{field}.joint_limit_tolerance", self.joint_limit_tolerance,
+                            "rad")
+        low = require_vector(f"{field}.workspace_min", self.workspace_min, 3)
+        high = require_vector(f"{field}.workspace_max", self.workspace_max, 3)
+        if (low >= high).any():
+            raise config_error(f"{field}.workspace_min/max",
                                [self.workspace_min, self.workspace_max],
                                "must be two 3-vectors with min < max on every axis")
 
@@ -72,7 +70,6 @@ class Watchdog(LeafSystem):
     def __init__(self, config: WatchdogConfig, lower_limits: np.ndarray,
                  upper_limits: np.ndarray):
         super().__init__()
-        config.validate()
         n = len(lower_limits)
         self._config = config
         self._lower = np.asarray(lower_limits, dtype=float)

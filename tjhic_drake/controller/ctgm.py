@@ -8,15 +8,19 @@ import dataclasses as dc
 import typing
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 from pydrake.trajectories import PiecewisePolynomial, PiecewisePose
 
 from tjhic_drake.errors import config_error
-from tjhic_drake.fkm import Kinematics
-from tjhic_drake.hicm import validate_selection
 from tjhic_drake.task_space import TASK_DIM, paper_order, rigid_transform
+from tjhic_drake.validation import (
+    require_finite,
+    require_increasing,
+    require_nonnegative,
+    require_unit_vector,
+    require_vector,
+)
 
 
 @dc.dataclass
@@ -73,49 +77,38 @@ class TaskConfig:
     selection: typing.List[SelectionSegment] = dc.field(
         default_factory=lambda: [SelectionSegment()])
 
-    def validate(self, desired_force: float) -> None:
-        """Raises ConfigurationError naming the first invalid field."""
+    def validate(self, field: str, desired_force: float) -> None:
+        """Checks every field (called once, when the scenario loads)."""
         if not self.waypoints:
-            raise config_error("task.waypoints", [], "needs at least one waypoint")
-        times = [w.time for w in self.waypoints]
-        if times[0] != 0.0:
-            raise config_error("task.waypoints[0].time", times[0], "must be 0")
-        if np.any(np.diff(times) <= 0):
-            raise config_error("task.waypoints[*].time", times,
-                               "must increase strictly from one waypoint to the next")
+            raise config_error(f"{field}.waypoints", [], "needs at least one waypoint")
+        require_increasing(f"{field}.waypoints[*].time", [w.time for w in self.waypoints])
         for i, w in enumerate(self.waypoints):
-            for name, size in (("position", 3), ("offset", 3), ("rpy_deg", 3)):
+            for name in ("position", "offset", "rpy_deg"):
                 value = getattr(w, name)
-                if value is not None and (np.shape(value) != (size,)
-                                          or not np.all(np.isfinite(value))):
-                    raise config_error(f"task.waypoints[{i}].{name}", value,
-                                       f"must be {size} finite numbers")
-        n = np.asarray(self.force_direction, dtype=float)
-        if n.shape != (3,) or not np.isclose(np.linalg.norm(n), 1.0, atol=1e-9):
-            raise config_error("task.force_direction", self.force_direction,
-                               "must be a unit 3-vector (the surface normal in W)")
-        if not (np.isfinite(self.force_ramp_time) and self.force_ramp_time >= 0):
-            raise config_error("task.force_ramp_time", self.force_ramp_time,
-                               "must be >= 0 s")
+                if value is not None:
+                    require_vector(f"{field}.waypoints[{i}].{name}", value, 3)
+        require_unit_vector(f"{field}.force_direction", self.force_direction,
+                            "the surface normal in W")
+        require_nonnegative(f"{field}.force_ramp_time", self.force_ramp_time, "s")
         if self.force_breakpoints:
-            points = np.asarray(self.force_breakpoints, dtype=float)
-            if points.ndim != 2 or points.shape[1] != 2 or points[0, 0] != 0 \
-                    or np.any(np.diff(points[:, 0]) <= 0):
-                raise config_error("task.force_breakpoints", self.force_breakpoints,
-                                   "must be [[t, F], ...] pairs starting at t = 0 with "
-                                   "strictly increasing t")
-            if points[-1, 1] != desired_force:
-                raise config_error("task.force_breakpoints", self.force_breakpoints,
+            name = f"{field}.force_breakpoints"
+            points = [require_vector(f"{name}[{i}]", point, 2, what="numbers [t, F]")
+                      for i, point in enumerate(self.force_breakpoints)]
+            require_increasing(f"{name}[*][0]", [t for t, _ in points])
+            if points[-1][1] != desired_force:
+                raise config_error(name, self.force_breakpoints,
                                    f"must end at desired_force = {desired_force} N")
-        if not self.selection or self.selection[0].start_time != 0.0:
-            raise config_error("task.selection", self.selection,
-                               "needs a first segment with start_time 0")
-        starts = [s.start_time for s in self.selection]
-        if np.any(np.diff(starts) <= 0):
-            raise config_error("task.selection[*].start_time", starts,
-                               "must increase strictly")
+        if not self.selection:
+            raise config_error(f"{field}.selection", [], "needs a first segment with "
+                               "start_time 0")
+        require_increasing(f"{field}.selection[*].start_time",
+                           [segment.start_time for segment in self.selection])
         for i, segment in enumerate(self.selection):
-            validate_selection(segment.S, f"task.selection[{i}].S")
+            S = require_vector(f"{field}.selection[{i}].S", segment.S, TASK_DIM)
+            if not np.all((S == 0) | (S == 1)):
+                raise config_error(f"{field}.selection[{i}].S", segment.S,
+                                   "must be the 6 diagonal entries of S, each 1 "
+                                   "(position-controlled) or 0 (force-controlled)")
 
 
 def min_jerk(tau: np.ndarray) -> tuple[float, float, float]:
@@ -173,10 +166,10 @@ class CartesianTrajectoryGenerator(LeafSystem):
     piecewise linear (Drake's PiecewisePolynomial.FirstOrderHold); S(t) piecewise constant.
 
     Start. Waypoints without a position or orientation take them from the end-effector
-    pose measured at initialization (X of the FKM's kinematics), and additional tasks
-    with target None hold their measured start value (its z): both are resolved by an
+    pose measured at initialization (the FKM's X), and additional tasks with target None
+    hold their measured start value (the FKM's z): both are resolved by an
     initialization event, so a run started from any state begins exactly where the arm
-    is.
+    is. X and z are read only then.
 
     Sampling. The CTGM is a sampled system at the control period T: its outputs are its
     state (read at the cost of a copy). At each tick t_k it writes the sample for
@@ -188,18 +181,15 @@ class CartesianTrajectoryGenerator(LeafSystem):
 
     Ports::
 
-        kinematics (FKM) ──▶ CTGM ──▶ X_d (12), Xdot_d (6), Xddot_d (6), F_d (6), S (6),
-                                       z_d (r)
+        X (12), z (r) (FKM) ──▶ CTGM ──▶ X_d (12), Xdot_d (6), Xddot_d (6), F_d (6),
+                                          S (6), z_d (r)
     """
 
     def __init__(self, task: TaskConfig, desired_force: float,
                  additional_task_targets: typing.Sequence[typing.Optional[float]] = (),
                  control_period: float = 0.001):
         super().__init__()
-        task.validate(desired_force)
-        if not (np.isfinite(control_period) and control_period > 0):
-            raise config_error("controller.control_period", control_period,
-                               "must be a positive period in s, e.g. 0.001")
+        assert control_period > 0
         self._task = task
         self._targets = list(additional_task_targets)
         self._T = control_period
@@ -220,13 +210,13 @@ class CartesianTrajectoryGenerator(LeafSystem):
         self._desired_force = desired_force
         self._force_direction = np.concatenate((n, np.zeros(3)))
         self._selection_times = [s.start_time for s in task.selection]
-        self._selection_values = [validate_selection(s.S) for s in task.selection]
+        self._selection_values = [np.asarray(s.S, dtype=float) for s in task.selection]
         # After this time nothing the CTGM outputs can change.
         self._static_after = max([task.waypoints[-1].time, self._selection_times[-1]]
                                  + [end for _, end in self._force_changing])
 
-        self._kinematics = self.DeclareAbstractInputPort(
-            "kinematics", AbstractValue.Make(Kinematics(TASK_DIM + r, r)))
+        self._X = self.DeclareVectorInputPort("X", 12)
+        self._z = self.DeclareVectorInputPort("z", r)
         # The measured start (X, z) in numeric state; the plan built from it is derived
         # data, memoized by value (a Python object in abstract state would be deep-copied
         # by every unrestricted update).
@@ -315,10 +305,10 @@ class CartesianTrajectoryGenerator(LeafSystem):
         return plan
 
     def _initialize(self, context, state) -> None:
-        kin = self._kinematics.Eval(context)
+        X, z = self._X.Eval(context), self._z.Eval(context)
         discrete_state = state.get_mutable_discrete_state()
-        discrete_state.set_value(self._start, np.concatenate((kin.X, kin.z)))
-        plan = self.resolve_plan(rigid_transform(kin.X), kin.z)
+        discrete_state.set_value(self._start, np.concatenate((X, z)))
+        plan = self.resolve_plan(rigid_transform(X), z)
         self._write(discrete_state, self.evaluate(plan, context.get_time()), self._groups)
 
     def _update(self, context, state) -> None:

@@ -11,10 +11,14 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from tjhic_drake.errors import config_error
-from tjhic_drake.fkm import Kinematics, check_controller_plant
-from tjhic_drake.potentials import PaperPotential, PotentialFunction, QuadraticPotential
+from tjhic_drake.controller.fkm import Kinematics, require_arm_plant
+from tjhic_drake.controller.potentials import (
+    PaperPotential,
+    PotentialFunction,
+    QuadraticPotential,
+)
 from tjhic_drake.task_space import TASK_DIM, orientation_error
+from tjhic_drake.validation import require_one_of, require_vector
 
 
 @dc.dataclass
@@ -40,22 +44,24 @@ class AtjcmConfig:
     K_v: typing.List[float] = dc.field(
         default_factory=lambda: [35.0, 35.0, 35.0, 25.0, 20.0, 15.0, 5.0])
 
-    def make_potential(self, n: int) -> PotentialFunction:
-        """The configured potential for an arm with n augmented task coordinates."""
-        for name in ("K_p", "sigma"):
-            if np.shape(getattr(self, name)) != (n,):
-                raise config_error(
-                    f"controller.atjcm.{name}", getattr(self, name),
-                    f"must have {n} entries: x y z, three orientation, then "
-                    f"{n - TASK_DIM} additional task(s)")
+    def validate(self, field: str) -> None:
+        """Checks every field (called once, when the scenario loads); that each gain has
+        one entry per augmented task coordinate is checked against the arm's model
+        (tjhic_drake.run.checks)."""
+        require_one_of(f"{field}.potential", self.potential, POTENTIALS)
+        for name, what in (("K_p", "potential gains"), ("sigma", "potential shapes"),
+                           ("K_v", "joint damping gains (N·m·s/rad)")):
+            require_vector(f"{field}.{name}", getattr(self, name), positive=True, what=what)
+
+    def make_potential(self) -> PotentialFunction:
+        """The configured potential."""
         if self.potential == "paper":
             return PaperPotential(self.K_p, self.sigma)
-        if self.potential == "quadratic":
-            sigma = np.asarray(self.sigma, dtype=float)
-            PaperPotential(self.K_p, sigma)  # validates sizes and signs of both
-            return QuadraticPotential(0.5 * np.asarray(self.K_p) * sigma)
-        raise config_error("controller.atjcm.potential", self.potential,
-                           "must be 'paper' (eq. 13) or 'quadratic'")
+        return QuadraticPotential(0.5 * np.asarray(self.K_p) * np.asarray(self.sigma))
+
+
+#: The potentials AtjcmConfig.potential may name: eq. (13) or its quadratic counterpart.
+POTENTIALS = ("paper", "quadratic")
 
 
 class AugmentedTransposeJacobianController(LeafSystem):
@@ -88,7 +94,7 @@ class AugmentedTransposeJacobianController(LeafSystem):
     arm's state (through the FKM), computes τ and holds it until the next tick. Drake's
     discrete MultibodyPlant takes its step before the controllers update at the same
     instant, so the τ computed from q(t_k) is exactly what the plant applies over
-    [t_k, t_k + T): no computational latency (tjhic_diagram.py has the whole timeline).
+    [t_k, t_k + T): no computational latency (tjhic_controller.py has the whole timeline).
     At initialization τ(0) is computed with X_r = X(0) (paper eq. 5b), so the first step
     already holds the arm.
 
@@ -111,7 +117,7 @@ class AugmentedTransposeJacobianController(LeafSystem):
             controller_plant: the controller's model of the arm (finalized; only g(q) is
                 used).
             controller_context: a Context of ``controller_plant`` holding the model's mass
-                parameters (controller_model.make_controller_model); default: the
+                parameters (arm_model.make_arm_model); default: the
                 plant's default Context.
             config: gains; ``config.K_p``/``sigma`` are ignored when ``potential`` is
                 given.
@@ -119,25 +125,12 @@ class AugmentedTransposeJacobianController(LeafSystem):
             potential: a custom potential (object with value(ỹ) and gradient(ỹ)).
         """
         super().__init__()
-        n = check_controller_plant(controller_plant, "ATJCM")
+        n = require_arm_plant(controller_plant)
         r = n - TASK_DIM
-        if not (np.isfinite(control_period) and control_period > 0):
-            raise config_error("controller.control_period", control_period,
-                               "must be a positive period in s, e.g. 0.001")
+        assert control_period > 0
         K_v = np.asarray(config.K_v, dtype=float)
-        if K_v.shape != (n,) or not np.all(np.isfinite(K_v)) or np.any(K_v <= 0):
-            raise config_error("controller.atjcm.K_v", config.K_v,
-                               f"must be {n} positive joint damping gains (N·m·s/rad)")
-        self._potential = (potential if potential is not None
-                           else config.make_potential(n))
-        try:
-            probe = np.asarray(self._potential.gradient(np.zeros(n)), dtype=float)
-        except Exception as e:  # noqa: BLE001 -- a user's potential may fail any way
-            raise config_error("potential", type(self._potential).__name__,
-                               f"gradient(zeros({n})) failed: {e}") from None
-        if probe.shape != (n,) or not np.all(np.isfinite(probe)):
-            raise config_error("potential", type(self._potential).__name__,
-                               f"gradient must return {n} finite numbers, got {probe}")
+        assert K_v.shape == (n,)
+        self._potential = potential if potential is not None else config.make_potential()
         self._plant = controller_plant
         self._plant_context = (controller_context.Clone() if controller_context is not None
                                else controller_plant.CreateDefaultContext())

@@ -1,15 +1,19 @@
 """One run of the TJ-HIC scheme on the station, from scenario to output folder.
 
-:func:`build_run` makes the diagram (station, the paper's modules, loggers, Meshcat);
-:func:`execute_run` runs it and writes, whatever happens (completed, watchdog, exception,
-Ctrl-C), everything logged up to the end into the output folder:
+:func:`build_run` makes the run's diagram: the station (simulated hardware), the TJ-HIC
+controller wired to its ports, and around them, connected to their exported ports only,
+the loggers, the watchdog, the true-contact-force monitor and Meshcat. So the top-level
+picture is "station ↔ controller" plus instruments, and the controller's own picture is
+the paper's Fig. 1. :func:`execute_run` runs it and writes, whatever happens (completed,
+watchdog, exception, Ctrl-C), everything logged up to the end into the output folder:
 
-    scenario.yaml    the fully resolved scenario (repeat the run with --scenario_file)
-    diagram.dot/svg  the diagram (the paper's Fig. 1)
-    log.npz          every signal with its sample times, names and units (signal_log.py)
-    metrics.json     the run's figures of merit (metrics.py)
-    figures/*.png    the paper's figures redrawn from this run (figures.py)
-    recording.html   the Meshcat recording, a self-contained page (visualization.py)
+    scenario.yaml        the fully resolved scenario (repeat the run with --scenario_file)
+    diagram.dot/svg      the whole diagram, nested (svg where Graphviz is installed)
+    controller.dot/svg   the controller alone: the paper's Fig. 1
+    log.npz              every signal with its sample times, names and units (signal_log)
+    metrics.json         the run's figures of merit (metrics)
+    figures/*.png        the paper's figures redrawn from this run (figures)
+    recording.html       the Meshcat recording, a self-contained page (visualization)
 """
 
 import dataclasses as dc
@@ -19,19 +23,19 @@ import typing
 from pathlib import Path
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Demultiplexer
 
-from tjhic_drake.contact_monitor import PadContactForce
-from tjhic_drake.figures import write_figures
-from tjhic_drake.metrics import compute_metrics
-from tjhic_drake.outputs import write_diagram, write_scenario
-from tjhic_drake.preflight import check_desired_force, check_task_against_arm
-from tjhic_drake.run import RunStatus, run_simulation
-from tjhic_drake.signal_log import SignalLoggers, add_signal_loggers, save_log
-from tjhic_drake.station import add_station
-from tjhic_drake.tjhic_diagram import TjhicSystems, add_tjhic_controller
-from tjhic_drake.visualization import Visualization, add_visualization
-from tjhic_drake.watchdog import Watchdog
+from tjhic_drake.controller import make_arm_model, make_tjhic_controller
+from tjhic_drake.models import find_body
+from tjhic_drake.run.checks import check_scenario_against_arm
+from tjhic_drake.run.contact_monitor import PadContactForce
+from tjhic_drake.run.figures import write_figures
+from tjhic_drake.run.metrics import compute_metrics
+from tjhic_drake.run.outputs import write_diagrams, write_scenario
+from tjhic_drake.run.signal_log import SignalLoggers, add_signal_loggers, save_log
+from tjhic_drake.run.simulate import RunStatus, run_simulation
+from tjhic_drake.run.visualization import Visualization, add_visualization
+from tjhic_drake.run.watchdog import Watchdog
+from tjhic_drake.station import WRENCH_PORT, make_station
 
 
 @dc.dataclass
@@ -40,60 +44,59 @@ class TjhicRun:
 
     scenario: object
     diagram: Diagram
-    systems: TjhicSystems
+    station: Diagram
+    controller: Diagram
     loggers: SignalLoggers
     visualization: typing.Optional[Visualization]
 
 
-def build_run(scenario, meshcat=None, potential=None) -> TjhicRun:
-    """The TJ-HIC diagram of ``scenario`` with its loggers and (optional) Meshcat."""
-    check_desired_force(scenario)
+def build_run(scenario) -> TjhicRun:
+    """The run diagram of ``scenario`` (validated; see load_scenario): checks the scenario
+    against the arm's model, then builds the station, the controller, the loggers, the
+    watchdog and (if enabled) Meshcat."""
+    arm = make_arm_model(scenario.directives, scenario.station.end_effector_frame,
+                         scenario.controller.controller_model)
+    check_scenario_against_arm(scenario, arm)
     builder = DiagramBuilder()
-    station = add_station(builder, scenario)
-    systems = add_tjhic_controller(builder, scenario, station, potential=potential)
-    check_task_against_arm(scenario, systems.fkm, systems.controller_plant)
-    plant = station.plant
-    n = plant.num_velocities(station.robot)
-    state = builder.AddNamedSystem("state_split", Demultiplexer([n, n]))
-    builder.Connect(plant.get_state_output_port(station.robot), state.get_input_port())
+    station = builder.AddSystem(make_station(scenario))
+    controller = builder.AddSystem(make_tjhic_controller(
+        arm, scenario.controller, scenario.task, scenario.desired_force))
+    robot = scenario.station.robot_model
+    builder.Connect(station.GetOutputPort(f"{robot}.state_estimated"),
+                    controller.GetInputPort("estimated_state"))
+    builder.Connect(station.GetOutputPort(WRENCH_PORT),
+                    controller.GetInputPort("measured_wrench"))
+    builder.Connect(controller.GetOutputPort("actuation"),
+                    station.GetInputPort(f"{robot}.actuation"))
+
+    plant = station.GetSubsystemByName("plant")
     contact = builder.AddNamedSystem("contact_force", PadContactForce(
-        plant, station.pad_body))
-    builder.Connect(plant.get_contact_results_output_port(),
+        plant, find_body(plant, scenario.station.pad_body, "station.pad_body")))
+    builder.Connect(station.GetOutputPort("contact_results"),
                     contact.GetInputPort("contact_results"))
-    ctgm, fkm, hicm, atjcm = systems.ctgm, systems.fkm, systems.hicm, systems.atjcm
-    ports = {
-        "F_e": systems.F_e_port,
+    ports = {name: controller.GetOutputPort(name) for name in (
+        "F_d", "S", "X", "X_d", "Xdot_d", "X_r", "tau_command", "z", "z_d", "y_err",
+        "sigma_min")}
+    ports.update({
+        "F_e": station.GetOutputPort(WRENCH_PORT),
         "f_contact": contact.GetOutputPort("f_contact"),
-        "F_d": ctgm.GetOutputPort("F_d"),
-        "S": ctgm.GetOutputPort("S"),
-        "X": fkm.GetOutputPort("X"),
-        "X_d": ctgm.GetOutputPort("X_d"),
-        "Xdot_d": ctgm.GetOutputPort("Xdot_d"),
-        "X_r": hicm.GetOutputPort("X_r"),
-        "q": state.get_output_port(0),
-        "v": state.get_output_port(1),
-        "tau_command": atjcm.GetOutputPort("tau"),
-        "tau_applied": systems.saturation.get_output_port(),
-        "z": fkm.GetOutputPort("z"),
-        "z_d": ctgm.GetOutputPort("z_d"),
-        "y_err": atjcm.GetOutputPort("y_err"),
-        "sigma_min": fkm.GetOutputPort("sigma_min"),
-    }
+        "q": station.GetOutputPort(f"{robot}.position_measured"),
+        "v": station.GetOutputPort(f"{robot}.velocity_estimated"),
+        "tau_applied": controller.GetOutputPort("actuation"),
+    })
     loggers = add_signal_loggers(builder, ports, scenario.logging.period)
     if scenario.watchdog.enabled:
         watchdog = builder.AddNamedSystem("watchdog", Watchdog(
-            scenario.watchdog,
-            plant.GetPositionsFromArray(station.robot, plant.GetPositionLowerLimits()),
-            plant.GetPositionsFromArray(station.robot, plant.GetPositionUpperLimits())))
-        for name, port in (("state", plant.get_state_output_port(station.robot)),
-                           ("tau_command", ports["tau_command"]), ("F_e", ports["F_e"]),
-                           ("X", ports["X"]), ("sigma_min", ports["sigma_min"]),
-                           ("f_contact", ports["f_contact"])):
-            builder.Connect(port, watchdog.GetInputPort(name))
-    visualization = add_visualization(builder, station, scenario.visualization, meshcat)
+            scenario.watchdog, plant.GetPositionLowerLimits(),
+            plant.GetPositionUpperLimits()))
+        builder.Connect(station.GetOutputPort(f"{robot}.state_estimated"),
+                        watchdog.GetInputPort("state"))
+        for name in ("tau_command", "F_e", "X", "sigma_min", "f_contact"):
+            builder.Connect(ports[name], watchdog.GetInputPort(name))
+    visualization = add_visualization(builder, station, scenario.visualization)
     diagram = builder.Build()
-    diagram.set_name("TJ-HIC")
-    return TjhicRun(scenario, diagram, systems, loggers, visualization)
+    diagram.set_name("run")
+    return TjhicRun(scenario, diagram, station, controller, loggers, visualization)
 
 
 def format_metrics(metrics: dict) -> str:
@@ -121,13 +124,13 @@ def format_metrics(metrics: dict) -> str:
     return "\n".join(lines)
 
 
-def execute_run(scenario, out_dir: Path, progress: bool = True, potential=None,
+def execute_run(scenario, out_dir: Path, progress: bool = True,
                 stream=sys.stdout) -> dict:
     """Builds and runs ``scenario``, writes the output folder, returns the metrics."""
     out_dir = Path(out_dir)
-    run = build_run(scenario, potential=potential)
+    run = build_run(scenario)
     write_scenario(scenario, out_dir)
-    write_diagram(run.diagram, out_dir)
+    write_diagrams(run.diagram, run.controller, out_dir)
 
     def start(simulator):
         if run.visualization is not None:
@@ -159,7 +162,8 @@ def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
           f"{', '.join(p.name for p in figures)})", file=stream)
     print(f"  metrics    {out_dir / 'metrics.json'}", file=stream)
     print(f"  log        {out_dir / 'log.npz'}; scenario {out_dir / 'scenario.yaml'}; "
-          f"diagram {out_dir / 'diagram.dot'}", file=stream)
+          f"diagrams {out_dir / 'diagram.dot'}, {out_dir / 'controller.dot'}",
+          file=stream)
     return metrics
 
 
@@ -167,8 +171,8 @@ def run_script(script: str, description: str, scenario_name: str,
                argv: typing.Optional[typing.Sequence[str]] = None) -> None:
     """The whole of a diagram script: arguments (``argv``, default the command line),
     scenario, run, outputs, exit status (0 completed, 1 aborted, 2 bad input)."""
-    from tjhic_drake.cli import make_argument_parser, prepare_output_dir, run_main
-    from tjhic_drake.scenario import load_scenario
+    from tjhic_drake.run.cli import make_argument_parser, prepare_output_dir, run_main
+    from tjhic_drake.run.scenario import load_scenario
 
     def main(args) -> int:
         scenario = load_scenario(args.scenario_file, args.scenario_name,

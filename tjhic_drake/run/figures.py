@@ -14,14 +14,12 @@ import dataclasses as dc
 import typing
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from tjhic_drake.errors import config_error  # noqa: E402
-from tjhic_drake.metrics import pose_errors  # noqa: E402
+from tjhic_drake.errors import config_error
+from tjhic_drake.run.metrics import pose_errors
+from tjhic_drake.validation import require_finite, require_one_of
 
 KINDS = ("force", "position_error", "orientation_error", "posture")
 
@@ -43,16 +41,17 @@ class FigureSpec:
     title: str = ""
     ylim: typing.List[float] = dc.field(default_factory=list)
 
-    def validate(self, index: int) -> None:
-        if self.kind not in KINDS:
-            raise config_error(f"figures[{index}].kind", self.kind,
-                               f"must be one of {', '.join(KINDS)}")
-        if not self.name or "/" in self.name:
-            raise config_error(f"figures[{index}].name", self.name,
+    def validate(self, field: str) -> None:
+        require_one_of(f"{field}.kind", self.kind, KINDS)
+        if not self.name or "/" in self.name or "\\" in self.name or self.name in (".", ".."):
+            raise config_error(f"{field}.name", self.name,
                                "must be a file name without folders")
-        if self.ylim and (len(self.ylim) != 2 or not self.ylim[0] < self.ylim[1]):
-            raise config_error(f"figures[{index}].ylim", self.ylim,
-                               "must be [low, high] with low < high, or empty")
+        if self.ylim:
+            low, high = (require_finite(f"{field}.ylim", y) for y in self.ylim) \
+                if len(self.ylim) == 2 else (0.0, 0.0)
+            if not low < high:
+                raise config_error(f"{field}.ylim", self.ylim,
+                                   "must be [low, high] with low < high, or empty")
 
 
 def _plot_force(ax, log, n):
@@ -91,7 +90,8 @@ def write_figures(log: dict, specs: list, force_direction, out_dir: Path,
     n = np.asarray(force_direction, dtype=float)
     written = []
     for spec in specs:
-        fig, ax = plt.subplots(figsize=(6.4, 3.6), dpi=120)
+        fig = Figure(figsize=(6.4, 3.6), dpi=120)
+        ax = fig.subplots()
         if spec.kind == "force":
             _plot_force(ax, log, n)
         elif spec.kind == "position_error":
@@ -113,6 +113,5 @@ def write_figures(log: dict, specs: list, force_direction, out_dir: Path,
         fig.tight_layout()
         path = folder / f"{spec.name}.png"
         fig.savefig(path)
-        plt.close(fig)
         written.append(path)
     return written

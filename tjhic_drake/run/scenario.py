@@ -7,6 +7,11 @@ overrides fields of it, as in Drake's hardware_sim example::
 
     python3 diagrams/hold_home.py --scenario_file diagrams/hold_home.scenario.yaml \\
         --scenario_name hold_home --scenario_text "{surface: {stiffness: 3000}}"
+
+Loading is where a scenario is validated, once: every field's type (Drake's
+yaml_load_typed), then every value and every rule between fields (Scenario.validate, with
+the helpers of tjhic_drake.validation). Fields that have moved get an error naming their
+new place (MOVED_FIELDS).
 """
 
 
@@ -14,18 +19,24 @@ import dataclasses as dc
 import typing
 from pathlib import Path
 
-import numpy as np
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+import yaml
+from pydrake.common.yaml import yaml_dump_typed, yaml_load, yaml_load_typed
 from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
-from tjhic_drake.contact_model import SurfaceConfig
-from tjhic_drake.ctgm import TaskConfig
-from tjhic_drake.figures import FigureSpec
+from tjhic_drake.controller import ControllerConfig
+from tjhic_drake.controller.ctgm import TaskConfig
 from tjhic_drake.errors import ConfigurationError, config_error
+from tjhic_drake.run.figures import FigureSpec
+from tjhic_drake.run.watchdog import WatchdogConfig
 from tjhic_drake.station import StationConfig
-from tjhic_drake.tjhic_diagram import ControllerConfig
-from tjhic_drake.watchdog import WatchdogConfig
+from tjhic_drake.station.contact_model import SurfaceConfig
+from tjhic_drake.validation import (
+    require_multiple,
+    require_one_of,
+    require_positive,
+    require_vector,
+)
 
 
 def _default_plant_config() -> MultibodyPlantConfig:
@@ -55,6 +66,9 @@ class VisualizationOptions:
     show_contact: bool = True
     record: bool = True
 
+    def validate(self, field: str) -> None:
+        require_positive(f"{field}.publish_period", self.publish_period, "s", 1 / 32)
+
 
 @dc.dataclass
 class LoggingConfig:
@@ -65,6 +79,9 @@ class LoggingConfig:
     """
 
     period: float = 0.01
+
+    def validate(self, field: str) -> None:
+        require_positive(f"{field}.period", self.period, "s", 0.01)
 
 
 @dc.dataclass
@@ -109,37 +126,76 @@ class Scenario:
     watchdog: WatchdogConfig = dc.field(default_factory=WatchdogConfig)
 
     def validate(self) -> None:
-        """Checks the fields that can be checked without building anything; raises
-        ConfigurationError naming the field, the value and what would be valid."""
-        if not (np.isfinite(self.simulation_duration) and self.simulation_duration > 0):
-            raise config_error("simulation_duration", self.simulation_duration,
-                               "must be a positive duration in s")
-        config = self.plant_config
-        if not config.time_step > 0:
-            raise config_error("plant_config.time_step", config.time_step,
-                               "must be positive (s): this project needs a discrete "
-                               "plant, e.g. 0.001")
-        if config.contact_model not in ("hydroelastic", "hydroelastic_with_fallback"):
-            raise config_error("plant_config.contact_model", config.contact_model,
-                               "must be 'hydroelastic' or 'hydroelastic_with_fallback' "
-                               "(the pad-table contact is hydroelastic)")
-        if config.discrete_contact_approximation not in ("sap", "similar", "lagged"):
-            raise config_error("plant_config.discrete_contact_approximation",
-                               config.discrete_contact_approximation,
-                               "must be one of 'sap', 'similar', 'lagged'")
+        """Checks every field, and every rule between fields, that can be checked
+        without building the arm's model; raises ConfigurationError naming the field,
+        the value and what would be valid. (What needs the model, such as joint counts
+        and limits, is checked by tjhic_drake.run.checks before anything runs.)"""
+        require_positive("simulation_duration", self.simulation_duration, "s")
+        if not self.desired_force < 0:
+            raise config_error(
+                "desired_force", self.desired_force, "must be negative: F_d is the force "
+                "the pad exerts on the surface along its outward normal "
+                "(task.force_direction), so pressing down is negative, e.g. -20 (a "
+                "positive value would pull away from the surface)")
+        plant = self.plant_config
+        h = require_positive("plant_config.time_step", plant.time_step, "s: this project "
+                             "needs a discrete plant", 0.001)
+        require_one_of("plant_config.contact_model", plant.contact_model,
+                       ("hydroelastic", "hydroelastic_with_fallback"))
+        require_one_of("plant_config.discrete_contact_approximation",
+                       plant.discrete_contact_approximation, ("sap", "similar", "lagged"))
         if not self.directives:
             raise config_error("directives", [], "must compose a scene (the arm, its "
                                "tool and the table); see models/surface_cleaning.dmd.yaml")
-        if self.visualization.publish_period <= 0:
-            raise config_error("visualization.publish_period",
-                               self.visualization.publish_period, "must be positive (s)")
-        self.surface.validate()
-        if not (np.isfinite(self.logging.period) and self.logging.period > 0):
-            raise config_error("logging.period", self.logging.period,
-                               "must be a positive period in s, e.g. 0.01")
+        self.station.validate("station")
+        require_vector("initial_position", self.initial_position,
+                       what="joint angles in rad (empty: the model's defaults)")
+        self.surface.validate("surface")
+        self.task.validate("task", self.desired_force)
+        breakpoints = [force for _, force in self.task.force_breakpoints]
+        if breakpoints and max(breakpoints) > 0:
+            raise config_error("task.force_breakpoints", self.task.force_breakpoints,
+                               "must not pull away from the surface: every F must be <= 0")
+        self.controller.validate("controller")
+        require_multiple("controller.control_period", self.controller.control_period, h,
+                         "plant_config.time_step")
+        require_multiple("station.force_sensor.sample_period",
+                         self.station.force_sensor.sample_period, h,
+                         "plant_config.time_step")
+        self.visualization.validate("visualization")
+        self.logging.validate("logging")
         for i, figure in enumerate(self.figures):
-            figure.validate(i)
-        self.watchdog.validate()
+            figure.validate(f"figures[{i}]")
+        self.watchdog.validate("watchdog")
+
+
+#: Fields that have moved, as (old path, new path or None if removed, why).
+MOVED_FIELDS = (
+    ("controller.force_sensor", "station.force_sensor",
+     "the wrist sensor is hardware, part of the station"),
+    ("station.force_sensor.noise_seed", None,
+     "it never had an effect: the noise's seed is fixed, so runs repeat exactly"),
+)
+
+
+def _check_moved_fields(data, where: str) -> None:
+    """A ConfigurationError for the first field of MOVED_FIELDS found in ``data`` (the
+    untyped YAML of a scenario)."""
+    if not isinstance(data, dict):
+        return
+    for old, new, why in MOVED_FIELDS:
+        node = data
+        for key in old.split("."):
+            node = node.get(key) if isinstance(node, dict) else None
+            if node is None:
+                break
+        else:
+            if new is None:
+                message = f"{old} ({where}): has been removed ({why}); delete it"
+            else:
+                message = (f"{old} ({where}): has moved to {new} ({why}); write it "
+                           f"there")
+            raise ConfigurationError(old, message)
 
 
 def load_scenario(
@@ -152,17 +208,26 @@ def load_scenario(
     then the fields in ``scenario_text`` (YAML) on top. Unknown or misspelled fields
     raise ConfigurationError."""
     scenario = schema()
+    scenario_text = scenario_text if scenario_text.strip() else "{}"
     try:
+        if filename is not None:
+            data = yaml_load(filename=str(filename))
+            _check_moved_fields(data.get(scenario_name, data) if scenario_name else data,
+                                str(filename))
+        _check_moved_fields(yaml_load(data=scenario_text), "--scenario_text")
         if filename is not None:
             scenario = yaml_load_typed(
                 schema=schema, filename=str(filename), child_name=scenario_name,
                 defaults=scenario)
         scenario = yaml_load_typed(schema=schema, data=scenario_text, defaults=scenario)
-    except (RuntimeError, ValueError, TypeError, AssertionError) as e:
+    except ConfigurationError:
+        raise
+    except (RuntimeError, ValueError, TypeError, AssertionError, OSError,
+            yaml.YAMLError) as e:
         where = f"{filename}" + (f" [{scenario_name}]" if scenario_name else "")
         raise ConfigurationError(
-            f"cannot read the scenario ({where}; --scenario_text {scenario_text!r}): "
-            f"{e}") from None
+            "scenario", f"cannot read the scenario ({where}; --scenario_text "
+            f"{scenario_text!r}): {e}") from None
     scenario.validate()
     return scenario
 
@@ -171,11 +236,16 @@ def apply_overrides(scenario, scenario_text: str):
     """A copy of ``scenario`` with the fields of ``scenario_text`` (YAML) on top, validated;
     nested fields merge, so successive overrides compose."""
     try:
+        _check_moved_fields(yaml_load(data=scenario_text), "overrides")
         scenario = yaml_load_typed(schema=type(scenario), data=scenario_text,
                                    defaults=scenario)
-    except (RuntimeError, ValueError, TypeError, AssertionError) as e:
+    except ConfigurationError:
+        raise
+    except (RuntimeError, ValueError, TypeError, AssertionError, OSError,
+            yaml.YAMLError) as e:
         raise ConfigurationError(
-            f"cannot apply the scenario overrides {scenario_text!r}: {e}") from None
+            "scenario", f"cannot apply the scenario overrides {scenario_text!r}: "
+            f"{e}") from None
     scenario.validate()
     return scenario
 

@@ -1,0 +1,140 @@
+"""The TJ-HIC controller: the paper's Fig. 1 as one Drake Diagram named "TJ-HIC".
+
+::
+
+                ┌──────────── kinematics (q, q̇, X, Z, J) ────────────┐
+                │                                                    ▼
+    estimated_state ──▶ FKM ── X, z ──▶ CTGM ── X_d, Ẋ_d, Ẍ_d, F_d, S ──▶ HICM ── X_r ──▶ ATJCM ── τ ──▶ saturation ──▶ actuation
+                         └── X, Ẋ ───────────────────────────────────────▶ ▲ ▲              ▲
+    measured_wrench (F_e) ─────────────────────────────────────────────────┘ │   CTGM ── Z_d ┘
+
+The controller sees only what a real arm's driver gives: the joint state and the wrist
+sensor's wrench (the station's ports). Inside are the paper's four modules, each its own
+LeafSystem named as in the paper (so ``GetGraphvizString()`` reads like Fig. 1), and
+Drake's Saturation at the actuators' effort limits. It runs unchanged on any arm with
+n ≥ 6 joints and r = n − 6 additional tasks (none for a 6-joint arm).
+
+Ports::
+
+    estimated_state (2n), measured_wrench (6: F_e, paper order [f; τ], in W about E)
+        ──▶ TJ-HIC ──▶ actuation (n, saturated)
+
+and, for loggers and monitors (read-only views of the modules' outputs): tau_command
+(n, before saturation), X (12), Xdot (6), z (r), sigma_min (1), X_d (12), Xdot_d (6),
+F_d (6), S (6), z_d (r), X_r (12), y_err (n).
+
+Timeline of one control tick (period T, a multiple of the plant's step h; for T = h):
+
+1. The plant steps from t_k to t_k + h with the torque held since the last tick, and
+   samples its outputs (the weld's reaction force over that step); in the same phase the
+   CTGM writes the desired values of t_k + h. (Both are unrestricted updates.)
+2. Then, seeing the new state q(t_k + h): the FKM computes the kinematics; the HICM
+   integrates eq. (5) over the next period with the sensor's new F_e; the ATJCM computes
+   τ from q(t_k + h) and the HICM's reference X_r, and holds it. (Discrete updates,
+   simultaneous among themselves.)
+
+So the torque applied over [t, t + T) is a function of the state at t, with no
+computational latency: an ideal sampled controller with zero-order hold. The ATJCM uses
+the reference X_r the HICM holds at that tick (computed from the previous tick's
+inputs), as in any cascade of sampled loops. Loggers sample at the start of a tick.
+"""
+
+import dataclasses as dc
+import typing
+
+import numpy as np
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Saturation
+
+from tjhic_drake.controller.additional_tasks import AdditionalTask, PostureTask
+from tjhic_drake.controller.arm_model import ArmModel, ControllerModelConfig
+from tjhic_drake.controller.atjcm import AtjcmConfig, AugmentedTransposeJacobianController
+from tjhic_drake.controller.ctgm import CartesianTrajectoryGenerator, TaskConfig
+from tjhic_drake.controller.fkm import ForwardKinematicsModule
+from tjhic_drake.controller.hicm import HicmConfig, HybridImpedanceModule
+from tjhic_drake.validation import require_positive
+
+
+@dc.dataclass
+class ControllerConfig:
+    """The TJ-HIC controller (scenario field ``controller``).
+
+    Attributes:
+        control_period: s, period T of the sampled controller (CTGM, HICM and ATJCM
+            updates); a whole multiple of the plant's time step.
+        hicm: desired impedance (Table 1).
+        atjcm: potential and gains of the inner loop.
+        additional_tasks: the r = n − 6 secondary tasks (default: the paper's posture task
+            q2 = 0).
+        controller_model: how the controller's model of the arm differs from the truth.
+    """
+
+    control_period: float = 0.001
+    hicm: HicmConfig = dc.field(default_factory=HicmConfig)
+    atjcm: AtjcmConfig = dc.field(default_factory=AtjcmConfig)
+    additional_tasks: typing.List[AdditionalTask] = dc.field(
+        default_factory=lambda: [PostureTask(joint=2, target=0.0)])
+    controller_model: ControllerModelConfig = dc.field(
+        default_factory=ControllerModelConfig)
+
+    def validate(self, field: str) -> None:
+        """Checks every field but the multiple of the plant step (Scenario.validate)."""
+        require_positive(f"{field}.control_period", self.control_period, "s", 0.001)
+        self.hicm.validate(f"{field}.hicm")
+        self.atjcm.validate(f"{field}.atjcm")
+        for i, task in enumerate(self.additional_tasks):
+            task.validate(f"{field}.additional_tasks[{i}]")
+        self.controller_model.validate(f"{field}.controller_model")
+
+
+#: The diagnostic outputs: exported name → (module, its output port).
+DIAGNOSTICS = {
+    "tau_command": ("ATJCM", "tau"), "y_err": ("ATJCM", "y_err"),
+    "X": ("FKM", "X"), "Xdot": ("FKM", "Xdot"), "z": ("FKM", "z"),
+    "sigma_min": ("FKM", "sigma_min"),
+    "X_d": ("CTGM", "X_d"), "Xdot_d": ("CTGM", "Xdot_d"), "F_d": ("CTGM", "F_d"),
+    "S": ("CTGM", "S"), "z_d": ("CTGM", "z_d"), "X_r": ("HICM", "X_r"),
+}
+
+
+def make_tjhic_controller(arm: ArmModel, config: ControllerConfig, task: TaskConfig,
+                          desired_force: float) -> Diagram:
+    """The TJ-HIC controller for ``arm`` (module docstring: ports and timeline).
+
+    Args:
+        arm: the controller's model of the arm (tjhic_drake.controller.make_arm_model).
+        config: gains, impedance, additional tasks, control period (validated).
+        task: the CTGM's desired path, force profile and selection (validated).
+        desired_force: N, F_d along task.force_direction.
+    """
+    T = config.control_period
+    builder = DiagramBuilder()
+    fkm = builder.AddNamedSystem("FKM", ForwardKinematicsModule(
+        arm.plant, arm.end_effector_frame, config.additional_tasks))
+    ctgm = builder.AddNamedSystem("CTGM", CartesianTrajectoryGenerator(
+        task, desired_force, [t.target for t in config.additional_tasks], T))
+    hicm = builder.AddNamedSystem("HICM", HybridImpedanceModule(config.hicm, T))
+    atjcm = builder.AddNamedSystem("ATJCM", AugmentedTransposeJacobianController(
+        arm.plant, config.atjcm, T, controller_context=arm.context))
+    saturation = builder.AddNamedSystem(
+        "torque_saturation", Saturation(-arm.effort_limits, arm.effort_limits))
+
+    builder.ExportInput(fkm.GetInputPort("state"), "estimated_state")
+    builder.ExportInput(hicm.GetInputPort("F_e"), "measured_wrench")
+    builder.Connect(fkm.GetOutputPort("kinematics"), atjcm.GetInputPort("kinematics"))
+    for name in ("X", "z"):
+        builder.Connect(fkm.GetOutputPort(name), ctgm.GetInputPort(name))
+    for name in ("X", "Xdot"):
+        builder.Connect(fkm.GetOutputPort(name), hicm.GetInputPort(name))
+    for name in ("X_d", "Xdot_d", "Xddot_d", "F_d", "S"):
+        builder.Connect(ctgm.GetOutputPort(name), hicm.GetInputPort(name))
+    builder.Connect(ctgm.GetOutputPort("z_d"), atjcm.GetInputPort("z_d"))
+    builder.Connect(hicm.GetOutputPort("X_r"), atjcm.GetInputPort("X_r"))
+    builder.Connect(atjcm.GetOutputPort("tau"), saturation.get_input_port())
+    builder.ExportOutput(saturation.get_output_port(), "actuation")
+    systems = {"FKM": fkm, "CTGM": ctgm, "HICM": hicm, "ATJCM": atjcm}
+    for exported, (module, port) in DIAGNOSTICS.items():
+        builder.ExportOutput(systems[module].GetOutputPort(port), exported)
+    diagram = builder.Build()
+    diagram.set_name("TJ-HIC")
+    return diagram

@@ -1,0 +1,73 @@
+"""The project's model files, and lookups in a plant by scoped name ("model::name").
+
+Everything loads offline from ``models/`` through ``models/package.xml``, so URLs
+``package://tjhic_drake/...`` resolve with no network. Shared by the station (the
+simulated hardware) and the controller's own model of the arm.
+"""
+
+from pathlib import Path
+
+from pydrake.multibody.parsing import ModelDirectives, Parser, ProcessModelDirectives
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import BodyIndex, Frame, FrameIndex, ModelInstanceIndex, RigidBody
+
+from tjhic_drake.errors import ConfigurationError, config_error
+
+#: The folder holding package.xml and every model the project ships.
+MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+
+
+def make_parser(plant: MultibodyPlant) -> Parser:
+    """A Parser whose package map knows ``package://tjhic_drake``."""
+    parser = Parser(plant)
+    parser.package_map().AddPackageXml(str(MODELS_DIR / "package.xml"))
+    return parser
+
+
+def process_directives(directives: list, plant: MultibodyPlant, parser: Parser) -> None:
+    """Drake's ProcessModelDirectives, with its errors (a missing file, a bad URL, a
+    model that does not parse) told as an error of the scenario field ``directives``."""
+    try:
+        ProcessModelDirectives(ModelDirectives(directives=directives), plant, parser)
+    except RuntimeError as e:
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise config_error("directives", "(model directives)",
+                           f"Drake could not build the scene: {first[:300]}") from None
+
+
+def find_model_instance(plant: MultibodyPlant, name: str, field: str) -> ModelInstanceIndex:
+    """The model instance ``name`` of ``plant``."""
+    if plant.HasModelInstanceNamed(name):
+        return plant.GetModelInstanceByName(name)
+    names = sorted(plant.GetModelInstanceName(ModelInstanceIndex(i))
+                   for i in range(plant.num_model_instances()))
+    raise ConfigurationError(field, f"{field} = '{name}': no such model in the scene; "
+                             f"models there are: {', '.join(names)}")
+
+
+def find_frame(plant: MultibodyPlant, scoped: str, field: str) -> Frame:
+    """The frame ``scoped`` ("model::frame", or "frame" if unique) of ``plant``."""
+    model, _, name = scoped.rpartition("::")
+    try:
+        if model:
+            return plant.GetFrameByName(name, plant.GetModelInstanceByName(model))
+        return plant.GetFrameByName(name)
+    except RuntimeError:
+        names = sorted(plant.get_frame(FrameIndex(i)).scoped_name().get_full()
+                       for i in range(plant.num_frames()))
+        raise ConfigurationError(field, f"{field} = '{scoped}': no such frame in the "
+                                 f"plant; frames there are: {', '.join(names)}") from None
+
+
+def find_body(plant: MultibodyPlant, scoped: str, field: str) -> RigidBody:
+    """The body ``scoped`` ("model::body", or "body" if unique) of ``plant``."""
+    model, _, name = scoped.rpartition("::")
+    try:
+        if model:
+            return plant.GetBodyByName(name, plant.GetModelInstanceByName(model))
+        return plant.GetBodyByName(name)
+    except RuntimeError:
+        names = sorted(plant.get_body(BodyIndex(i)).scoped_name().get_full()
+                       for i in range(plant.num_bodies()))
+        raise ConfigurationError(field, f"{field} = '{scoped}': no such body in the "
+                                 f"plant; bodies there are: {', '.join(names)}") from None

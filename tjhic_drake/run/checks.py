@@ -1,0 +1,184 @@
+"""The checks of a scenario that need the arm's model, made once it is parsed and before
+anything is built or runs.
+
+Loading a scenario has already checked every field on its own (tjhic_drake.run.scenario);
+what is left needs the model: names of models, frames and bodies, joint counts (every
+per-joint or per-task list has one entry per joint or task coordinate), joint limits,
+the desired path against the arm's start and reach, and the rank of the augmented
+Jacobian at the start. They run on the controller's model of the arm, which is built
+from the same model directives as the station. Each failure is a ConfigurationError
+naming the field.
+"""
+
+import numpy as np
+from pydrake.math import RollPitchYaw, RotationMatrix
+
+from tjhic_drake.controller import ArmModel
+from tjhic_drake.controller.additional_tasks import FramePositionTask, PostureTask
+from tjhic_drake.controller.fkm import ForwardKinematicsModule
+from tjhic_drake.errors import config_error
+from tjhic_drake.models import find_body, find_frame, find_model_instance
+from tjhic_drake.station.make_station import find_weld_joint
+from tjhic_drake.task_space import TASK_DIM, pose_parts, rotation_log
+
+#: How far the first waypoint may be from the arm's start pose.
+START_POSITION_TOLERANCE = 1e-3   # m
+START_ORIENTATION_TOLERANCE = 1e-2  # rad
+#: Smallest acceptable σ_min of the augmented Jacobian at the start.
+MIN_START_SIGMA = 1e-3
+
+
+def check_scenario_against_arm(scenario, arm: ArmModel) -> None:
+    """Every model-dependent rule of the module docstring; raises ConfigurationError."""
+    n = _check_arm(scenario, arm)
+    q0 = _check_initial_position(scenario, arm, n)
+    _check_per_joint_lists(scenario, arm, n)
+    _check_start(scenario, arm, q0)
+
+
+def _check_arm(scenario, arm: ArmModel) -> int:
+    plant, station = arm.plant, scenario.station
+    robot = find_model_instance(plant, station.robot_model, "station.robot_model")
+    n = plant.num_velocities(robot)
+    if plant.num_velocities() != n:
+        raise config_error("directives", station.robot_model,
+                           f"the scene has {plant.num_velocities()} degrees of freedom but "
+                           f"the arm only {n}: weld every other model (the tool, the table)")
+    if plant.num_positions() != n:
+        raise config_error("station.robot_model", station.robot_model,
+                           "must be welded to the world: its base is floating "
+                           f"({plant.num_positions()} positions, {n} velocities); add an "
+                           "add_weld directive from world to its base link")
+    if n < TASK_DIM:
+        raise config_error("station.robot_model", station.robot_model,
+                           f"has {n} joints: the task space has 6 coordinates, so TJ-HIC "
+                           "needs an arm with n >= 6")
+    B = plant.MakeActuationMatrix()
+    if B.shape != (n, n) or not np.array_equal(B, np.eye(n)):
+        raise config_error("station.robot_model", station.robot_model,
+                           f"must have one actuator per joint, in joint order ({B.shape[1]} "
+                           f"actuators for {n} joints)")
+    for field in ("pad_body", "table_body"):
+        find_body(plant, getattr(station, field), f"station.{field}")
+    sensor_frame = find_frame(plant, station.sensor_child_frame, "station.sensor_child_frame")
+    tool = find_weld_joint(plant, sensor_frame).child_body()
+    if arm.end_effector_frame.body().index() != tool.index():
+        raise config_error("station.end_effector_frame", station.end_effector_frame,
+                           f"must be on the tool the wrist sensor carries ("
+                           f"'{tool.scoped_name().get_full()}')")
+    return n
+
+
+def _check_initial_position(scenario, arm: ArmModel, n: int) -> np.ndarray:
+    plant = arm.plant
+    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    if not scenario.initial_position:
+        return plant.GetDefaultPositions()
+    q0 = np.asarray(scenario.initial_position, dtype=float)
+    if q0.shape != (n,):
+        raise config_error("initial_position", scenario.initial_position,
+                           f"must be {n} finite joint angles in rad (one per joint of "
+                           f"'{scenario.station.robot_model}')")
+    outside = np.flatnonzero((q0 < lower) | (q0 > upper))
+    if outside.size:
+        j = int(outside[0])
+        raise config_error("initial_position", scenario.initial_position,
+                           f"joint {j + 1} is at {q0[j]:.4f} rad, outside its limits "
+                           f"[{lower[j]:.4f}, {upper[j]:.4f}] rad")
+    return q0
+
+
+def _check_per_joint_lists(scenario, arm: ArmModel, n: int) -> None:
+    controller = scenario.controller
+    tasks = controller.additional_tasks
+    if len(tasks) != n - TASK_DIM:
+        raise config_error(
+            "controller.additional_tasks", tasks,
+            f"must hold n − 6 = {n - TASK_DIM} task(s) for this {n}-joint arm so that the "
+            "augmented Jacobian is square (eq. 11)")
+    for i, task in enumerate(tasks):
+        field = f"controller.additional_tasks[{i}]"
+        if isinstance(task, PostureTask) and not 1 <= task.joint <= n:
+            raise config_error(f"{field}.joint", task.joint,
+                               f"must be a joint number from 1 to {n}")
+        if isinstance(task, FramePositionTask):
+            find_frame(arm.plant, task.frame, f"{field}.frame")
+    for name in ("K_p", "sigma", "K_v"):
+        value = getattr(controller.atjcm, name)
+        if len(value) != n:
+            what = ("one per joint" if name == "K_v" else
+                    f"x y z, three orientation, then {n - TASK_DIM} additional task(s)")
+            raise config_error(f"controller.atjcm.{name}", value,
+                               f"must have {n} entries ({what})")
+    friction = scenario.station.joint_friction
+    for name in ("coulomb", "viscous"):
+        value = getattr(friction, name)
+        if value and len(value) != n:
+            raise config_error(f"station.joint_friction.{name}", value,
+                               f"must be empty or {n} numbers >= 0, one per joint")
+
+
+def _check_start(scenario, arm: ArmModel, q0: np.ndarray) -> None:
+    """The first waypoint must be the arm's start pose (the paper's warning, §II.1.2);
+    every waypoint must be within the arm's reach; the augmented Jacobian must have full
+    rank at the start."""
+    plant = arm.plant
+    n = plant.num_velocities()
+    fkm = ForwardKinematicsModule(plant, arm.end_effector_frame,
+                                  scenario.controller.additional_tasks)
+    fkm_context = fkm.CreateDefaultContext()
+    fkm.GetInputPort("state").FixValue(fkm_context, np.concatenate((q0, np.zeros(n))))
+    p_start, R_start = pose_parts(fkm.GetOutputPort("X").Eval(fkm_context))
+    sigma = fkm.GetOutputPort("sigma_min").Eval(fkm_context)[0]
+    if sigma < MIN_START_SIGMA:
+        raise config_error(
+            "controller.additional_tasks", scenario.controller.additional_tasks,
+            f"make the augmented Jacobian [J_e; J_c] singular at the start posture "
+            f"(σ_min = {sigma:.2e} < {MIN_START_SIGMA}): configuration control needs it "
+            "full rank (eq. 11); choose another task or another initial_position")
+    first = scenario.task.waypoints[0]
+    if first.position is not None:
+        gap = np.linalg.norm(np.asarray(first.position) - p_start)
+        if gap > START_POSITION_TOLERANCE:
+            raise config_error(
+                "task.waypoints[0].position", first.position,
+                f"is {1000 * gap:.1f} mm from where the arm starts "
+                f"({np.round(p_start, 4).tolist()} m, the forward kinematics of "
+                "initial_position): the arm would jump at start (paper §II.1.2). Leave "
+                "position out of the first waypoint to start where the arm is")
+    if first.rpy_deg is not None:
+        R = RotationMatrix(RollPitchYaw(np.radians(first.rpy_deg))).matrix()
+        angle = np.linalg.norm(rotation_log(R @ R_start.T))
+        if angle > START_ORIENTATION_TOLERANCE:
+            rpy = np.degrees(RollPitchYaw(RotationMatrix(R_start)).vector())
+            raise config_error(
+                "task.waypoints[0].rpy_deg", first.rpy_deg,
+                f"is {angle:.3f} rad from the arm's start orientation (rpy "
+                f"{np.round(rpy, 2).tolist()} deg): the arm would jump at start. Leave "
+                "rpy_deg out of the first waypoint to start where the arm is")
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q0)
+    centre, radius = reach_sphere(plant, context, arm.end_effector_frame)
+    for i, w in enumerate(scenario.task.waypoints):
+        p = (np.asarray(w.position, dtype=float) if w.position is not None
+             else p_start + np.asarray(w.offset, dtype=float))
+        distance = np.linalg.norm(p - centre)
+        if distance > radius:
+            raise config_error(
+                f"task.waypoints[{i}]", {k: v for k, v in vars(w).items() if v is not None},
+                f"puts the end-effector at {np.round(p, 3).tolist()} m, "
+                f"{distance:.3f} m from the shoulder: beyond the arm's reach "
+                f"({radius:.3f} m at most)")
+
+
+def reach_sphere(plant, context, tool_frame) -> tuple[np.ndarray, float]:
+    """(centre, radius) of a sphere the tool point can never leave: centred on the origin
+    of the second joint (the shoulder), radius the sum of the distances between the
+    origins of the following joints and the tool point, which the links keep fixed."""
+    joints = [plant.get_joint(i) for i in plant.GetJointIndices()
+              if plant.get_joint(i).num_velocities() > 0]
+    points = [j.frame_on_child().CalcPoseInWorld(context).translation()
+              for j in joints[1:]]
+    points.append(tool_frame.CalcPoseInWorld(context).translation())
+    radius = sum(np.linalg.norm(b - a) for a, b in zip(points, points[1:]))
+    return points[0], float(radius)

@@ -1,0 +1,174 @@
+"""The simulated hardware station: the arm with its wrist sensor and eraser pad, and the
+table, as one Drake Diagram named "station".
+
+Like the manipulation course's hardware station, it holds what a real robot's driver
+would hide, and exports only the ports such a driver would have. A controller sees the
+arm through them and through nothing else.
+
+Frames (monogram notation, used throughout the package):
+    W  world, z up.
+    E  the tool centre point (``station.end_effector_frame``, by default
+       ``eraser_pad::pad_contact``): centre of the pad's working face, z along the face's
+       outward normal (pointing into the surface when pressing).
+    S  the sensing plane of the wrist force/torque sensor (``station.sensor_child_frame``);
+       the weld joint flange → S carries the sensor's reaction force.
+
+Inside: the MultibodyPlant and SceneGraph of the scenario's model directives (resolved
+through ``models/package.xml``, offline), the surface's contact properties, the arm's
+initial joint positions, unmodeled joint friction (``station.joint_friction``), and the
+wrist sensor (``station.force_sensor``): WristForceSensor on the true plant, then
+bias + noise (Drake's ConstantVectorSource, RandomSource, Gain, Adder) and Drake's
+FirstOrderLowPassFilter, discretized exactly at the sensor's sample period.
+
+Ports (``<arm>`` is ``station.robot_model``, e.g. ``rediestro``)::
+
+    <arm>.actuation (n) ──▶ station ──▶ <arm>.state_estimated (2n)
+                                        <arm>.position_measured (n)
+                                        <arm>.velocity_estimated (n)
+                                        wrist_sensor.wrench (6: F_e = [f; τ], W, about E)
+                                        contact_results, query_object, body_poses
+"""
+
+import numpy as np
+from pydrake.multibody.parsing import FlattenModelDirectives, ModelDirectives
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.multibody.tree import Frame, Joint
+from pydrake.systems.analysis import DiscreteTimeApproximation
+from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
+from pydrake.systems.primitives import (
+    Adder,
+    ConstantVectorSource,
+    Demultiplexer,
+    FirstOrderLowPassFilter,
+    Gain,
+    RandomSource,
+)
+from pydrake.common import RandomDistribution
+
+from tjhic_drake.errors import config_error
+from tjhic_drake.models import find_body, find_frame, make_parser, process_directives
+from tjhic_drake.station.contact_model import apply_surface_config
+from tjhic_drake.station.joint_friction import JointFriction
+from tjhic_drake.station.station_config import StationConfig
+from tjhic_drake.station.wrist_force_sensor import ForceSensorConfig, WristForceSensor
+from tjhic_drake.task_space import TASK_DIM
+
+#: Name of the exported sensor port.
+WRENCH_PORT = "wrist_sensor.wrench"
+
+
+def find_weld_joint(plant: MultibodyPlant, child_frame: Frame) -> Joint:
+    """The weld joint whose child body is ``child_frame``'s body."""
+    body = child_frame.body()
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.child_body().index() == body.index() and joint.num_velocities() == 0:
+            return joint
+    raise config_error(
+        "station.sensor_child_frame", child_frame.scoped_name().get_full(),
+        "is not welded to anything: the sensor reading is the reaction force of the weld "
+        "that attaches the tool to the arm; add an add_weld directive whose child is it")
+
+
+def shifted_directives(directives: list, table_model: str, height_offset: float,
+                       package_map) -> list:
+    """``directives`` with the weld of ``table_model`` moved up by ``height_offset``
+    metres (SurfaceConfig.height_offset); included files are flattened first (Drake's
+    FlattenModelDirectives) so the weld can be found wherever it is written."""
+    if height_offset == 0.0:
+        return directives
+    directives = FlattenModelDirectives(ModelDirectives(directives=directives),
+                                        package_map).directives
+    for directive in directives:
+        weld = directive.add_weld
+        if weld is not None and weld.child.startswith(table_model + "::"):
+            translation = np.array(weld.X_PC.translation, dtype=float)
+            translation[2] += height_offset
+            weld.X_PC.translation = translation
+            return directives
+    raise config_error("surface.height_offset", height_offset,
+                       f"needs an add_weld directive placing '{table_model}', "
+                       "and the directives have none")
+
+
+def make_station(scenario) -> Diagram:
+    """The station of ``scenario`` (a validated tjhic_drake.run.scenario.Scenario): the
+    Diagram "station" with the ports of the module docstring. Its plant is its subsystem
+    "plant" (``station.GetSubsystemByName("plant")``)."""
+    config: StationConfig = scenario.station
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
+    parser = make_parser(plant)
+    table_model = config.table_body.rpartition("::")[0]
+    directives = shifted_directives(scenario.directives, table_model,
+                                    scenario.surface.height_offset, parser.package_map())
+    process_directives(directives, plant, parser)
+    pad_body = find_body(plant, config.pad_body, "station.pad_body")
+    table_body = find_body(plant, config.table_body, "station.table_body")
+    apply_surface_config(plant, scene_graph, pad_body, table_body, scenario.surface)
+    plant.Finalize()
+    robot = plant.GetModelInstanceByName(config.robot_model)
+    n = plant.num_velocities(robot)
+    if scenario.initial_position:
+        plant.SetDefaultPositions(robot, np.asarray(scenario.initial_position))
+    arm = config.robot_model
+
+    builder.ExportInput(plant.get_actuation_input_port(robot), f"{arm}.actuation")
+    builder.ExportOutput(plant.get_state_output_port(robot), f"{arm}.state_estimated")
+    split = builder.AddNamedSystem("state_split", Demultiplexer([n, n]))
+    builder.Connect(plant.get_state_output_port(robot), split.get_input_port())
+    builder.ExportOutput(split.get_output_port(0), f"{arm}.position_measured")
+    builder.ExportOutput(split.get_output_port(1), f"{arm}.velocity_estimated")
+    if config.joint_friction.enabled:
+        friction = builder.AddNamedSystem("joint_friction", JointFriction(
+            n, config.joint_friction))
+        builder.Connect(plant.get_state_output_port(robot), friction.get_input_port())
+        builder.Connect(friction.get_output_port(),
+                        plant.get_applied_generalized_force_input_port())
+    wrench = _add_wrist_sensor(builder, plant, config)
+    builder.ExportOutput(wrench, WRENCH_PORT)
+    builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
+    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+    builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+    station = builder.Build()
+    station.set_name("station")
+    return station
+
+
+def _add_wrist_sensor(builder: DiagramBuilder, plant: MultibodyPlant,
+                      config: StationConfig) -> OutputPort:
+    """WristForceSensor on the true plant, then bias, noise and filter; the F_e port."""
+    sensor_config: ForceSensorConfig = config.force_sensor
+    end_effector = find_frame(plant, config.end_effector_frame, "station.end_effector_frame")
+    sensor_frame = find_frame(plant, config.sensor_child_frame, "station.sensor_child_frame")
+    sensor = builder.AddNamedSystem("wrist_sensor", WristForceSensor(
+        plant, find_weld_joint(plant, sensor_frame), end_effector,
+        sensor_config.compensate_weight))
+    builder.Connect(plant.get_reaction_forces_output_port(),
+                    sensor.GetInputPort("reaction_forces"))
+    builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
+    F_e = sensor.GetOutputPort("F_e")
+    T = sensor_config.sample_period
+    terms = [F_e]
+    if sensor_config.has_bias:
+        bias = builder.AddNamedSystem("sensor_bias", ConstantVectorSource(
+            np.asarray(sensor_config.bias, dtype=float)))
+        terms.append(bias.get_output_port())
+    if sensor_config.has_noise:
+        noise = builder.AddNamedSystem("sensor_noise", RandomSource(
+            RandomDistribution.kGaussian, TASK_DIM, T))
+        scale = builder.AddNamedSystem("sensor_noise_std", Gain(
+            np.asarray(sensor_config.noise_std, dtype=float)))
+        builder.Connect(noise.get_output_port(), scale.get_input_port())
+        terms.append(scale.get_output_port())
+    if len(terms) > 1:
+        adder = builder.AddNamedSystem("sensor_sum", Adder(len(terms), TASK_DIM))
+        for i, term in enumerate(terms):
+            builder.Connect(term, adder.get_input_port(i))
+        F_e = adder.get_output_port()
+    if sensor_config.filter_time_constant > 0:
+        lowpass = builder.AddNamedSystem("sensor_filter", DiscreteTimeApproximation(
+            FirstOrderLowPassFilter(sensor_config.filter_time_constant, TASK_DIM), T))
+        builder.Connect(F_e, lowpass.get_input_port())
+        F_e = lowpass.get_output_port()
+    return F_e

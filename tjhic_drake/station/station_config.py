@@ -1,0 +1,43 @@
+"""What the station is built from (scenario field ``station``)."""
+
+import dataclasses as dc
+
+from tjhic_drake.errors import config_error
+from tjhic_drake.station.joint_friction import JointFrictionConfig
+from tjhic_drake.station.wrist_force_sensor import ForceSensorConfig
+
+
+@dc.dataclass
+class StationConfig:
+    """Which parts of the scene play which role, and the hardware's own models.
+
+    Attributes:
+        robot_model: model instance name of the arm; its actuated joints, in order, are the
+            controlled joints q.
+        end_effector_frame: scoped name of the tool centre point frame E.
+        sensor_child_frame: scoped name of the frame welded to the arm's flange whose weld
+            joint carries the force/torque sensor reading (child side = the tool).
+        pad_body: scoped name of the body with the compliant pad geometry.
+        table_body: scoped name of the body with the rigid surface geometry.
+        force_sensor: the wrist sensor model (weight compensation, filter, noise, bias).
+        joint_friction: unmodeled friction added to the simulated arm's joints (the
+            controller does not know about it); empty by default.
+    """
+
+    robot_model: str = "rediestro"
+    end_effector_frame: str = "eraser_pad::pad_contact"
+    sensor_child_frame: str = "eraser_pad::pad_mount"
+    pad_body: str = "eraser_pad::pad"
+    table_body: str = "table::table_top"
+    force_sensor: ForceSensorConfig = dc.field(default_factory=ForceSensorConfig)
+    joint_friction: JointFrictionConfig = dc.field(default_factory=JointFrictionConfig)
+
+    def validate(self, field: str) -> None:
+        """Checks every field; the names are looked up in the model once it is built."""
+        for name in ("robot_model", "end_effector_frame", "sensor_child_frame",
+                     "pad_body", "table_body"):
+            if not getattr(self, name):
+                raise config_error(f"{field}.{name}", getattr(self, name),
+                                   "must name a part of the scene")
+        self.force_sensor.validate(f"{field}.force_sensor")
+        self.joint_friction.validate(f"{field}.joint_friction")
