@@ -1,8 +1,9 @@
-"""Tests of tests/browser.py: it opens Meshcat.StaticHtml() pages in headless
+"""Tests of tests/meshcat_browser.py: it opens Meshcat.StaticHtml() pages in headless
 Chromium and reports what really loaded.
 
 The pages come from a pad pressing a table (PressRig): one written after a 2 s
-recording at 32 fps, one written WITHOUT recording (a single forced publish).
+recording at 32 fps, one written WITHOUT recording (a single forced publish), one
+with a corrupt command, and the recording again after ``SetCameraPose``.
 These tests FAIL -- never skip -- if chromium/chromedriver are missing; install
 the Debian packages `chromium` and `chromium-driver` (.ci/run does).
 """
@@ -10,14 +11,15 @@ the Debian packages `chromium` and `chromium-driver` (.ci/run does).
 import base64
 import re
 
+import numpy as np
 import pytest
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
 
-from browser import (BrowserUnavailable, HeadlessChromium, find_chromedriver,
-                     find_chromium, inspect_meshcat_recording)
+from meshcat_browser import (BrowserUnavailable, find_chromedriver, find_chromium,
+                             inspect_meshcat_recording, start_chromium)
+from tjhic_drake.run.scenario import Scenario
 from tjhic_drake.station.contact_model import SurfaceConfig
 from tjhic_drake.station.press_rig import PressRig
-from tjhic_drake.run.scenario import Scenario
 
 FPS = 32
 DURATION_S = 2.0
@@ -28,11 +30,13 @@ DURATION_TOLERANCE_S = 1.0 / FPS
 TABLE = "/drake/visualizer/table"
 PAD = "/drake/visualizer/eraser_pad"
 MISSING = "/drake/visualizer/rediestro"  # not in the press-rig scene
+CAMERA_IN_WORLD = [2.0, 1.0, 1.5]  # m, Drake's z-up world frame
+TARGET_IN_WORLD = [0.3, 0.0, 0.2]
 
 
 @pytest.fixture(scope="module")
 def pages(tmp_path_factory):
-    """{"recorded", "static", "corrupt"}: paths of StaticHtml pages."""
+    """{"recorded", "static", "corrupt", "camera"}: paths of StaticHtml pages."""
     directory = tmp_path_factory.mktemp("meshcat_pages")
     meshcat = Meshcat()
     rig = PressRig(SurfaceConfig(), Scenario().plant_config)
@@ -55,7 +59,10 @@ def pages(tmp_path_factory):
     garbage = base64.b64encode(b"\xc1" * 16).decode()  # 0xc1: never-used msgpack byte
     corrupt = directory / "corrupt.html"
     corrupt.write_text(text[:match.start(1)] + garbage + text[match.end(1):])
-    return {"recorded": recorded, "static": static, "corrupt": corrupt}
+    meshcat.SetCameraPose(camera_in_world=CAMERA_IN_WORLD, target_in_world=TARGET_IN_WORLD)
+    camera = directory / "camera.html"
+    camera.write_text(meshcat.StaticHtml())
+    return {"recorded": recorded, "static": static, "corrupt": corrupt, "camera": camera}
 
 
 class _Reports:
@@ -71,14 +78,14 @@ class _Reports:
     def __call__(self, name):
         if name not in self.cache:
             if self.browser is None:
-                self.browser = HeadlessChromium().__enter__()
+                self.browser = start_chromium()
             self.cache[name] = inspect_meshcat_recording(
                 self.pages[name], [TABLE, PAD, MISSING], timeout_s=30, browser=self.browser)
         return self.cache[name]
 
     def close(self):
         if self.browser is not None:
-            self.browser.close()
+            self.browser.quit()
 
 
 @pytest.fixture(scope="module")
@@ -97,7 +104,7 @@ def test_browser_binaries_are_installed():
 
 def test_missing_chromedriver_is_a_clear_error():
     with pytest.raises(BrowserUnavailable, match="chromium-driver"):
-        with HeadlessChromium(chromedriver="/nonexistent/chromedriver"):
+        with start_chromium(chromedriver="/nonexistent/chromedriver"):
             pass
 
 
@@ -146,3 +153,23 @@ def test_corrupt_command_is_reported_not_loaded(report):
     assert r["settled"], r
     assert not r["scene_loaded"], r
     assert r["console_errors"], r
+
+
+def test_camera_set_in_python_is_the_viewer_camera(report):
+    r = report("camera")
+    assert r["scene_loaded"], r
+    assert r["camera_position"] == pytest.approx(CAMERA_IN_WORLD, abs=1e-3), r
+    assert r["camera_target"] == pytest.approx(TARGET_IN_WORLD, abs=1e-3), r
+
+
+def test_page_without_camera_pose_has_the_default_camera(report):
+    # Measured: Drake's page puts the camera at (0, -3, 1) m looking at the origin.
+    for name in ("static", "recorded"):
+        r = report(name)
+        assert r["scene_loaded"], r
+        position, target = np.array(r["camera_position"]), np.array(r["camera_target"])
+        assert np.all(np.isfinite(position)) and np.all(np.isfinite(target)), r
+        assert np.linalg.norm(position - CAMERA_IN_WORLD) > 0.1, r["camera_position"]
+        assert np.linalg.norm(target - TARGET_IN_WORLD) > 0.1, r["camera_target"]
+    assert report("static")["camera_position"] == report("recorded")["camera_position"]
+    assert report("static")["camera_target"] == report("recorded")["camera_target"]

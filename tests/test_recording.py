@@ -5,7 +5,7 @@ import io
 
 import pytest
 
-from browser import inspect_meshcat_recording
+from meshcat_browser import inspect_meshcat_recording
 from tjhic_drake.run.cli import DIAGRAMS_DIR
 from tjhic_drake.run.execute import execute_run
 from tjhic_drake.run.scenario import load_scenario
