@@ -3,12 +3,15 @@ is in the scene, the contact forces are drawn, and the animation spans the run."
 
 import io
 
+import numpy as np
 import pytest
 
 from meshcat_browser import inspect_meshcat_recording
 from tjhic_drake.run.cli import DIAGRAMS_DIR
 from tjhic_drake.run.execute import execute_run
 from tjhic_drake.run.scenario import load_scenario
+from tjhic_drake.run.visualization import camera_pose
+from tjhic_drake.station import make_station
 
 DURATION = 4.0  # s; the sliding experiment touches the table at about 2 s
 
@@ -36,6 +39,16 @@ def test_recording_plays_the_run_in_a_browser(recording):
     assert report["console_errors"] == [], report["console_errors"]
     missing = [path for path, found in report["found_paths"].items() if not found]
     assert missing == [], missing
+    # The camera is framed on the scene (visualization.camera_pose), not Meshcat's
+    # default (0, −3, 1) m looking at the origin: the page shows it where it was set, and
+    # both the arm's base and the table's centre are within 30° of the view axis.
+    camera, target = camera_pose(make_station(scenario).GetSubsystemByName("plant"))
+    np.testing.assert_allclose(report["camera_position"], camera, atol=1e-3)
+    np.testing.assert_allclose(report["camera_target"], target, atol=1e-3)
+    axis = (target - camera) / np.linalg.norm(target - camera)
+    for point in ([0.0, 0.0, 0.0], [0.45, 0.0, 0.07]):
+        ray = (np.asarray(point) - camera) / np.linalg.norm(np.asarray(point) - camera)
+        assert np.degrees(np.arccos(ray @ axis)) < 30.0, point
     # The animation is the last thing the page sets, but for the camera's target.
     assert [c for c in report["commands"] if c != "set_target"][-1] == "set_animation"
     # One clip per moving object; the animation covers the whole run, to one frame.

@@ -6,7 +6,7 @@ the station's ``query_object`` and ``contact_results`` ports, and
 ``Meshcat.StartRecording`` stores every frame they send into an animation, which
 ``Meshcat.StaticHtml`` embeds, with the viewer itself, in one file that plays in a
 browser with no server and no network. The camera starts framed on the scene's bodies
-(the arm and the table), not on the whole floor.
+(the arm and the table), not on the whole floor, and the floor grid is hidden.
 """
 
 import dataclasses as dc
@@ -52,7 +52,7 @@ class Visualization:
 
 def camera_pose(plant: MultibodyPlant) -> tuple[np.ndarray, np.ndarray]:
     """(camera position, target) in W framing every body of ``plant`` at its default
-    pose: the target is the centre of the bodies' bounding box, the camera 2.2 times its
+    pose: the target is the centre of the bodies' bounding box, the camera 2.7 times its
     half-diagonal (at least 0.5 m) away along CAMERA_DIRECTION."""
     context = plant.CreateDefaultContext()
     points = np.array([plant.EvalBodyPoseInWorld(context, plant.get_body(BodyIndex(i)))
@@ -60,7 +60,7 @@ def camera_pose(plant: MultibodyPlant) -> tuple[np.ndarray, np.ndarray]:
     low, high = points.min(axis=0), points.max(axis=0)
     target = 0.5 * (low + high)
     radius = max(0.5, 0.5 * float(np.linalg.norm(high - low)))
-    return target + 2.2 * radius * CAMERA_DIRECTION, target
+    return target + 2.7 * radius * CAMERA_DIRECTION, target
 
 
 def add_visualization(builder: DiagramBuilder, station: Diagram, options
@@ -72,6 +72,7 @@ def add_visualization(builder: DiagramBuilder, station: Diagram, options
     meshcat = Meshcat()
     camera, target = camera_pose(station.GetSubsystemByName("plant"))
     meshcat.SetCameraPose(camera, target)
+    meshcat.SetProperty("/Grid", "visible", False)  # the table is the floor here
     illustration = MeshcatVisualizer.AddToBuilder(
         builder, station.GetOutputPort("query_object"), meshcat,
         MeshcatVisualizerParams(role=Role.kIllustration,
