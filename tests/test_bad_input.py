@@ -1,4 +1,4 @@
-"""Bad input gets one clear, named error before anything runs (issue: reliability).
+"""Bad input gets one clear, named error before anything runs.
 
 Each case runs a diagram script's entry point in-process with a bad --scenario_text (or
 --out) and checks: exit status 2, one message on stderr naming the field, the bad value

@@ -24,7 +24,7 @@ FORCES = [2.0, 5.0, 10.0, 20.0, 30.0, 40.0]
     (10000.0, TABLE_URL), (20000.0, TABLE_URL), (10000.0, BOX_TABLE_URL)])
 def test_pad_stiffness_from_static_presses(stiffness, table_url):
     """Press at 2-40 N, fit force against penetration: the slope and every secant F/δ
-    are within 10 % of the configured stiffness (issue: 10000 N/m within 10 %), on the
+    are within 10 % of the configured stiffness (10000 N/m within 10 %), on the
     main scene's plane contact and on the finite box table."""
     rig = PressRig(SurfaceConfig(stiffness=stiffness), Scenario().plant_config,
                    table_url=table_url)

@@ -21,7 +21,8 @@ def plant(controller_model):
 
 
 def evaluate(dut, q, v):
-    """Every vector output, and checks that the kinematics port holds the same values."""
+    """Every vector output, and the kinematics port's J_aug = [J_e; J_c] (flattened
+    row-major), checking that the kinematics port holds the vector outputs' values."""
     context = dut.CreateDefaultContext()
     dut.GetInputPort("state").FixValue(context, np.concatenate((q, v)))
     out = {dut.get_output_port(i).get_name(): dut.get_output_port(i).Eval(context)
@@ -29,7 +30,9 @@ def evaluate(dut, q, v):
     kin = dut.GetOutputPort("kinematics").Eval(context)
     for name in ("X", "Xdot", "z"):
         np.testing.assert_array_equal(getattr(kin, name), out[name])
-    np.testing.assert_array_equal(kin.J_aug.reshape(-1), out["J_aug"])
+    out["J_aug"] = kin.J_aug.reshape(-1).copy()
+    out["J_e"] = kin.J_aug[:6].reshape(-1).copy()
+    out["J_c"] = kin.J_aug[6:].reshape(-1).copy()
     np.testing.assert_array_equal(kin.q, q)
     np.testing.assert_array_equal(kin.v, v)
     return out
@@ -60,7 +63,10 @@ def test_port_sizes(plant):
     assert dut.get_output_port(0).get_name() == "kinematics"
     sizes = {dut.get_output_port(i).get_name(): dut.get_output_port(i).size()
              for i in range(1, dut.num_output_ports())}
-    assert sizes == dict(X=12, Xdot=6, J_e=42, z=1, J_c=7, J_aug=49, sigma_min=1)
+    assert sizes == dict(X=12, Xdot=6, z=1, sigma_min=1)
+    context = dut.CreateDefaultContext()
+    dut.GetInputPort("state").FixValue(context, np.zeros(14))
+    assert dut.GetOutputPort("kinematics").Eval(context).J_aug.shape == (7, 7)
 
 
 @pytest.mark.parametrize("frame_name", [EE, "rediestro::flange"])

@@ -40,7 +40,7 @@ def test_port_sizes():
     sizes = {dut.get_input_port(i).get_name(): dut.get_input_port(i).size()
              for i in range(dut.num_input_ports())}
     assert sizes == dict(X_d=12, Xdot_d=6, Xddot_d=6, F_d=6, F_e=6, S=6, X=12, Xdot=6)
-    assert [dut.get_output_port(i).size() for i in range(3)] == [12, 6, 6]
+    assert [dut.get_output_port(i).size() for i in range(dut.num_output_ports())] == [12, 6]
 
 
 def test_initialization_is_eq_5b():
@@ -75,10 +75,6 @@ def test_free_space_force_axis_approaches_at_F_d_over_B_d():
         assert dut.GetOutputPort("Xdot_r").Eval(context)[Z] == pytest.approx(
             zdot_exact, abs=1e-12)
     assert zdot_exact == pytest.approx(F_d / B, rel=1e-12)  # 0.5 s ≫ M / B = 11 ms
-    # Eq. (1) holds for the reported acceleration: M ẍ_r + B ẋ_r = F_d − F_e.
-    a = dut.GetOutputPort("Xddot_r").Eval(context)[Z]
-    v = dut.GetOutputPort("Xdot_r").Eval(context)[Z]
-    assert M * a + B * v == pytest.approx(F_d, abs=1e-9)
     # The position axes did not move.
     np.testing.assert_allclose(dut.GetOutputPort("X_r").Eval(context)[[0, 1]],
                                X0.translation()[[0, 1]], atol=1e-15)

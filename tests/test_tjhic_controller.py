@@ -126,9 +126,9 @@ def test_the_same_controller_runs_a_six_joint_arm_with_no_additional_task():
     X = tool.CalcPoseInWorld(plant_context)
     assert np.linalg.norm(p_d - X.translation()) < 1e-4
     np.testing.assert_allclose(R_d, X.rotation().matrix(), atol=1e-3)
-    J = controller.GetSubsystemByName("FKM").GetOutputPort("J_aug").Eval(
-        controller.GetSubsystemByName("FKM").GetMyContextFromRoot(context))
-    assert J.size == 36                                    # J = J_e, 6 x 6
+    fkm = controller.GetSubsystemByName("FKM")
+    kinematics = fkm.GetOutputPort("kinematics").Eval(fkm.GetMyContextFromRoot(context))
+    assert kinematics.J_aug.shape == (6, 6)                # J = J_e
 
 
 def test_run_wires_station_and_controller_through_ports_only():

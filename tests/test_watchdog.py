@@ -1,4 +1,4 @@
-"""A run that goes wrong stops safely and keeps everything (issue: reliability).
+"""A run that goes wrong stops safely and keeps everything.
 
 Each case makes a short run go wrong in one way and checks what was written: metrics.json
 with status "aborted" and a reason naming the cause, the log up to that moment, the

@@ -27,6 +27,7 @@ error stays small.
 import math
 
 import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 
 #: Number of task-space coordinates of an end-effector pose (m in the paper).
@@ -75,19 +76,11 @@ def orientation_error(x_d: np.ndarray, x: np.ndarray) -> tuple:
 
 
 def rotation_exp(w: np.ndarray) -> np.ndarray:
-    """exp([w]×): the rotation by angle |w| about w / |w| (Rodrigues,
-    R = I + (sin θ / θ) [w]× + ((1 − cos θ) / θ²) [w]×², with their series below 1e-4 rad)."""
-    x, y, z = float(w[0]), float(w[1]), float(w[2])
-    theta2 = x * x + y * y + z * z
-    if theta2 < 1e-8:
-        a, b = 1.0 - theta2 / 6.0, 0.5 - theta2 / 24.0
-    else:
-        theta = math.sqrt(theta2)
-        a, b = math.sin(theta) / theta, (1.0 - math.cos(theta)) / theta2
-    return np.array((
-        (1.0 - b * (y * y + z * z), b * x * y - a * z, b * x * z + a * y),
-        (b * x * y + a * z, 1.0 - b * (x * x + z * z), b * y * z - a * x),
-        (b * x * z - a * y, b * y * z + a * x, 1.0 - b * (x * x + y * y))))
+    """exp([w]×): the rotation by angle |w| about w / |w| (Drake's AngleAxis)."""
+    angle = math.sqrt(float(w[0]) ** 2 + float(w[1]) ** 2 + float(w[2]) ** 2)
+    if angle == 0.0:
+        return np.eye(3)
+    return RotationMatrix(AngleAxis(angle, np.asarray(w, dtype=float) / angle)).matrix()
 
 
 def rotation_log(R: np.ndarray) -> np.ndarray:

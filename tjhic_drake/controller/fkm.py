@@ -92,14 +92,12 @@ class ForwardKinematicsModule(LeafSystem):
 
     Ports (poses as 12-vectors [p; n; s; a], see tjhic_drake.task_space)::
 
-        state (2n) ──▶ FKM ──▶ kinematics (abstract: Kinematics), and as vectors
-                               X (12), Xdot (6), J_e (6n), z (r), J_c (rn), J_aug (n²),
-                               sigma_min (1)
+        state (2n) ──▶ FKM ──▶ kinematics (abstract: Kinematics: q, v, X, Xdot, J_aug, z),
+                               and as vectors X (12), Xdot (6), z (r), sigma_min (1)
 
-    Everything is computed once per new state into ``kinematics``, which the other
-    modules read (one value instead of five ports per control tick); the vector ports
-    are views of it for loggers and users. Matrices are flattened row-major
-    (``J.reshape(-1)``).
+    Everything is computed once per new state into ``kinematics``, which the ATJCM reads
+    (one value instead of five ports per control tick); the vector ports are views of it
+    for the CTGM and HICM (which read the start pose), loggers and monitors.
     """
 
     def __init__(self, plant: MultibodyPlant, end_effector_frame: "Frame | str",
@@ -123,10 +121,7 @@ class ForwardKinematicsModule(LeafSystem):
         deps = {self._state.ticket()}  # (via kinematics, which depends on the state only)
         self.DeclareVectorOutputPort("X", 12, self._calc_X, deps)
         self.DeclareVectorOutputPort("Xdot", TASK_DIM, self._calc_Xdot, deps)
-        self.DeclareVectorOutputPort("J_e", TASK_DIM * n, self._calc_J_e, deps)
         self.DeclareVectorOutputPort("z", r, self._calc_z, deps)
-        self.DeclareVectorOutputPort("J_c", r * n, self._calc_J_c, deps)
-        self.DeclareVectorOutputPort("J_aug", n * n, self._calc_J_aug, deps)
         self.DeclareVectorOutputPort("sigma_min", 1, self._calc_sigma_min, deps)
 
     @property
@@ -167,17 +162,8 @@ class ForwardKinematicsModule(LeafSystem):
     def _calc_Xdot(self, context, output) -> None:
         output.SetFromVector(self._kin(context).Xdot)
 
-    def _calc_J_e(self, context, output) -> None:
-        output.SetFromVector(self._kin(context).J_aug[:TASK_DIM].reshape(-1))
-
     def _calc_z(self, context, output) -> None:
         output.SetFromVector(self._kin(context).z)
-
-    def _calc_J_c(self, context, output) -> None:
-        output.SetFromVector(self._kin(context).J_aug[TASK_DIM:].reshape(-1))
-
-    def _calc_J_aug(self, context, output) -> None:
-        output.SetFromVector(self._kin(context).J_aug.reshape(-1))
 
     def _calc_sigma_min(self, context, output) -> None:
         singular_values = np.linalg.svd(self._kin(context).J_aug, compute_uv=False)

@@ -98,12 +98,12 @@ class HybridImpedanceModule(LeafSystem):
     in free space) matches the continuous solution exactly at the sample times; the only
     discretization effect is the hold of F_e, which the closed loop samples once per T.
 
-    Outputs (X_r = X_d ⊕ Δ, Ẋ_r = Ẋ_d + Δ̇, Ẍ_r = Ẍ_d + Δ̈ at the current inputs).
+    Outputs: X_r = X_d ⊕ Δ (what the ATJCM tracks) and Ẋ_r = Ẋ_d + Δ̇.
 
     Ports::
 
         X_d (12), Xdot_d (6), Xddot_d (6), F_d (6), F_e (6), S (6), X (12), Xdot (6)
-            ──▶ HICM ──▶ X_r (12), Xdot_r (6), Xddot_r (6)
+            ──▶ HICM ──▶ X_r (12), Xdot_r (6)
 
     The measured pose X and velocity Ẋ (from the FKM) are read only at initialization,
     for eq. (5b).
@@ -144,7 +144,6 @@ class HybridImpedanceModule(LeafSystem):
         self.DeclareDiscreteState(2 * TASK_DIM)  # [Δ (6); Δ̇ (6)]
         self.DeclareVectorOutputPort("X_r", 12, self._calc_X_r)
         self.DeclareVectorOutputPort("Xdot_r", TASK_DIM, self._calc_Xdot_r)
-        self.DeclareVectorOutputPort("Xddot_r", TASK_DIM, self._calc_Xddot_r)
         self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
 
@@ -155,7 +154,7 @@ class HybridImpedanceModule(LeafSystem):
         if mode is None:
             position = S > 0.5
             mode = self._modes[key] = _Mode(
-                position, self._M, self._B, self._K, self._Phi, self._Gamma)
+                position, self._M, self._B, self._Phi, self._Gamma)
         return mode
 
     def _update(self, context, discrete_state) -> None:
@@ -196,14 +195,6 @@ class HybridImpedanceModule(LeafSystem):
         delta_dot = context.get_discrete_state(0).value()[TASK_DIM:]
         output.SetFromVector(self._Xdot_d.Eval(context) + delta_dot)
 
-    def _calc_Xddot_r(self, context, output) -> None:
-        x = context.get_discrete_state(0).value()
-        mode = self._mode(self._S.Eval(context))
-        u = mode.drive(self._F_d.Eval(context), self._Xddot_d.Eval(context),
-                       self._Xdot_d.Eval(context), self._F_e.Eval(context))
-        delta_ddot = (u - mode.B * x[TASK_DIM:] - mode.K * x[:TASK_DIM]) / mode.M  # (5a)
-        output.SetFromVector(self._Xddot_d.Eval(context) + delta_ddot)
-
 
 class _Mode:
     """Gains and the exact discrete-time update of the HICM for one selection S.
@@ -212,11 +203,10 @@ class _Mode:
     linear in (Δ, Δ̇, F_d, Ẍ_d, Ẋ_d, F_e), so it is one 12 x 36 matrix W.
     """
 
-    def __init__(self, position, M, B, K, Phi, Gamma):
-        self.M = np.where(position, M[1], M[0])
-        self.B = np.where(position, B[1], B[0])
-        self.K = np.where(position, K[1], 0.0)
-        self.force = (~position).astype(float)          # the (I − S) diagonal
+    def __init__(self, position, M, B, Phi, Gamma):
+        M = np.where(position, M[1], M[0])
+        B = np.where(position, B[1], B[0])
+        force = (~position).astype(float)               # the (I − S) diagonal
         self.limited = ~position & (np.arange(TASK_DIM) < 3)  # force axes, translational
         P = np.where(position[:, None, None], Phi[1], Phi[0])    # (6, 2, 2)
         G = np.where(position[:, None], Gamma[1], Gamma[0])      # (6, 2)
@@ -226,12 +216,8 @@ class _Mode:
             r = slice(row * n, (row + 1) * n)
             W[r, 0:n] = np.diag(phi[:, 0])                        # Δ
             W[r, n:2 * n] = np.diag(phi[:, 1])                    # Δ̇
-            W[r, 2 * n:3 * n] = np.diag(gamma * self.force)       # F_d
-            W[r, 3 * n:4 * n] = np.diag(-gamma * self.force * self.M)  # Ẍ_d
-            W[r, 4 * n:5 * n] = np.diag(-gamma * self.force * self.B)  # Ẋ_d
+            W[r, 2 * n:3 * n] = np.diag(gamma * force)            # F_d
+            W[r, 3 * n:4 * n] = np.diag(-gamma * force * M)        # Ẍ_d
+            W[r, 4 * n:5 * n] = np.diag(-gamma * force * B)        # Ẋ_d
             W[r, 5 * n:6 * n] = np.diag(-gamma)                   # F_e
         self.W = W
-
-    def drive(self, F_d, Xddot_d, Xdot_d, F_e) -> np.ndarray:
-        """u = (I − S)(F_d − M_d Ẍ_d − B_d Ẋ_d) − F_e."""
-        return self.force * (F_d - self.M * Xddot_d - self.B * Xdot_d) - F_e

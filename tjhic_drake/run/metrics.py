@@ -1,6 +1,6 @@
 """metrics.json: what a run achieved, computed from its log.
 
-Definitions (the issue's names; all errors in the paper's convention):
+Definitions (all errors in the paper's convention):
 
 * ``contact_time_s`` — first time the true contact force (ContactResults) exceeds
   CONTACT_THRESHOLD_N; None if the pad never touched.

@@ -29,6 +29,8 @@ Ports (``<arm>`` is ``station.robot_model``, e.g. ``rediestro``)::
                                         contact_results, query_object, body_poses
 """
 
+import logging
+
 import numpy as np
 from pydrake.multibody.parsing import FlattenModelDirectives, ModelDirectives
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
@@ -91,10 +93,30 @@ def shifted_directives(directives: list, table_model: str, height_offset: float,
                        "and the directives have none")
 
 
+class _HalfSpaceNotice(logging.Filter):
+    """Drops Drake's notice, printed whenever a Context of a scene with a rigid half space
+    is made, that half spaces do not take part in *deformable* contact: the station has
+    no deformable bodies, and the table's plane contact (models/table/table_plane.sdf) is
+    a half space by design. Only that one message is dropped."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not record.getMessage().startswith(
+            "Rigid (non-deformable) half spaces are not currently supported")
+
+
+def _drop_half_space_notice() -> None:
+    """Installs _HalfSpaceNotice on Drake's logger, once (when a station is made, not at
+    import)."""
+    drake_logger = logging.getLogger("drake")
+    if not any(isinstance(f, _HalfSpaceNotice) for f in drake_logger.filters):
+        drake_logger.addFilter(_HalfSpaceNotice())
+
+
 def make_station(scenario) -> Diagram:
     """The station of ``scenario`` (a validated tjhic_drake.run.scenario.Scenario): the
     Diagram "station" with the ports of the module docstring. Its plant is its subsystem
     "plant" (``station.GetSubsystemByName("plant")``)."""
+    _drop_half_space_notice()
     config: StationConfig = scenario.station
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
