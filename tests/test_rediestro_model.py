@@ -1,5 +1,6 @@
 """Tests of the REDIESTRO stand-in: data (rediestro.yaml), generated model (rediestro.sdf),
-the numpy kinematics of tjhic_drake.dh_robot, and the isotropy figure in the README.
+the numpy kinematics of rediestro.dh_robot (tools/rediestro/dh_robot.py, importable through
+pytest's ``pythonpath = ["tools"]``), and the isotropy figure in the README.
 
 Frames: B = base (DH frame 0 = body frame of link0, welded to the world here), F = flange
 (DH frame 7), P = tool centre point, fixed in F at isotropy.p_FP.
@@ -16,7 +17,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, JointActuatorIndex
 from pydrake.systems.framework import DiagramBuilder
 
-from tjhic_drake.dh_robot import (
+from rediestro.dh_robot import (
     DhRobot,
     DhRobotDataError,
     calc_homogeneous_jacobian,
@@ -112,7 +113,7 @@ class TestParsing:
         dut = make_sdf_text(robot)
         assert dut == SDF_PATH.read_text(), (
             "models/rediestro/rediestro.sdf is out of date with rediestro.yaml; run "
-            "scripts/generate_rediestro_model.py")
+            "`PYTHONPATH=tools python3 -m rediestro.generate_model`")
 
 
 class TestModel:

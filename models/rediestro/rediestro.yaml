@@ -1,7 +1,9 @@
-# REDIESTRO stand-in: all robot data (read by tjhic_drake.dh_robot.load_dh_robot).
+# REDIESTRO stand-in: all robot data (read by rediestro.dh_robot.load_dh_robot,
+# tools/rediestro/dh_robot.py).
 #
-# Written by scripts/search_isotropic_design.py --write; after editing, run
-# scripts/generate_rediestro_model.py to regenerate rediestro.sdf (the tests check it).
+# Written by `python3 -m rediestro.search_isotropic_design --write`; after editing,
+# run `python3 -m rediestro.generate_model` (both with PYTHONPATH=tools, from the
+# repository root) to regenerate rediestro.sdf (the tests check it).
 # Where each number came from is marked SOURCE: search | formula | estimate.
 #
 # Units: SI (m, rad, kg, s); degrees only in comments.
@@ -17,11 +19,12 @@ name: rediestro
 # normal of axes i and i+1 (along x_i), d_i the offset along z(i-1), alpha_i the twist
 # from z(i-1) to z_i about x_i. a_7 = alpha_7 = 0: the flange F = D7 lies on joint 7's
 # axis with z_F along it, d_7 from D6 to the flange face.
-# SOURCE: search (scripts/search_isotropic_design.py) for a, d, alpha; lengths to 1 um,
-# angles to 1 urad. A STAND-IN: REDIESTRO's real table (Shah, M.E.Sc. thesis, UWO
-# 2004) is not public. theta_offset = the joint angles at the table-contact posture,
-# so q = 0 there (limits centred on the task, q2 = 0 the posture task's home);
-# theta_offset_1 puts the contact point on +x_W, theta_offset_7 puts x_F on +x_W.
+# SOURCE: search (tools/rediestro/search_isotropic_design.py) for a, d, alpha;
+# lengths to 1 um, angles to 1 urad. A STAND-IN: REDIESTRO's real table (Shah,
+# M.E.Sc. thesis, UWO 2004) is not public. theta_offset = the joint angles at the
+# table-contact posture, so q = 0 there (limits centred on the task, q2 = 0 the
+# posture task's home); theta_offset_1 puts the contact point on +x_W,
+# theta_offset_7 puts x_F on +x_W.
 dh_table:
   - {a: 0.121255, d: 0.150000, alpha: 0.988545, theta_offset: 1.478503}  # 1: alpha   56.639 deg, offset   84.712 deg
   - {a: 0.018820, d: -0.049856, alpha: -0.998659, theta_offset: -1.120706}  # 2: alpha  -57.219 deg, offset  -64.212 deg

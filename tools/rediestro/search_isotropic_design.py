@@ -58,13 +58,15 @@ Method (seeded, so reruns give the same design):
    actuator masses at the joints); see ``estimate_link_inertials``.
 
 ``--write`` rewrites models/rediestro/rediestro.yaml (with its comments) from the result;
-then run scripts/generate_rediestro_model.py to regenerate the SDFormat file.
+then run ``python3 -m rediestro.generate_model`` to regenerate the SDFormat file.
 ``--evaluate`` only re-checks the YAML as it is (path, figures), e.g. after dropping in a
 real DH table and postures.
 
 This script is a design tool (about 5 minutes; ``--cache`` makes re-runs of the
-last step take seconds); it is not run by the tests. It uses scipy;
-the package itself does not.
+last step take seconds); it is not run by the tests. Run it from the repository root as
+``PYTHONPATH=tools python3 -m rediestro.search_isotropic_design`` (tools/rediestro/README.md).
+It uses scipy (the ``design`` extra: ``pip install -e ".[design]"``); the tjhic_drake
+package does not.
 """
 
 from __future__ import annotations
@@ -79,8 +81,9 @@ from pathlib import Path
 
 import numpy as np
 import scipy.optimize
+from pydrake.math import RollPitchYaw, RotationMatrix
 
-from tjhic_drake.dh_robot import (
+from rediestro.dh_robot import (
     NUM_JOINTS,
     DhIkError,
     DhRobot,
@@ -98,7 +101,7 @@ from tjhic_drake.dh_robot import (
     solve_augmented_ik,
 )
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 YAML_PATH = REPO / "models" / "rediestro" / "rediestro.yaml"
 
 P_FP = np.array([0.0, 0.0, 0.08])  # TCP: 0.03 m F/T sensor + 0.05 m eraser pad.
@@ -233,7 +236,7 @@ def isotropy_kappa(design: Design) -> float:
 def contact_frame(table: np.ndarray, theta_c: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(p_BP, R_BF at the contact posture, radial unit r̂, lateral unit t̂)."""
-    X_BF = calc_X_BD(table, theta_c)[7]
+    X_BF = calc_X_BF(table, theta_c)
     p_c = X_BF[:3, :3] @ P_FP + X_BF[:3, 3]
     r_hat = np.array([p_c[0], p_c[1], 0.0])
     r_hat /= max(np.linalg.norm(r_hat), 1e-9)
@@ -417,7 +420,7 @@ def evaluate_path(robot: DhRobot, step: float = 0.001) -> PathReport:
     L = robot.isotropy.characteristic_length
     p_FP = np.asarray(robot.isotropy.p_FP)
     q0 = robot.posture(task.start_posture)
-    R_WF = rpy_to_matrix(task.rpy_WF)
+    R_WF = RotationMatrix(RollPitchYaw(task.rpy_WF)).matrix()
     pts, s, n_descent = path_points(np.asarray(task.p_WP_start), task.descent_length,
                                     np.asarray(task.slide_direction_W),
                                     task.slide_half_length, step)
@@ -437,17 +440,6 @@ def evaluate_path(robot: DhRobot, step: float = 0.001) -> PathReport:
         sigma_min_si=sv_si[:, -1], sigma_max_si=sv_si[:, 0], margin=margins.min(axis=1),
         margin_joint=margins.argmin(axis=1) + 1, min_clearance=float(clearance.min()),
         max_step=float(np.abs(np.diff(q_path, axis=0)).max()))
-
-
-def rpy_to_matrix(rpy: list[float] | np.ndarray) -> np.ndarray:
-    """R = Rz(yaw)·Ry(pitch)·Rx(roll), as SDFormat and Drake's RollPitchYaw."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p),
-                              math.cos(y), math.sin(y))
-    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1.0]])
-    Ry = np.array([[cp, 0, sp], [0, 1.0, 0], [-sp, 0, cp]])
-    Rx = np.array([[1.0, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    return Rz @ Ry @ Rx
 
 
 def estimate_reach(table: np.ndarray, rng: np.random.Generator, n: int = 20000) -> float:
@@ -478,12 +470,9 @@ def _tube_inertia(m: float, r_o: float, r_i: float, length: float) -> np.ndarray
 
 
 def _axis_to(u: np.ndarray) -> np.ndarray:
-    """A rotation whose z column is u."""
-    u = u / np.linalg.norm(u)
-    t = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(t, u)
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(u, x), u])
+    """A rotation whose z column is u (the inertias it turns are symmetric about z, so
+    the choice of x does not matter)."""
+    return RotationMatrix.MakeFromOneVector(u, 2).matrix()
 
 
 def estimate_link_inertials(table: np.ndarray, r: float) -> list[dict]:
@@ -681,9 +670,8 @@ def finish(c: Candidate) -> Result:
     # Turn about z_B: contact point onto +x_W, then x_F onto +x_W.
     azimuth = math.atan2(p_c[1], p_c[0])
     theta_c[0] -= azimuth
-    u = np.array([[math.cos(-azimuth), -math.sin(-azimuth), 0.0],
-                  [math.sin(-azimuth), math.cos(-azimuth), 0.0], [0.0, 0.0, 1.0]]) @ u
-    x_F = calc_X_BD(table, theta_c)[7, :3, 0]
+    u = RotationMatrix.MakeZRotation(-azimuth).matrix() @ u
+    x_F = calc_X_BF(table, theta_c)[:3, 0]
     theta_c[6] += math.atan2(x_F[1], x_F[0])  # Turning θ₇ by δ turns x_F by −δ about z_W.
     p_iso_c, _, _, _ = contact_frame(table, theta_c)
     R_WF = np.diag([1.0, -1.0, -1.0])
@@ -750,10 +738,12 @@ def render_yaml(res: Result, inertials: list[dict], link_radius: float,
     t = res.table
     lines: list[str] = []
     w = lines.append
-    w("# REDIESTRO stand-in: all robot data (read by tjhic_drake.dh_robot.load_dh_robot).")
+    w("# REDIESTRO stand-in: all robot data (read by rediestro.dh_robot.load_dh_robot,")
+    w("# tools/rediestro/dh_robot.py).")
     w("#")
-    w("# Written by scripts/search_isotropic_design.py --write; after editing, run")
-    w("# scripts/generate_rediestro_model.py to regenerate rediestro.sdf (the tests check it).")
+    w("# Written by `python3 -m rediestro.search_isotropic_design --write`; after editing,")
+    w("# run `python3 -m rediestro.generate_model` (both with PYTHONPATH=tools, from the")
+    w("# repository root) to regenerate rediestro.sdf (the tests check it).")
     w("# Where each number came from is marked SOURCE: search | formula | estimate.")
     w("#")
     w("# Units: SI (m, rad, kg, s); degrees only in comments.")
@@ -769,11 +759,12 @@ def render_yaml(res: Result, inertials: list[dict], link_radius: float,
     w("# normal of axes i and i+1 (along x_i), d_i the offset along z(i-1), alpha_i the twist")
     w("# from z(i-1) to z_i about x_i. a_7 = alpha_7 = 0: the flange F = D7 lies on joint 7's")
     w("# axis with z_F along it, d_7 from D6 to the flange face.")
-    w("# SOURCE: search (scripts/search_isotropic_design.py) for a, d, alpha; lengths to 1 um,")
-    w("# angles to 1 urad. A STAND-IN: REDIESTRO's real table (Shah, M.E.Sc. thesis, UWO")
-    w("# 2004) is not public. theta_offset = the joint angles at the table-contact posture,")
-    w("# so q = 0 there (limits centred on the task, q2 = 0 the posture task's home);")
-    w("# theta_offset_1 puts the contact point on +x_W, theta_offset_7 puts x_F on +x_W.")
+    w("# SOURCE: search (tools/rediestro/search_isotropic_design.py) for a, d, alpha;")
+    w("# lengths to 1 um, angles to 1 urad. A STAND-IN: REDIESTRO's real table (Shah,")
+    w("# M.E.Sc. thesis, UWO 2004) is not public. theta_offset = the joint angles at the")
+    w("# table-contact posture, so q = 0 there (limits centred on the task, q2 = 0 the")
+    w("# posture task's home); theta_offset_1 puts the contact point on +x_W,")
+    w("# theta_offset_7 puts x_F on +x_W.")
     w("dh_table:")
     for i in range(7):
         a, d, al, off = t[i]
@@ -1005,7 +996,8 @@ def main() -> int:
     print_report(robot, report, reach)
     if args.write:
         YAML_PATH.write_text(text)
-        print(f"wrote {YAML_PATH}; now run scripts/generate_rediestro_model.py")
+        print(f"wrote {YAML_PATH}; now run `PYTHONPATH=tools python3 -m"
+              " rediestro.generate_model`")
     return 0
 
 

@@ -4,6 +4,8 @@ This module holds the data schema of ``models/rediestro/rediestro.yaml`` (datacl
 read with pydrake's ``yaml_load_typed``), its validation, the writer of the SDFormat model
 file, and small numpy helpers (forward kinematics, geometric Jacobian, dimensionally
 homogeneous Jacobian, condition numbers, Newton inverse kinematics of the augmented task).
+It is a model-design tool (``tools/rediestro``, module ``rediestro.dh_robot``), not part
+of the installed ``tjhic_drake`` package, which loads only the generated SDFormat file.
 
 Convention (standard, "distal" DH; Craig calls it the "classic" form)::
 
@@ -47,6 +49,7 @@ from typing import Sequence, TypeAlias
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from pydrake.math import RotationMatrix
 
 NUM_JOINTS = 7
 """Number of revolute joints (7R)."""
@@ -432,12 +435,6 @@ def calc_X_BF(dh: DhLike, q: ArrayLike) -> FloatArray:
     return calc_X_BD(dh, q)[..., NUM_JOINTS, :, :]
 
 
-def calc_p_BP(dh: DhLike, q: ArrayLike, p_FP: ArrayLike) -> FloatArray:
-    """Position p_BP (..., 3) of the operation point P, which is fixed in F at p_FP."""
-    X_BF = calc_X_BF(dh, q)
-    return X_BF[..., :3, :3] @ np.asarray(p_FP, dtype=float) + X_BF[..., :3, 3]
-
-
 def calc_J_V_BP(dh: DhLike, q: ArrayLike, p_FP: ArrayLike) -> FloatArray:
     """Geometric Jacobian J_V_BP = [J_ω; J_v] (..., 6, 7) of point P fixed in link 7, in B.
 
@@ -500,24 +497,6 @@ def calc_isotropy_condition_number(robot: DhRobot) -> float:
     return condition_number(calc_homogeneous_jacobian(J, iso.characteristic_length))
 
 
-def rotation_error(R_BA: ArrayLike, R_BAd: ArrayLike) -> FloatArray:
-    """Angle-axis vector θ·k (3,) in B of the rotation R_BAd·R_BAᵀ (from A to desired Ad)."""
-    R = np.asarray(R_BAd, dtype=float) @ np.asarray(R_BA, dtype=float).T
-    cos_angle = (np.trace(R) - 1.0) / 2.0
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2.0
-    sin_angle = float(np.linalg.norm(w))  # w = sin(θ)·k.
-    if cos_angle < 0.0 and sin_angle < 1e-6:
-        # θ ~ π: the axis from the symmetric part R + I = 2 k kᵀ (+ O(π − θ)).
-        M = (R + np.eye(3)) / 2.0
-        k = M[:, int(np.argmax(np.diag(M)))]
-        k = k / np.linalg.norm(k)
-        return math.atan2(sin_angle, cos_angle) * k
-    if sin_angle < 1e-300:
-        return w
-    # atan2 keeps full precision for small θ (acos of the trace would not).
-    return w * (math.atan2(sin_angle, cos_angle) / sin_angle)
-
-
 def solve_augmented_ik(
     dh: DhLike,
     p_FP: ArrayLike,
@@ -545,10 +524,12 @@ def solve_augmented_ik(
     for _ in range(max_iterations):
         X_BF = calc_X_BF(dh, q)
         p_BP = X_BF[:3, :3] @ p_FP + X_BF[:3, 3]
+        # θk_err: the angle-axis vector, in B, of the rotation from F to the desired F.
+        angle_axis = RotationMatrix(R_BF_desired @ X_BF[:3, :3].T).ToAngleAxis()
         residual = np.concatenate(
             [
                 p_BP_desired - p_BP,
-                rotation_error(X_BF[:3, :3], R_BF_desired),
+                angle_axis.angle() * angle_axis.axis(),
                 [posture_value - q[k]],
             ]
         )
@@ -585,7 +566,11 @@ def _nums(xs: Sequence[float]) -> str:
 
 
 def _rpy_z_to(direction: FloatArray) -> tuple[float, float, float]:
-    """Roll-pitch-yaw of a rotation whose z axis is ``direction`` (for cylinders)."""
+    """Roll-pitch-yaw of a rotation whose z axis is ``direction`` (for cylinders).
+
+    Closed form, roll = 0. Drake's RollPitchYaw(RotationMatrix.MakeFromOneVector(u, 2))
+    picks another x axis (same cylinder, other angles), which would change the file text.
+    """
     u = direction / np.linalg.norm(direction)
     # Rz(yaw)·Ry(pitch) applied to z = [cos(yaw) sin(pitch), sin(yaw) sin(pitch), cos(pitch)].
     pitch = math.acos(float(np.clip(u[2], -1.0, 1.0)))
@@ -674,7 +659,7 @@ def _inertial_xml(link: LinkInertial) -> str:
     )
 
 
-GENERATOR = "scripts/generate_rediestro_model.py"
+GENERATOR = "tools/rediestro/generate_model.py"
 """The script that writes the committed SDFormat file (named in the file's header)."""
 
 
@@ -742,8 +727,3 @@ def make_sdf_text(robot: DhRobot) -> str:
     lines.append("  </model>\n")
     lines.append("</sdf>\n")
     return "".join(lines)
-
-
-def write_sdf(robot: DhRobot, path: str | Path) -> None:
-    """Writes ``make_sdf_text(robot)`` to ``path``."""
-    Path(path).write_text(make_sdf_text(robot))

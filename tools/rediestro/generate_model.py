@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
 """Generate models/rediestro/rediestro.sdf from models/rediestro/rediestro.yaml.
 
-    generate_rediestro_model.py           # (re)write the SDFormat file
-    generate_rediestro_model.py --check   # exit 1 if the committed file is out of date
+From the repository root, with ``tools`` on the module path (tools/rediestro/README.md):
 
-All logic lives in tjhic_drake.dh_robot (load_dh_robot, make_sdf_text).
+    PYTHONPATH=tools python3 -m rediestro.generate_model          # (re)write the SDF file
+    PYTHONPATH=tools python3 -m rediestro.generate_model --check  # exit 1 if out of date
+
+All logic lives in rediestro.dh_robot (load_dh_robot, make_sdf_text).
 """
 
 import argparse
@@ -12,9 +14,9 @@ import difflib
 import sys
 from pathlib import Path
 
-from tjhic_drake.dh_robot import DhRobotDataError, load_dh_robot, make_sdf_text
+from rediestro.dh_robot import DhRobotDataError, load_dh_robot, make_sdf_text
 
-MODEL_DIR = Path(__file__).resolve().parents[1] / "models" / "rediestro"
+MODEL_DIR = Path(__file__).resolve().parents[2] / "models" / "rediestro"
 YAML_PATH = MODEL_DIR / "rediestro.yaml"
 SDF_PATH = MODEL_DIR / "rediestro.sdf"
 
@@ -40,8 +42,8 @@ def main() -> int:
                                     str(args.sdf), "regenerated", lineterm="", n=1)
         print("\n".join(list(diff)[:40]), file=sys.stderr)
         print(f"error: {args.sdf} is out of date with {args.yaml}; run"
-              f" {Path(__file__).name} (without --check) to regenerate it",
-              file=sys.stderr)
+              " `PYTHONPATH=tools python3 -m rediestro.generate_model` (without --check)"
+              " to regenerate it", file=sys.stderr)
         return 1
     args.sdf.write_text(text)
     print(f"wrote {args.sdf}")
