@@ -47,27 +47,26 @@ def find_model_instance(plant: MultibodyPlant, name: str, field: str) -> ModelIn
 
 def find_frame(plant: MultibodyPlant, scoped: str, field: str) -> Frame:
     """The frame ``scoped`` ("model::frame", or "frame" if unique) of ``plant``."""
-    model, _, name = scoped.rpartition("::")
-    try:
-        if model:
-            return plant.GetFrameByName(name, plant.GetModelInstanceByName(model))
-        return plant.GetFrameByName(name)
-    except RuntimeError:
-        names = sorted(plant.get_frame(FrameIndex(i)).scoped_name().get_full()
-                       for i in range(plant.num_frames()))
-        raise ConfigurationError(field, f"{field} = '{scoped}': no such frame in the "
-                                 f"plant; frames there are: {', '.join(names)}") from None
+    return _find(plant, scoped, field, "frame", plant.GetFrameByName,
+                 [plant.get_frame(FrameIndex(i)) for i in range(plant.num_frames())])
 
 
 def find_body(plant: MultibodyPlant, scoped: str, field: str) -> RigidBody:
     """The body ``scoped`` ("model::body", or "body" if unique) of ``plant``."""
+    return _find(plant, scoped, field, "body", plant.GetBodyByName,
+                 [plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies())])
+
+
+def _find(plant, scoped: str, field: str, kind: str, get_by_name, candidates):
+    """get_by_name(name[, model]) for a scoped name; a ConfigurationError that lists the
+    candidates' names when there is no such element."""
     model, _, name = scoped.rpartition("::")
     try:
         if model:
-            return plant.GetBodyByName(name, plant.GetModelInstanceByName(model))
-        return plant.GetBodyByName(name)
+            return get_by_name(name, plant.GetModelInstanceByName(model))
+        return get_by_name(name)
     except RuntimeError:
-        names = sorted(plant.get_body(BodyIndex(i)).scoped_name().get_full()
-                       for i in range(plant.num_bodies()))
-        raise ConfigurationError(field, f"{field} = '{scoped}': no such body in the "
-                                 f"plant; bodies there are: {', '.join(names)}") from None
+        names = sorted(c.scoped_name().get_full() for c in candidates)
+        plural = "bodies" if kind == "body" else f"{kind}s"
+        raise ConfigurationError(field, f"{field} = '{scoped}': no such {kind} in the "
+                                 f"plant; {plural} there are: {', '.join(names)}") from None

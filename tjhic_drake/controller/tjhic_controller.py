@@ -2,11 +2,12 @@
 
 ::
 
-                ┌──────────── kinematics (q, q̇, X, Z, J) ────────────┐
-                │                                                    ▼
-    estimated_state ──▶ FKM ── X, z ──▶ CTGM ── X_d, Ẋ_d, Ẍ_d, F_d, S ──▶ HICM ── X_r ──▶ ATJCM ── τ ──▶ saturation ──▶ actuation
-                         └── X, Ẋ ───────────────────────────────────────▶ ▲ ▲              ▲
-    measured_wrench (F_e) ─────────────────────────────────────────────────┘ │   CTGM ── Z_d ┘
+    estimated_state ──▶ FKM ─┬─ kinematics (q, q̇, X, Z, J) ──────────────────────▶ ATJCM
+                             ├─ X, z ──▶ CTGM ─┬─ X_d, Ẋ_d, Ẍ_d, F_d, S ──▶ HICM      ▲ ▲
+                             └─ X, Ẋ ──────────┼───────────────────────────▶ HICM      │ │
+    measured_wrench (F_e) ─────────────────────┼───────────────────────────▶ HICM ─X_r─┘ │
+                                               └─ Z_d ───────────────────────────────────┘
+    ATJCM ── τ ──▶ torque_saturation ──▶ actuation
 
 The controller sees only what a real arm's driver gives: the joint state and the wrist
 sensor's wrench (the station's ports). Inside are the paper's four modules, each its own
