@@ -1,5 +1,7 @@
 """CTGM: desired trajectory, force profile and selection, against independent computations."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
@@ -13,11 +15,15 @@ from tjhic_drake.controller.ctgm import (
 from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.task_space import pose_parts, pose_vector, rotation_exp, rotation_log
 
+# A start that does not face the table exactly (pitch 0.05 rad): the tests of the path
+# turn face_surface off, but for the one that checks it.
 X_START = RigidTransform(RollPitchYaw(np.pi, 0.05, 0.3), [0.55, -0.05, 0.45])
 
 
-def make_dut(task, desired_force=-20.0, targets=(None,), X=X_START, z=(0.0,)):
-    dut = CartesianTrajectoryGenerator(task, desired_force, targets)
+def make_dut(task, desired_force=-20.0, targets=(None,), X=X_START, z=(0.0,),
+             face_surface=False, R_WC=RotationMatrix()):
+    task = dataclasses.replace(task, face_surface=face_surface)
+    dut = CartesianTrajectoryGenerator(task, desired_force, targets, R_WC=R_WC)
     context = dut.CreateDefaultContext()
     dut.GetInputPort("X").FixValue(context, pose_vector(X))
     dut.GetInputPort("z").FixValue(context, np.asarray(z, dtype=float))
@@ -168,6 +174,35 @@ def test_additional_task_references():
     np.testing.assert_array_equal(sample(dut, context, 3.0)["z_d"], [0.7, 0.25])
 
 
+def test_the_pad_is_turned_to_face_the_surface_by_the_smallest_rotation():
+    """A start 0.05 rad off facing a flat table: over [0, align_time] X_d turns, about E
+    (its position fixed), by the rotation of angle 0.05 rad about z_E × (−z_W) that puts
+    E's z on −z_W, and then holds; at t = 0 it is the start (no jump)."""
+    dut, context = make_dut(TaskConfig(align_time=2.0), face_surface=True)
+    R0 = X_START.rotation().matrix()
+    axis = np.cross(R0[:, 2], [0.0, 0.0, -1.0])
+    angle = np.arctan2(np.linalg.norm(axis), R0[:, 2] @ [0.0, 0.0, -1.0])
+    assert angle == pytest.approx(0.05, abs=1e-12)
+    for t, fraction in ((0.0, 0.0), (1.0, 0.5), (2.0, 1.0), (5.0, 1.0)):
+        p_d, R_d = pose_parts(sample(dut, context, t)["X_d"])
+        np.testing.assert_allclose(p_d, X_START.translation(), atol=1e-12)
+        expected = rotation_exp(fraction * angle * axis / np.linalg.norm(axis)) @ R0
+        np.testing.assert_allclose(R_d, expected, atol=1e-12)
+    np.testing.assert_allclose(R_d[:, 2], [0.0, 0.0, -1.0], atol=1e-12)
+
+
+def test_offsets_and_force_are_in_the_task_frame():
+    """With the task frame tilted 15° about x: an offset of 0.1 m along C's y moves X_d by
+    R_WC [0, 0.1, 0], and F_d = f R_WC n, in W."""
+    R_WC = RotationMatrix.MakeXRotation(np.radians(15.0))
+    task = TaskConfig(waypoints=[Waypoint(0.0), Waypoint(3.0, offset=[0.0, 0.1, 0.0])])
+    dut, context = make_dut(task, R_WC=R_WC)
+    out = sample(dut, context, 3.0)
+    np.testing.assert_allclose(out["X_d"][:3] - X_START.translation(),
+                               R_WC.matrix() @ [0.0, 0.1, 0.0], atol=1e-12)
+    np.testing.assert_allclose(out["F_d"][:3], -20.0 * R_WC.matrix()[:, 2], atol=1e-12)
+
+
 @pytest.mark.parametrize("task,field", [
     (TaskConfig(waypoints=[]), "task.waypoints"),
     (TaskConfig(force_breakpoints=[[0.0, 0.0], [1.0]]), r"task.force_breakpoints\[1\]"),
@@ -181,6 +216,10 @@ def test_additional_task_references():
     (TaskConfig(selection=[SelectionSegment(0.0, [1, 1, 2, 1, 1, 1])]),
      r"task.selection\[0\].S"),
     (TaskConfig(selection=[SelectionSegment(1.0)]), "task.selection"),
+    (TaskConfig(selection=[SelectionSegment(0.0, [1, 1, 1, 1, 1, 1])]),
+     r"task.selection\[0\].S.*controls axis z in position.*force_direction"),
+    (TaskConfig(force_direction=[0.0, 0.6, 0.8]), r"controls axis y in position"),
+    (TaskConfig(frame="table"), "task.frame"),
 ])
 def test_bad_task_is_a_named_error(task, field):
     """TaskConfig.validate, the CTGM's part of loading a scenario (test_validation.py

@@ -5,7 +5,7 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from tjhic_drake.controller.hicm import HicmConfig, HybridImpedanceModule
-from tjhic_drake.task_space import pose_parts, pose_vector, rotation_log
+from tjhic_drake.task_space import pose_parts, pose_vector, rotation_exp, rotation_log
 
 T = 0.001
 Z = 2  # the force-controlled axis in these tests
@@ -242,3 +242,64 @@ def test_force_travel_limit_stops_the_reference_when_there_is_no_contact():
                        dut.GetOutputPort("Xdot_r").Eval(context)[Z])
     assert ends[0.0][0] == pytest.approx(-20.0 / 450.0 * 3.0, abs=2e-3)
     assert ends[0.05] == (pytest.approx(-0.05, abs=1e-15), 0.0)
+
+
+def test_task_frame_axes_are_the_surface_s():
+    """With the task frame C tilted 20° about x and S = [1 1 0 1 1 1] on C's axes, F_d
+    along C's z: in free space X_r approaches along R_WC z at F_d / B_d (eq. 2's closed
+    form, now on C's z), and does not move along C's x and y."""
+    M, B, F_d = 5.0, 450.0, -20.0
+    R_WC = RotationMatrix.MakeXRotation(np.radians(20.0))
+    dut = HybridImpedanceModule(HicmConfig(), T, R_WC=R_WC)
+    context = dut.CreateDefaultContext()
+    F = np.zeros(6)
+    F[:3] = F_d * R_WC.matrix()[:, 2]                        # F_d in W, along n = C z
+    fix_inputs(dut, context, F_d=F)
+    dut.ExecuteInitializationEvents(context)
+    for _ in range(300):
+        step(dut, context)
+    p_r_C = R_WC.matrix().T @ (dut.GetOutputPort("X_r").Eval(context)[:3]
+                               - X0.translation())
+    z, _ = free_space_z(300 * T, 0.0, F_d, M, B)
+    np.testing.assert_allclose(p_r_C, [0.0, 0.0, z], atol=1e-12)
+
+
+def test_orientation_is_composed_while_R_d_turns():
+    """R_d turns at ω_d = 0.5 rad/s about a fixed axis while a constant moment τ_e acts
+    on the (position-controlled) orientation axes. The reference is R_r = exp([Δ_o]×) R_d
+    with Δ_o the closed-form step response of M Δ̈ + B Δ̇ + K Δ = −τ_e; and its reported
+    angular velocity is that of R_r: integrating Ṙ = [ω_r]× R from R_r(0) with the
+    HICM's own Ẋ_r (T = 0.1 ms, trapezoidal) lands on the reported R_r after 2 s to
+    1e-6 rad (adding Δ̇_o to ω_d instead is off by 2.3e-4 rad)."""
+    M, B, K = 477.0, 1100.0, 1100.0
+    period, steps = 1e-4, 20000
+    omega_d = 0.5 * np.array([0.0, 0.6, 0.8])
+    tau_e = np.array([0.0, 0.0, 0.0, 0.4, -0.3, 0.2])         # N·m, F_e's moment rows
+    dut = HybridImpedanceModule(HicmConfig(), period)
+    context = dut.CreateDefaultContext()
+    Xdot_d = np.concatenate((np.zeros(3), omega_d))
+    fix_inputs(dut, context, Xdot_d=Xdot_d, F_e=tau_e, Xdot=Xdot_d)
+    dut.ExecuteInitializationEvents(context)
+
+    def R_d_at(t):
+        return rotation_exp(omega_d * t) @ X0.rotation().matrix()
+
+    R_int = pose_parts(dut.GetOutputPort("X_r").Eval(context))[1]
+    omega_prev = dut.GetOutputPort("Xdot_r").Eval(context)[3:]
+    for k in range(1, steps + 1):
+        dut.GetInputPort("X_d").FixValue(context, pose_vector(RigidTransform(
+            RotationMatrix(R_d_at(k * period)), X0.translation())))
+        step(dut, context)
+        omega = dut.GetOutputPort("Xdot_r").Eval(context)[3:]
+        R_int = rotation_exp(0.5 * period * (omega + omega_prev)) @ R_int
+        omega_prev = omega
+    t = steps * period
+    omega_n, zeta = np.sqrt(K / M), B / (2.0 * np.sqrt(K * M))
+    omega_dd = omega_n * np.sqrt(1.0 - zeta**2)
+    decay = np.exp(-zeta * omega_n * t) * (np.cos(omega_dd * t)
+                                           + zeta * omega_n / omega_dd * np.sin(omega_dd * t))
+    delta = -tau_e[3:] / K * (1.0 - decay)
+    R_r = pose_parts(dut.GetOutputPort("X_r").Eval(context))[1]
+    np.testing.assert_allclose(R_r, rotation_exp(delta) @ R_d_at(t), atol=1e-9)
+    assert np.linalg.norm(rotation_log(R_int @ R_r.T)) < 1e-6
+    assert np.linalg.norm(delta) > 2e-4          # the deviation is not negligible

@@ -103,7 +103,7 @@ def test_the_same_controller_runs_a_six_joint_arm_with_no_additional_task():
         atjcm=AtjcmConfig(K_p=[300.0] * 3 + [30.0] * 3, sigma=[20.0] * 6,
                           K_v=[2.0] * 6))
     task = TaskConfig(waypoints=[Waypoint(0.0), Waypoint(1.0, offset=[0.02, 0.0, 0.0])],
-                      selection=[SelectionSegment(0.0, [1.0] * 6)])
+                      selection=[SelectionSegment(0.0, [1.0] * 6)], face_surface=False)
     controller = make_tjhic_controller(arm, config, task, -20.0)
     assert controller.GetOutputPort("z").size() == 0
     assert controller.GetOutputPort("y_err").size() == 6
@@ -191,3 +191,38 @@ def test_sensor_noise_bias_and_filter_as_wired(filter_time_constant, bias):
     np.testing.assert_allclose(F_e[:, :3].mean(axis=0), [bias, 0.0, 0.0],
                                atol=4 * expected / 15)
     np.testing.assert_allclose(F_e[:, 3:], 0.0, atol=1e-3)  # no noise configured there
+
+
+def test_each_log_row_pairs_the_torque_with_the_state_and_reference_it_came_from():
+    """Eq. (14) recomputed from one row of the log alone — its q, v, X_r and z_d, with
+    J and g(q) from MultibodyPlant calls at that q — equals the row's tau_command, during
+    the approach (X_r moving at F_d / B_d) and in contact."""
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    run = build_run(scenario(", simulation_duration: 11.0, logging: {period: 0.001}"))
+    status, simulator = run_simulation(run.diagram, 11.0, progress=False)
+    assert status.status == "completed", status.reason
+    log = run.loggers.extract(simulator.get_context())
+    plant = run.station.GetSubsystemByName("plant")
+    context = plant.CreateDefaultContext()
+    frame = plant.GetFrameByName("pad_contact")
+    config = run.scenario.controller.atjcm
+    K_p, sigma, K_v = (np.asarray(getattr(config, name)) for name in ("K_p", "sigma", "K_v"))
+    rows = [int(i) for i in np.searchsorted(log["t"], [5.0, 9.0, 10.8])]
+    assert abs(log["f_contact"][rows[-1], 2]) > 5.0          # the last one is in contact
+    for i in rows:
+        q, v = log["q"][i], log["v"][i]
+        plant.SetPositionsAndVelocities(context, np.concatenate((q, v)))
+        X = frame.CalcPoseInWorld(context)
+        p_r, R_r = pose_parts(log["X_r"][i])
+        R = X.rotation().matrix()
+        y = np.concatenate((p_r - X.translation(),
+                            0.5 * sum(np.cross(R[:, k], R_r[:, k]) for k in range(3)),
+                            log["z_d"][i] - q[1:2]))
+        J_V = plant.CalcJacobianSpatialVelocity(
+            context, JacobianWrtVariable.kV, frame, np.zeros(3), plant.world_frame(),
+            plant.world_frame())
+        J = np.vstack((J_V[3:], J_V[:3], np.eye(7)[1]))
+        tau = J.T @ (K_p * np.tanh(sigma * y / 2)) - K_v * v \
+            - plant.CalcGravityGeneralizedForces(context)
+        np.testing.assert_allclose(log["tau_command"][i], tau, rtol=1e-9, atol=1e-8)

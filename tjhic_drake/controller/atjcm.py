@@ -105,7 +105,11 @@ class AugmentedTransposeJacobianController(LeafSystem):
     Ports::
 
         X_r (12), z_d (r), kinematics (FKM: q, q̇, X, Z, J) ──▶ ATJCM ──▶ tau (n),
-                                                                         y_err (n)
+                                                                         y_err (n),
+                                                                         X_r_used (12)
+
+    tau, y_err and X_r_used are held together: the torque, the task error and the
+    reference it was computed from, at the same tick (what a log should pair).
     """
 
     def __init__(self, controller_plant: MultibodyPlant, config: AtjcmConfig,
@@ -144,8 +148,10 @@ class AugmentedTransposeJacobianController(LeafSystem):
             "kinematics", AbstractValue.Make(Kinematics(n, r)))
         tau_state = self.DeclareDiscreteState(n)
         y_err_state = self.DeclareDiscreteState(n)
+        X_r_state = self.DeclareDiscreteState(12)
         self.DeclareStateOutputPort("tau", tau_state)
         self.DeclareStateOutputPort("y_err", y_err_state)
+        self.DeclareStateOutputPort("X_r_used", X_r_state)
         self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
 
@@ -171,8 +177,9 @@ class AugmentedTransposeJacobianController(LeafSystem):
 
     def _compute(self, context, discrete_state, X_r: "np.ndarray | None") -> EventStatus:
         kin = self._kinematics.Eval(context)
-        y_err = self.task_error(kin.X if X_r is None else X_r, self._z_d.Eval(context),
-                                kin.X, kin.z)
+        if X_r is None:
+            X_r = kin.X
+        y_err = self.task_error(X_r, self._z_d.Eval(context), kin.X, kin.z)
         tau = self.torque(y_err, kin.J_aug, kin.q, kin.v)
         if not np.isfinite(tau).all():
             # Never command a non-finite torque: stop the run, saying where it came from.
@@ -181,6 +188,7 @@ class AugmentedTransposeJacobianController(LeafSystem):
                 f"(y_err = {np.round(y_err, 6).tolist()}, q = {np.round(kin.q, 4).tolist()})"))
         discrete_state.set_value(0, tau)
         discrete_state.set_value(1, y_err)
+        discrete_state.set_value(2, X_r)
         return EventStatus.Succeeded()
 
     def _update(self, context, discrete_state) -> EventStatus:

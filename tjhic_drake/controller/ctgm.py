@@ -5,9 +5,11 @@ Frames: W world, E end-effector. Task-space order and the 12-vector pose: task_s
 
 import bisect
 import dataclasses as dc
+import math
 import typing
 
 import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 from pydrake.trajectories import PiecewisePolynomial, PiecewisePose
@@ -15,12 +17,16 @@ from pydrake.trajectories import PiecewisePolynomial, PiecewisePose
 from tjhic_drake.errors import config_error
 from tjhic_drake.task_space import TASK_DIM, paper_order, rigid_transform
 from tjhic_drake.validation import (
-    require_finite,
     require_increasing,
     require_nonnegative,
+    require_one_of,
+    require_positive,
     require_unit_vector,
     require_vector,
 )
+
+#: The task frames TaskConfig.frame may name.
+TASK_FRAMES = ("surface", "world")
 
 
 @dc.dataclass
@@ -30,9 +36,12 @@ class Waypoint:
     Attributes:
         time: s since the start of the run.
         position: p_WE, m, in W. None: the start position plus ``offset``.
-        offset: m, added to the start position when ``position`` is None.
+        offset: m, expressed in the task frame C (TaskConfig.frame), added to the start
+            position when ``position`` is None: [0.15, 0, 0] slides 15 cm along the
+            surface's x axis, whatever its tilt.
         rpy_deg: orientation R_WE as roll-pitch-yaw angles in degrees (Drake's
-            RollPitchYaw: R = Rz(yaw) Ry(pitch) Rx(roll)). None: the start orientation.
+            RollPitchYaw: R = Rz(yaw) Ry(pitch) Rx(roll)). None: the start orientation,
+            turned to face the surface (TaskConfig.align_time).
 
     "Start" is the end-effector pose measured at initialization, so a path whose first
     waypoint is ``{time: 0}`` cannot jump at start (the paper's warning, §II.1.2).
@@ -47,7 +56,8 @@ class Waypoint:
 @dc.dataclass
 class SelectionSegment:
     """S from ``start_time`` until the next segment: the 6 diagonal entries of the
-    selection matrix, axes x y z α β γ (1 = position-controlled, 0 = force-controlled)."""
+    selection matrix on the axes x y z α β γ of the task frame C (1 = position-controlled,
+    0 = force-controlled)."""
 
     start_time: float = 0.0
     S: typing.List[float] = dc.field(default_factory=lambda: [1.0, 1.0, 0.0, 1.0, 1.0, 1.0])
@@ -62,7 +72,18 @@ class TaskConfig:
             the pose moves on a straight line with quaternion (slerp) interpolation of the
             orientation, timed by a minimum-jerk profile, so velocity and acceleration are
             continuous and zero at every waypoint. After the last one it holds.
-        force_direction: unit vector n in W along which F_d acts (the surface normal).
+        frame: the task (constraint) frame C in which S, F_d, the desired impedance and
+            the waypoints' offsets are expressed, as the paper defines its trajectories in
+            the constraint frame: "surface" (default), the surface's own frame (z its
+            outward normal; tilted with surface.tilt_deg), or "world".
+        face_surface: when the pad does not face the surface at the start (its E z axis
+            not along −n, e.g. on a tilted surface), turn it, about E and by the smallest
+            rotation, over [0, align_time]; every waypoint but the first with no rpy_deg
+            then has that orientation, and must come at or after align_time. False: such
+            waypoints keep the start orientation.
+        align_time: s, see face_surface.
+        force_direction: unit vector n in C along which F_d acts (the surface normal,
+            [0, 0, 1] in the surface's frame).
         force_ramp_time: s; 0 means F_d = desired_force from t = 0 (the paper), T > 0 a
             linear ramp from 0 to desired_force over [0, T].
         force_breakpoints: [[t, F], ...] (s, N), a piecewise-linear F_d(t) instead;
@@ -71,6 +92,9 @@ class TaskConfig:
     """
 
     waypoints: typing.List[Waypoint] = dc.field(default_factory=lambda: [Waypoint()])
+    frame: str = "surface"
+    face_surface: bool = True
+    align_time: float = 4.0
     force_direction: typing.List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
     force_ramp_time: float = 0.0
     force_breakpoints: typing.List[typing.List[float]] = dc.field(default_factory=list)
@@ -87,8 +111,10 @@ class TaskConfig:
                 value = getattr(w, name)
                 if value is not None:
                     require_vector(f"{field}.waypoints[{i}].{name}", value, 3)
+        require_one_of(f"{field}.frame", self.frame, TASK_FRAMES)
+        require_positive(f"{field}.align_time", self.align_time, "s", 4.0)
         require_unit_vector(f"{field}.force_direction", self.force_direction,
-                            "the surface normal in W")
+                            "the surface normal in the task frame")
         require_nonnegative(f"{field}.force_ramp_time", self.force_ramp_time, "s")
         if self.force_breakpoints:
             name = f"{field}.force_breakpoints"
@@ -103,12 +129,62 @@ class TaskConfig:
                                "start_time 0")
         require_increasing(f"{field}.selection[*].start_time",
                            [segment.start_time for segment in self.selection])
+        n = np.asarray(self.force_direction, dtype=float)
         for i, segment in enumerate(self.selection):
             S = require_vector(f"{field}.selection[{i}].S", segment.S, TASK_DIM)
             if not np.all((S == 0) | (S == 1)):
                 raise config_error(f"{field}.selection[{i}].S", segment.S,
                                    "must be the 6 diagonal entries of S, each 1 "
                                    "(position-controlled) or 0 (force-controlled)")
+            end = (self.selection[i + 1].start_time if i + 1 < len(self.selection)
+                   else np.inf)
+            dropped = [axis for axis in range(3) if S[axis] == 1 and n[axis] != 0]
+            if dropped and self.max_force_between(segment.start_time, end,
+                                                  desired_force) > 0:
+                raise config_error(
+                    f"{field}.selection[{i}].S", segment.S,
+                    f"controls axis {'xyz'[dropped[0]]} in position while "
+                    f"{field}.force_direction = {self.force_direction} asks for force "
+                    "along it: that part of F_d would be dropped. Set S to 0 on the axes "
+                    "of the force direction, or give a force direction along the "
+                    "force-controlled axes")
+
+    def max_force_between(self, start: float, end: float, desired_force: float) -> float:
+        """max |F_d(t)| over [start, end): the profile is piecewise linear, so its
+        breakpoints inside and the interval's ends bound it."""
+        if self.force_breakpoints:
+            times = [t for t, _ in self.force_breakpoints]
+            values = [f for _, f in self.force_breakpoints]
+        elif self.force_ramp_time > 0:
+            times, values = [0.0, self.force_ramp_time], [0.0, desired_force]
+        else:
+            return abs(desired_force)
+        inside = [t for t in times if start <= t < end] + [start]
+        if np.isfinite(end):
+            inside.append(end)
+        else:
+            inside.append(max(times[-1], start))
+        return max(abs(float(np.interp(t, times, values))) for t in inside)
+
+
+#: rad: a pad whose pressing axis is within this of −n faces the surface already.
+FACING_TOLERANCE = 1e-6
+
+
+def facing_orientation(R_WE: RotationMatrix, n_W: np.ndarray) -> RotationMatrix:
+    """R_WE turned by the smallest rotation that puts E's z axis (the pad face's outward
+    normal, which points into the surface when pressing) along −n_W; R_WE itself (the
+    same object) when it is within FACING_TOLERANCE already."""
+    a = R_WE.col(2)
+    b = -np.asarray(n_W, dtype=float)
+    axis = np.cross(a, b)
+    sin, cos = np.linalg.norm(axis), float(a @ b)
+    angle = math.atan2(sin, cos)
+    if angle < FACING_TOLERANCE:
+        return R_WE
+    if sin < 1e-12:   # upside down: turn about any axis perpendicular to a
+        axis = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+    return RotationMatrix(AngleAxis(angle, axis / np.linalg.norm(axis))) @ R_WE
 
 
 def min_jerk(tau: np.ndarray) -> tuple[float, float, float]:
@@ -162,8 +238,14 @@ class CartesianTrajectoryGenerator(LeafSystem):
     s(τ) = 10τ³ − 15τ⁴ + 6τ⁵. P' is constant on a segment, so velocity and acceleration
     are continuous everywhere and zero at each waypoint.
 
-    Force and selection. F_d(t) = f(t) [n; 0] with f constant (desired_force), a ramp, or
-    piecewise linear (Drake's PiecewisePolynomial.FirstOrderHold); S(t) piecewise constant.
+    Task frame. Offsets and the force direction n are given in the task frame C
+    (R_WC); the outputs are in W. When the pad does not face the surface at the start,
+    the path first turns it, about E, by the smallest rotation that puts E's z along
+    −n_W = −R_WC n, over [0, align_time] (facing_orientation).
+
+    Force and selection. F_d(t) = f(t) [R_WC n; 0] (in W) with f constant
+    (desired_force), a ramp, or piecewise linear (Drake's
+    PiecewisePolynomial.FirstOrderHold); S(t) piecewise constant, on C's axes.
 
     Start. Waypoints without a position or orientation take them from the end-effector
     pose measured at initialization (the FKM's X), and additional tasks with target None
@@ -187,10 +269,20 @@ class CartesianTrajectoryGenerator(LeafSystem):
 
     def __init__(self, task: TaskConfig, desired_force: float,
                  additional_task_targets: typing.Sequence[typing.Optional[float]] = (),
-                 control_period: float = 0.001):
+                 control_period: float = 0.001,
+                 R_WC: RotationMatrix = RotationMatrix()):
+        """
+        Args:
+            task: the path, force profile and selection (validated).
+            desired_force: N, the final F_d along task.force_direction.
+            additional_task_targets: Z_d of each additional task (None: hold the start).
+            control_period: T, s.
+            R_WC: the task frame C's orientation in W (TaskConfig.frame, resolved).
+        """
         super().__init__()
         assert control_period > 0
         self._task = task
+        self._R_WC = R_WC
         self._targets = list(additional_task_targets)
         self._T = control_period
         r = len(self._targets)
@@ -208,11 +300,13 @@ class CartesianTrajectoryGenerator(LeafSystem):
         self._force_changing = ([(0.0, self._force.end_time())]
                                 if self._force is not None else [])
         self._desired_force = desired_force
-        self._force_direction = np.concatenate((n, np.zeros(3)))
+        self._n_W = R_WC @ n                                    # the surface normal in W
+        self._force_direction = np.concatenate((self._n_W, np.zeros(3)))
         self._selection_times = [s.start_time for s in task.selection]
         self._selection_values = [np.asarray(s.S, dtype=float) for s in task.selection]
         # After this time nothing the CTGM outputs can change.
-        self._static_after = max([task.waypoints[-1].time, self._selection_times[-1]]
+        self._static_after = max([task.waypoints[-1].time, self._selection_times[-1],
+                                  task.align_time]
                                  + [end for _, end in self._force_changing])
 
         self._X = self.DeclareVectorInputPort("X", 12)
@@ -236,14 +330,24 @@ class CartesianTrajectoryGenerator(LeafSystem):
 
     def resolve_plan(self, X_start: RigidTransform, z_start: np.ndarray) -> _Plan:
         """The desired path and references for an arm that starts at X_start, z_start."""
-        poses = []
-        for w in self._task.waypoints:
+        R_start = X_start.rotation()
+        R_face = (facing_orientation(R_start, self._n_W) if self._task.face_surface
+                  else R_start)
+        times, poses = [], []
+        for i, w in enumerate(self._task.waypoints):
             p = (np.asarray(w.position, dtype=float) if w.position is not None
-                 else X_start.translation() + np.asarray(w.offset, dtype=float))
+                 else X_start.translation() + self._R_WC @ np.asarray(w.offset, dtype=float))
             R = (RotationMatrix(RollPitchYaw(np.radians(w.rpy_deg)))
-                 if w.rpy_deg is not None else X_start.rotation())
+                 if w.rpy_deg is not None else R_start if i == 0 else R_face)
+            times.append(w.time)
             poses.append(RigidTransform(R, p))
-        times = np.array([w.time for w in self._task.waypoints])
+        align = self._task.align_time
+        if R_face is not R_start and align not in times:
+            # Turn the pad to face the surface over [0, align_time], about E.
+            i = bisect.bisect(times, align)
+            times.insert(i, align)
+            poses.insert(i, RigidTransform(R_face, poses[i - 1].translation()))
+        times = np.array(times)
         path = PiecewisePose.MakeLinear(times, poses) if len(poses) > 1 else None
         moving = [(times[i], times[i + 1]) for i in range(len(poses) - 1)
                   if not poses[i].IsExactlyEqualTo(poses[i + 1])]

@@ -7,6 +7,7 @@ import dataclasses as dc
 import typing
 
 import numpy as np
+from pydrake.math import RotationMatrix
 from pydrake.systems.analysis import DiscreteTimeApproximation
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import LinearSystem
@@ -79,14 +80,23 @@ class HybridImpedanceModule(LeafSystem):
     by −F_e. (M_d, B_d, K_d) per axis are Table 1's "position" row where S = 1 and its
     "force" row where S = 0 (HicmConfig).
 
-    State. The deviation Δ = X_r ⊖ X_d and its rate Δ̇ (12 numbers): Δ_p = p_r − p_d and
-    Δ_o = log(R_r R_dᵀ) (a rotation vector in W). Substituting X_r = X_d ⊕ Δ into (5a):
+    Task frame. S and (M_d, B_d, K_d) act on the axes of the task (constraint) frame C,
+    R_WC constant (TaskConfig.frame: by default the surface's frame, z its normal). The
+    inputs arrive in W and are rotated into C; X_r leaves in W.
+
+    State. The deviation Δ = X_r ⊖ X_d and its rate Δ̇ (12 numbers, in C): Δ_p = p_r − p_d
+    and Δ_o the rotation vector of R_r R_dᵀ, so that the reference is composed exactly,
+
+        p_r = p_d + R_WC Δ_p,    R_r = exp([R_WC Δ_o]×) R_d,
+
+    whatever R_d does. Eq. (5a) on these coordinates (Ẋ_r − Ẋ_d ≡ Δ̇):
 
         M_d Δ̈ + B_d Δ̇ + K_d S Δ = u,   u = (I − S)(F_d − M_d Ẍ_d − B_d Ẋ_d) − F_e
 
-    which is what is integrated. It is exact for translation; for orientation it treats
-    Δ_o additively (Ẋ_r = Ẋ_d + Δ̇), exact to first order in |Δ_o|, which stays at the
-    scale of contact torques over K_d.
+    which is what is integrated: the orientation impedance is a mass-spring-damper on
+    the rotation vector of R_r R_dᵀ. The reported angular velocity is that of R_r,
+    ω_r = J_l(Δ_o) Δ̇_o + exp([Δ_o]×) ω_d (J_l: SO(3)'s left Jacobian), so that X_r and
+    Ẋ_r are consistent while R_d turns.
 
     Contact loss. Optionally (HicmConfig.force_travel_limit, not in the paper) the
     reference on a force-controlled translational axis stops at a set distance from X_d.
@@ -98,7 +108,7 @@ class HybridImpedanceModule(LeafSystem):
     in free space) matches the continuous solution exactly at the sample times; the only
     discretization effect is the hold of F_e, which the closed loop samples once per T.
 
-    Outputs: X_r = X_d ⊕ Δ (what the ATJCM tracks) and Ẋ_r = Ẋ_d + Δ̇.
+    Outputs: X_r = X_d ⊕ Δ (what the ATJCM tracks) and Ẋ_r (above).
 
     Ports::
 
@@ -109,11 +119,23 @@ class HybridImpedanceModule(LeafSystem):
     for eq. (5b).
     """
 
-    def __init__(self, config: HicmConfig, control_period: float = 0.001):
+    def __init__(self, config: HicmConfig, control_period: float = 0.001,
+                 R_WC: RotationMatrix = RotationMatrix()):
+        """
+        Args:
+            config: the desired impedance (validated).
+            control_period: T, s.
+            R_WC: the task frame C's orientation in W: S and the impedance act on C's
+                axes (TaskConfig.frame, resolved).
+        """
         super().__init__()
         gains = config.arrays()
         assert control_period > 0
         self.control_period = control_period
+        # Block rotations [R 0; 0 R] between W and C for the 6-vectors; None when C = W
+        # (the arithmetic is then exactly that of a world-frame HICM).
+        rotated = not np.array_equal(R_WC.matrix(), np.eye(3))
+        self._R_WC = np.kron(np.eye(2), R_WC.matrix()) if rotated else None
         self._M = {1: gains["M_position"], 0: gains["M_force"]}
         self._B = {1: gains["B_position"], 0: gains["B_force"]}
         self._K = {1: gains["K_position"], 0: np.zeros(TASK_DIM)}
@@ -154,7 +176,7 @@ class HybridImpedanceModule(LeafSystem):
         if mode is None:
             position = S > 0.5
             mode = self._modes[key] = _Mode(
-                position, self._M, self._B, self._Phi, self._Gamma)
+                position, self._M, self._B, self._Phi, self._Gamma, self._R_WC)
         return mode
 
     def _update(self, context, discrete_state) -> None:
@@ -175,14 +197,27 @@ class HybridImpedanceModule(LeafSystem):
     def _initialize(self, context, discrete_state) -> None:
         p, R = pose_parts(self._X.Eval(context))            # eq. (5b): X_r(0) = X(0)
         p_d, R_d = pose_parts(self._X_d.Eval(context))
-        new = np.empty(2 * TASK_DIM)
-        new[0:3] = p - p_d
-        new[3:6] = rotation_log(R @ R_d.T)
-        new[TASK_DIM:] = self._Xdot.Eval(context) - self._Xdot_d.Eval(context)  # Ẋ_r(0) = Ẋ(0)
-        discrete_state.set_value(new)
+        Xdot, Xdot_d = self._Xdot.Eval(context), self._Xdot_d.Eval(context)
+        delta = np.concatenate((p - p_d, rotation_log(R @ R_d.T)))
+        # Ẋ_r(0) = Ẋ(0): Δ̇_p = ṗ − ṗ_d, and ω = J_l(Δ_o) Δ̇_o + exp(Δ_o) ω_d.
+        delta_dot = np.concatenate((
+            Xdot[:3] - Xdot_d[:3],
+            np.linalg.solve(left_jacobian(delta[3:]),
+                            Xdot[3:] - rotation_exp(delta[3:]) @ Xdot_d[3:])))
+        if self._R_WC is not None:                         # W → C
+            delta, delta_dot = self._R_WC.T @ delta, self._R_WC.T @ delta_dot
+        discrete_state.set_value(np.concatenate((delta, delta_dot)))
+
+    def _deviation_in_W(self, context) -> tuple[np.ndarray, np.ndarray]:
+        """(Δ, Δ̇) in W."""
+        x = context.get_discrete_state(0).value()
+        delta, delta_dot = x[:TASK_DIM], x[TASK_DIM:]
+        if self._R_WC is not None:                         # C → W
+            delta, delta_dot = self._R_WC @ delta, self._R_WC @ delta_dot
+        return delta, delta_dot
 
     def _calc_X_r(self, context, output) -> None:
-        delta = context.get_discrete_state(0).value()
+        delta, _ = self._deviation_in_W(context)
         x_d = self._X_d.Eval(context)
         X_r = np.empty(12)
         X_r[:3] = x_d[:3] + delta[:3]
@@ -192,8 +227,27 @@ class HybridImpedanceModule(LeafSystem):
         output.SetFromVector(X_r)
 
     def _calc_Xdot_r(self, context, output) -> None:
-        delta_dot = context.get_discrete_state(0).value()[TASK_DIM:]
-        output.SetFromVector(self._Xdot_d.Eval(context) + delta_dot)
+        delta, delta_dot = self._deviation_in_W(context)
+        Xdot_d = self._Xdot_d.Eval(context)
+        Xdot_r = np.empty(TASK_DIM)
+        Xdot_r[:3] = Xdot_d[:3] + delta_dot[:3]
+        # The angular velocity of R_r = exp([Δ_o]×) R_d: ω_r = J_l(Δ_o) Δ̇_o + exp(Δ_o) ω_d.
+        Xdot_r[3:] = (left_jacobian(delta[3:]) @ delta_dot[3:]
+                      + rotation_exp(delta[3:]) @ Xdot_d[3:])
+        output.SetFromVector(Xdot_r)
+
+
+def left_jacobian(phi: np.ndarray) -> np.ndarray:
+    """J_l(φ) of SO(3): d/dt exp([φ]×) = [J_l(φ) φ̇]× exp([φ]×), i.e.
+    J_l = I + (1 − cos θ)/θ² [φ]× + (θ − sin θ)/θ³ [φ]×², θ = |φ| (series below 1e-4)."""
+    theta = float(np.linalg.norm(phi))
+    K = np.array(((0.0, -phi[2], phi[1]), (phi[2], 0.0, -phi[0]), (-phi[1], phi[0], 0.0)))
+    if theta < 1e-4:
+        a, b = 0.5 - theta**2 / 24.0, 1.0 / 6.0 - theta**2 / 120.0
+    else:
+        a = (1.0 - np.cos(theta)) / theta**2
+        b = (theta - np.sin(theta)) / theta**3
+    return np.eye(3) + a * K + b * (K @ K)
 
 
 class _Mode:
@@ -203,7 +257,7 @@ class _Mode:
     linear in (Δ, Δ̇, F_d, Ẍ_d, Ẋ_d, F_e), so it is one 12 x 36 matrix W.
     """
 
-    def __init__(self, position, M, B, Phi, Gamma):
+    def __init__(self, position, M, B, Phi, Gamma, R_WC=None):
         M = np.where(position, M[1], M[0])
         B = np.where(position, B[1], B[0])
         force = (~position).astype(float)               # the (I − S) diagonal
@@ -220,4 +274,8 @@ class _Mode:
             W[r, 3 * n:4 * n] = np.diag(-gamma * force * M)        # Ẍ_d
             W[r, 4 * n:5 * n] = np.diag(-gamma * force * B)        # Ẋ_d
             W[r, 5 * n:6 * n] = np.diag(-gamma)                   # F_e
+        if R_WC is not None:
+            # The inputs arrive in W; the state and the impedance are in C.
+            for block in range(2, 6):
+                W[:, block * n:(block + 1) * n] = W[:, block * n:(block + 1) * n] @ R_WC.T
         self.W = W

@@ -22,7 +22,9 @@ Ports::
 
 and, for loggers and monitors (read-only views of the modules' outputs): tau_command
 (n, before saturation), X (12), Xdot (6), z (r), sigma_min (1), X_d (12), Xdot_d (6),
-F_d (6), S (6), z_d (r), X_r (12), y_err (n).
+F_d (6), S (6), z_d (r), X_r (12), y_err (n). tau_command, y_err and X_r are those of
+one tick of the ATJCM: X_r is the reference the held torque was computed from (the
+HICM's own output is one period ahead of it, see the timeline below).
 
 Timeline of one control tick (period T, a multiple of the plant's step h; for T = h):
 
@@ -43,7 +45,7 @@ inputs), as in any cascade of sampled loops. Loggers sample at the start of a ti
 import dataclasses as dc
 import typing
 
-import numpy as np
+from pydrake.math import RotationMatrix
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Saturation
 
@@ -94,12 +96,13 @@ DIAGNOSTICS = {
     "X": ("FKM", "X"), "Xdot": ("FKM", "Xdot"), "z": ("FKM", "z"),
     "sigma_min": ("FKM", "sigma_min"),
     "X_d": ("CTGM", "X_d"), "Xdot_d": ("CTGM", "Xdot_d"), "F_d": ("CTGM", "F_d"),
-    "S": ("CTGM", "S"), "z_d": ("CTGM", "z_d"), "X_r": ("HICM", "X_r"),
+    "S": ("CTGM", "S"), "z_d": ("CTGM", "z_d"), "X_r": ("ATJCM", "X_r_used"),
 }
 
 
 def make_tjhic_controller(arm: ArmModel, config: ControllerConfig, task: TaskConfig,
-                          desired_force: float) -> Diagram:
+                          desired_force: float,
+                          R_WC: RotationMatrix = RotationMatrix()) -> Diagram:
     """The TJ-HIC controller for ``arm`` (module docstring: ports and timeline).
 
     Args:
@@ -107,14 +110,17 @@ def make_tjhic_controller(arm: ArmModel, config: ControllerConfig, task: TaskCon
         config: gains, impedance, additional tasks, control period (validated).
         task: the CTGM's desired path, force profile and selection (validated).
         desired_force: N, F_d along task.force_direction.
+        R_WC: orientation in W of the task frame C in which S, F_d, the impedance and
+            the waypoints' offsets are expressed (task.frame, resolved by the caller:
+            the surface's frame, or W).
     """
     T = config.control_period
     builder = DiagramBuilder()
     fkm = builder.AddNamedSystem("FKM", ForwardKinematicsModule(
         arm.plant, arm.end_effector_frame, config.additional_tasks))
     ctgm = builder.AddNamedSystem("CTGM", CartesianTrajectoryGenerator(
-        task, desired_force, [t.target for t in config.additional_tasks], T))
-    hicm = builder.AddNamedSystem("HICM", HybridImpedanceModule(config.hicm, T))
+        task, desired_force, [t.target for t in config.additional_tasks], T, R_WC))
+    hicm = builder.AddNamedSystem("HICM", HybridImpedanceModule(config.hicm, T, R_WC))
     atjcm = builder.AddNamedSystem("ATJCM", AugmentedTransposeJacobianController(
         arm.plant, config.atjcm, T, controller_context=arm.context))
     saturation = builder.AddNamedSystem(

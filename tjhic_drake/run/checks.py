@@ -15,6 +15,7 @@ from pydrake.math import RollPitchYaw, RotationMatrix
 
 from tjhic_drake.controller import ArmModel
 from tjhic_drake.controller.additional_tasks import FramePositionTask, PostureTask
+from tjhic_drake.controller.ctgm import facing_orientation
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.errors import config_error
 from tjhic_drake.models import find_body, find_frame, find_model_instance
@@ -28,12 +29,14 @@ START_ORIENTATION_TOLERANCE = 1e-2  # rad
 MIN_START_SIGMA = 1e-3
 
 
-def check_scenario_against_arm(scenario, arm: ArmModel) -> None:
-    """Every model-dependent rule of the module docstring; raises ConfigurationError."""
+def check_scenario_against_arm(scenario, arm: ArmModel,
+                               R_WC: RotationMatrix = RotationMatrix()) -> None:
+    """Every model-dependent rule of the module docstring, for the task frame R_WC;
+    raises ConfigurationError."""
     n = _check_arm(scenario, arm)
     q0 = _check_initial_position(scenario, arm, n)
     _check_per_joint_lists(scenario, arm, n)
-    _check_start(scenario, arm, q0)
+    _check_start(scenario, arm, q0, R_WC)
 
 
 def _check_arm(scenario, arm: ArmModel) -> int:
@@ -118,10 +121,11 @@ def _check_per_joint_lists(scenario, arm: ArmModel, n: int) -> None:
                                f"must be empty or {n} numbers >= 0, one per joint")
 
 
-def _check_start(scenario, arm: ArmModel, q0: np.ndarray) -> None:
+def _check_start(scenario, arm: ArmModel, q0: np.ndarray, R_WC: RotationMatrix) -> None:
     """The first waypoint must be the arm's start pose (the paper's warning, §II.1.2);
     every waypoint must be within the arm's reach; the augmented Jacobian must have full
-    rank at the start."""
+    rank at the start; when the pad must turn to face the surface, no waypoint may come
+    while it turns."""
     plant = arm.plant
     n = plant.num_velocities()
     fkm = ForwardKinematicsModule(plant, arm.end_effector_frame,
@@ -156,12 +160,23 @@ def _check_start(scenario, arm: ArmModel, q0: np.ndarray) -> None:
                 f"is {angle:.3f} rad from the arm's start orientation (rpy "
                 f"{np.round(rpy, 2).tolist()} deg): the arm would jump at start. Leave "
                 "rpy_deg out of the first waypoint to start where the arm is")
+    task = scenario.task
+    n_W = R_WC @ np.asarray(task.force_direction, dtype=float)
+    R_WE = RotationMatrix(R_start)
+    if task.face_surface and facing_orientation(R_WE, n_W) is not R_WE:
+        for i, w in enumerate(task.waypoints[1:], start=1):
+            if w.time < task.align_time:
+                raise config_error(
+                    f"task.waypoints[{i}].time", w.time,
+                    f"comes before task.align_time = {task.align_time} s, while the pad "
+                    "turns to face the surface (it does not at the start): move the "
+                    "waypoint later, shorten align_time, or set task.face_surface: false")
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q0)
     centre, radius = reach_sphere(plant, context, arm.end_effector_frame)
-    for i, w in enumerate(scenario.task.waypoints):
+    for i, w in enumerate(task.waypoints):
         p = (np.asarray(w.position, dtype=float) if w.position is not None
-             else p_start + np.asarray(w.offset, dtype=float))
+             else p_start + R_WC @ np.asarray(w.offset, dtype=float))
         distance = np.linalg.norm(p - centre)
         if distance > radius:
             raise config_error(

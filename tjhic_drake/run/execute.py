@@ -22,6 +22,8 @@ import sys
 import typing
 from pathlib import Path
 
+import numpy as np
+from pydrake.math import RotationMatrix
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from tjhic_drake.controller import make_arm_model, make_tjhic_controller
@@ -48,6 +50,8 @@ class TjhicRun:
     controller: Diagram
     loggers: SignalLoggers
     visualization: typing.Optional[Visualization]
+    #: the task frame's orientation in W (S, F_d and the impedance act on its axes)
+    R_WC: RotationMatrix
 
 
 def build_run(scenario) -> TjhicRun:
@@ -56,11 +60,12 @@ def build_run(scenario) -> TjhicRun:
     watchdog and (if enabled) Meshcat."""
     arm = make_arm_model(scenario.directives, scenario.station.end_effector_frame,
                          scenario.controller.controller_model)
-    check_scenario_against_arm(scenario, arm)
+    R_WC = task_frame(scenario, arm)
+    check_scenario_against_arm(scenario, arm, R_WC)
     builder = DiagramBuilder()
     station = builder.AddSystem(make_station(scenario))
     controller = builder.AddSystem(make_tjhic_controller(
-        arm, scenario.controller, scenario.task, scenario.desired_force))
+        arm, scenario.controller, scenario.task, scenario.desired_force, R_WC))
     robot = scenario.station.robot_model
     builder.Connect(station.GetOutputPort(f"{robot}.state_estimated"),
                     controller.GetInputPort("estimated_state"))
@@ -96,7 +101,21 @@ def build_run(scenario) -> TjhicRun:
     visualization = add_visualization(builder, station, scenario.visualization)
     diagram = builder.Build()
     diagram.set_name("run")
-    return TjhicRun(scenario, diagram, station, controller, loggers, visualization)
+    return TjhicRun(scenario, diagram, station, controller, loggers, visualization, R_WC)
+
+
+def task_frame(scenario, arm) -> RotationMatrix:
+    """R_WC of scenario.task.frame: W, or the surface's frame: the table body's
+    orientation in the arm's model, tilted by surface.tilt_deg about W's x as the station
+    tilts it (make_station.placed_table_directives)."""
+    if scenario.task.frame == "world":
+        return RotationMatrix()
+    plant = arm.plant
+    table = find_body(plant, scenario.station.table_body, "station.table_body")
+    R_WT = plant.EvalBodyPoseInWorld(plant.CreateDefaultContext(), table).rotation()
+    if scenario.surface.tilt_deg == 0.0:
+        return R_WT
+    return RotationMatrix.MakeXRotation(np.radians(scenario.surface.tilt_deg)) @ R_WT
 
 
 def format_metrics(metrics: dict) -> str:
@@ -147,10 +166,11 @@ def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
     """log.npz, metrics.json, figures and recording.html of a finished (or stopped) run."""
     log = run.loggers.extract(context)
     save_log(log, out_dir / "log.npz")
-    metrics = compute_metrics(log, run.scenario, status)
+    metrics = compute_metrics(log, run.scenario, status, run.R_WC)
     (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    figures = write_figures(log, run.scenario.figures, run.scenario.task.force_direction,
-                            out_dir) if log["t"].size else []
+    figures = write_figures(log, run.scenario.figures, run.R_WC,
+                            run.scenario.task.force_direction, out_dir) \
+        if log["t"].size else []
     html = None
     if run.visualization is not None:
         html = run.visualization.write_html(out_dir / "recording.html")

@@ -5,7 +5,8 @@ A scenario lists the figures it reproduces (scenario field ``figures``); each ha
 
 * ``force`` — contact force along the surface normal, actual (sensor) and desired, N
   (paper Figs. 2, 6, 8). The true contact force is drawn thin for reference.
-* ``position_error`` — x and y position errors p_d − p, m (Figs. 3, 7a, 9).
+* ``position_error`` — x and y position errors p_d − p on the task frame's axes (the
+  surface's plane), m (Figs. 3, 7a, 9).
 * ``orientation_error`` — the equivalent angle-axis error e_o(R_d, R), rad (Fig. 7b).
 * ``posture`` — the additional task value, e.g. q2, rad (Figs. 4, 10).
 """
@@ -54,7 +55,7 @@ class FigureSpec:
                                    "must be [low, high] with low < high, or empty")
 
 
-def _plot_force(ax, log, n):
+def _plot_force(ax, log, n, R_WC):
     t = log["t"]
     ax.plot(t, log["F_e"][:, :3] @ n, label="actual")
     ax.plot(t, log["F_d"][:, :3] @ n, "--", label="desired")
@@ -62,44 +63,45 @@ def _plot_force(ax, log, n):
     ax.set_ylabel("Force (N)")
 
 
-def _plot_position_error(ax, log, n):
-    e_p, _, _ = pose_errors(log)
+def _plot_position_error(ax, log, n, R_WC):
+    e_p, _, _ = pose_errors(log, R_WC)
     ax.plot(log["t"], e_p[:, 0], label="X")
     ax.plot(log["t"], e_p[:, 1], label="Y")
     ax.set_ylabel("Position error (M)")
 
 
-def _plot_orientation_error(ax, log, n):
-    _, _, e_o = pose_errors(log)
+def _plot_orientation_error(ax, log, n, R_WC):
+    _, _, e_o = pose_errors(log, R_WC)
     for i, label in enumerate(("alpha", "beta", "gamma")):
         ax.plot(log["t"], e_o[:, i], label=label)
     ax.set_ylabel("Orientation error (Radians)")
 
 
-def _plot_posture(ax, log, n, label="q2"):
+def _plot_posture(ax, log, n, R_WC, label="q2"):
     ax.plot(log["t"], log["z"][:, 0], label=label)
     ax.plot(log["t"], log["z_d"][:, 0], "--", lw=0.8, label=f"{label} desired")
     ax.set_ylabel(f"{label} (Radians)")
 
 
-def write_figures(log: dict, specs: list, force_direction, out_dir: Path,
+def write_figures(log: dict, specs: list, R_WC, force_direction, out_dir: Path,
                   posture_label: str = "q2") -> list[Path]:
-    """Draws each FigureSpec from ``log`` into out_dir/figures/<name>.png."""
+    """Draws each FigureSpec from ``log`` into out_dir/figures/<name>.png: forces along
+    the task frame's normal R_WC force_direction, errors on the task frame's axes."""
     folder = Path(out_dir) / "figures"
     folder.mkdir(parents=True, exist_ok=True)
-    n = np.asarray(force_direction, dtype=float)
+    n = R_WC.matrix() @ np.asarray(force_direction, dtype=float)
     written = []
     for spec in specs:
         fig = Figure(figsize=(6.4, 3.6), dpi=120)
         ax = fig.subplots()
         if spec.kind == "force":
-            _plot_force(ax, log, n)
+            _plot_force(ax, log, n, R_WC)
         elif spec.kind == "position_error":
-            _plot_position_error(ax, log, n)
+            _plot_position_error(ax, log, n, R_WC)
         elif spec.kind == "orientation_error":
-            _plot_orientation_error(ax, log, n)
+            _plot_orientation_error(ax, log, n, R_WC)
         else:
-            _plot_posture(ax, log, n, posture_label)
+            _plot_posture(ax, log, n, R_WC, posture_label)
         if spec.ylim:
             low, high = ax.dataLim.intervaly
             ax.set_ylim(min(spec.ylim[0], low), max(spec.ylim[1], high))

@@ -7,7 +7,8 @@ Definitions (all errors in the paper's convention):
 * hold phase — from max(first contact, the time F_d reaches its final value) to the end.
 * ``force_settle_time_s`` — the first time in the hold phase after which
   |f − F_d| ≤ 5 % |F_d| for the rest of it, f the true normal contact force (signed as
-  F_e) along the force direction. None if it never settles.
+  F_e) along the force direction n = R_WC n_C (the surface's normal). None if it never
+  settles.
 * ``force_error_steady_max_N`` / ``_rms_N`` — |f − F_d| in steady state: from
   ``steady_state_start_s`` = max(t_c + 3 (t_s − t_c), t_s + 1 s) to the end, t_c the
   first contact and t_s the settle time: once the transient has had twice as long again
@@ -17,10 +18,11 @@ Definitions (all errors in the paper's convention):
 * ``force_error_moving_rms_N`` — RMS of f − F_d while in contact and while the desired
   pose moves (the sliding segment of a cleaning task); None if it never moves in contact.
 * ``position_error_max_m`` — max |p_d − p| (eq. 6) over the position-controlled
-  translational axes (S = 1) and the whole run; ``tracking_error_max_m`` the same for
-  p_r − p (how well the inner loop tracks the HICM's reference).
-* ``orientation_error_max_rad`` — max over the run and the three components of the
-  equivalent angle-axis error e_o(R_d, R).
+  translational axes (S = 1) of the task frame C (the surface's plane, for a surface
+  task) and the whole run; ``tracking_error_max_m`` the same for p_r − p (how well the
+  inner loop tracks the HICM's reference).
+* ``orientation_error_max_rad`` — max over the run and the three components, in C, of
+  the equivalent angle-axis error e_o(R_d, R).
 * ``posture_error_max_rad`` — max |z − z_d| of the additional tasks.
 
 The force metrics use the true contact force, not the sensor, so a noisy or biased
@@ -45,19 +47,30 @@ def _first_index_staying_within(error: np.ndarray, band: float):
     return last if last < error.size else None
 
 
-def pose_errors(log: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(p_d − p, p_r − p, e_o(R_d, R)), each (N, 3), from a log."""
+def pose_errors(log: dict, R_WC=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(p_d − p, p_r − p, e_o(R_d, R)), each (N, 3), from a log, expressed in the task
+    frame C (R_WC, a RotationMatrix; default W), whose axes S refers to."""
     e_p = log["X_d"][:, :3] - log["X"][:, :3]
     e_r = log["X_r"][:, :3] - log["X"][:, :3]
     e_o = np.array([orientation_error(x_d, x)
                     for x_d, x in zip(log["X_d"], log["X"])]).reshape(-1, 3)
+    if R_WC is not None:
+        R = R_WC.matrix()            # rows e_W → e_C = R_CW e_W, i.e. e_W @ R_WC
+        e_p, e_r, e_o = e_p @ R, e_r @ R, e_o @ R
     return e_p, e_r, e_o
 
 
-def compute_metrics(log: dict, scenario, status) -> dict:
-    """The metrics of a run (module docstring) as a JSON-ready dict."""
+def surface_normal(scenario, R_WC) -> np.ndarray:
+    """n in W: the task frame's force direction, R_WC n_C."""
+    return R_WC.matrix() @ np.asarray(scenario.task.force_direction, dtype=float)
+
+
+def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
+    """The metrics of a run (module docstring) as a JSON-ready dict; R_WC is the task
+    frame's orientation (a RotationMatrix): forces are along its normal, position errors
+    on its axes."""
     t = log["t"]
-    n = np.asarray(scenario.task.force_direction, dtype=float)
+    n = surface_normal(scenario, R_WC)
     metrics = {
         "status": status.status,
         "reason": status.reason,
@@ -107,7 +120,7 @@ def compute_metrics(log: dict, scenario, status) -> dict:
         if moving.any():
             metrics["force_error_moving_rms_N"] = float(
                 np.sqrt(np.mean((f - F_d)[moving] ** 2)))
-    e_p, e_r, e_o = pose_errors(log)
+    e_p, e_r, e_o = pose_errors(log, R_WC)
     position_axes = log["S"][:, :3] > 0.5
     if position_axes.any():
         metrics["position_error_max_m"] = float(np.max(np.abs(e_p[position_axes])))

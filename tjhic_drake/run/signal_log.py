@@ -6,6 +6,12 @@ All loggers share one sample period, so the log has one time vector ``t``. In
 are 12-vectors [p; n; s; a] (tjhic_drake.task_space); task vectors are in the paper's
 order [x y z α β γ].
 
+Rows. A row is sampled at time t, before that tick's updates: q, v, X, z, F_e and
+f_contact are those of the state at t; tau_command, tau_applied, y_err and X_r are what
+the controller computed from that same state (at the end of the previous tick, when the
+plant's step to t was done), the torque the plant applies over [t, t + T). So τ can be
+recomputed from a row alone (tests/test_tjhic_controller.py does).
+
 Read it back with :func:`load_log`.
 """
 
@@ -27,7 +33,8 @@ SIGNALS = {
     "X": ("m, 1", "end-effector pose [p; n; s; a] (FKM)"),
     "X_d": ("m, 1", "desired pose (CTGM)"),
     "Xdot_d": ("m/s, rad/s", "desired velocity (CTGM)"),
-    "X_r": ("m, 1", "hybrid-impedance reference pose (HICM)"),
+    "X_r": ("m, 1", "hybrid-impedance reference pose (HICM) that the same row's "
+                    "tau_command was computed from (the ATJCM's X_r_used)"),
     "q": ("rad", "joint positions"),
     "v": ("rad/s", "joint velocities"),
     "tau_command": ("N·m", "joint torque commanded by the ATJCM, before saturation"),

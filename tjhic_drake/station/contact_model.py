@@ -49,6 +49,9 @@ class SurfaceConfig:
         height_offset: m, moves the table up (+) or down (−) from where the scene's model
             directives put it, without changing the task: the contact then happens earlier
             or later than the scenario expects.
+        tilt_deg: degrees, tilts the table about the world x axis through its frame's
+            origin (the centre of its top). The task frame follows the surface
+            (TaskConfig.frame), so S and F_d stay normal and tangent to it.
         mu_static, mu_dynamic: Coulomb friction of the pad-table pair (dimensionless). Both
             geometries get these values, so Drake's combination rule 2 μ₁μ₂/(μ₁+μ₂)
             returns them unchanged. Defaults: a sponge or felt eraser on laminate, estimate.
@@ -61,6 +64,7 @@ class SurfaceConfig:
     stiffness: float = 10000.0
     reference_force: float = 20.0
     height_offset: float = 0.0
+    tilt_deg: float = 0.0
     mu_static: float = 0.5
     mu_dynamic: float = 0.4
     hunt_crossley_dissipation: float = 10.0
@@ -73,6 +77,7 @@ class SurfaceConfig:
         require_positive(f"{field}.stiffness", self.stiffness, "N/m", 10000)
         require_positive(f"{field}.reference_force", self.reference_force, "N", 20)
         require_range(f"{field}.height_offset", self.height_offset, -0.2, 0.2, "m")
+        require_range(f"{field}.tilt_deg", self.tilt_deg, -45.0, 45.0, "degrees")
         for name in ("mu_static", "mu_dynamic", "hunt_crossley_dissipation",
                      "relaxation_time"):
             require_nonnegative(f"{field}.{name}", getattr(self, name))

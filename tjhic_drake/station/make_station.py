@@ -32,6 +32,8 @@ Ports (``<arm>`` is ``station.robot_model``, e.g. ``rediestro``)::
 import logging
 
 import numpy as np
+from pydrake.common.schema import Transform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import FlattenModelDirectives, ModelDirectives
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import Frame, Joint
@@ -72,24 +74,31 @@ def find_weld_joint(plant: MultibodyPlant, child_frame: Frame) -> Joint:
         "that attaches the tool to the arm; add an add_weld directive whose child is it")
 
 
-def shifted_directives(directives: list, table_model: str, height_offset: float,
-                       package_map) -> list:
-    """``directives`` with the weld of ``table_model`` moved up by ``height_offset``
-    metres (SurfaceConfig.height_offset); included files are flattened first (Drake's
-    FlattenModelDirectives) so the weld can be found wherever it is written."""
-    if height_offset == 0.0:
+def placed_table_directives(directives: list, table_model: str, surface,
+                            package_map) -> list:
+    """``directives`` with the weld of ``table_model`` moved up by
+    ``surface.height_offset`` metres and tilted by ``surface.tilt_deg`` about the world x
+    axis through the table frame's origin (SurfaceConfig); included files are flattened
+    first (Drake's FlattenModelDirectives) so the weld can be found wherever it is
+    written."""
+    if surface.height_offset == 0.0 and surface.tilt_deg == 0.0:
         return directives
     directives = FlattenModelDirectives(ModelDirectives(directives=directives),
                                         package_map).directives
     for directive in directives:
         weld = directive.add_weld
         if weld is not None and weld.child.startswith(table_model + "::"):
-            translation = np.array(weld.X_PC.translation, dtype=float)
-            translation[2] += height_offset
-            weld.X_PC.translation = translation
+            if weld.parent != "world":
+                break
+            X_WT = weld.X_PC.GetDeterministicValue()
+            translation = X_WT.translation() + [0.0, 0.0, surface.height_offset]
+            rotation = RotationMatrix.MakeXRotation(np.radians(surface.tilt_deg)) \
+                @ X_WT.rotation()
+            weld.X_PC = Transform(RigidTransform(rotation, translation))
             return directives
-    raise config_error("surface.height_offset", height_offset,
-                       f"needs an add_weld directive placing '{table_model}', "
+    field = "surface.tilt_deg" if surface.tilt_deg else "surface.height_offset"
+    raise config_error(field, getattr(surface, field.split(".")[1]),
+                       f"needs an add_weld directive from world placing '{table_model}', "
                        "and the directives have none")
 
 
@@ -112,6 +121,14 @@ def _drop_half_space_notice() -> None:
         drake_logger.addFilter(_HalfSpaceNotice())
 
 
+def surface_frame(station: Diagram, table_body: str) -> RotationMatrix:
+    """R_WS of the surface's frame: the orientation in W of the table body's frame (z the
+    outward normal of its top), as built (tilt included)."""
+    plant = station.GetSubsystemByName("plant")
+    body = find_body(plant, table_body, "station.table_body")
+    return plant.EvalBodyPoseInWorld(plant.CreateDefaultContext(), body).rotation()
+
+
 def make_station(scenario) -> Diagram:
     """The station of ``scenario`` (a validated tjhic_drake.run.scenario.Scenario): the
     Diagram "station" with the ports of the module docstring. Its plant is its subsystem
@@ -122,8 +139,8 @@ def make_station(scenario) -> Diagram:
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     parser = make_parser(plant)
     table_model = config.table_body.rpartition("::")[0]
-    directives = shifted_directives(scenario.directives, table_model,
-                                    scenario.surface.height_offset, parser.package_map())
+    directives = placed_table_directives(scenario.directives, table_model,
+                                         scenario.surface, parser.package_map())
     process_directives(directives, plant, parser)
     pad_body = find_body(plant, config.pad_body, "station.pad_body")
     table_body = find_body(plant, config.table_body, "station.table_body")
