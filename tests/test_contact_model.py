@@ -67,3 +67,11 @@ def test_surface_config_validation_names_the_field():
     for stiffness in (0.0, -5.0, float("nan")):
         with pytest.raises(ConfigurationError, match="surface.stiffness"):
             SurfaceConfig(stiffness=stiffness).validate("surface")
+
+
+def test_too_soft_for_the_task_s_force():
+    """The depth rule uses the task's largest |F_d| when it exceeds reference_force:
+    40 N on 1000 N/m would press the 50 mm pad 40 mm deep."""
+    pad_hydroelastic_modulus(1000.0, PAD_SIZE, 20.0, largest_force=15.0)  # 20 N rules
+    with pytest.raises(ConfigurationError, match=r"40 N \(the task's largest \|F_d\|\)"):
+        pad_hydroelastic_modulus(1000.0, PAD_SIZE, 20.0, largest_force=40.0)

@@ -197,3 +197,12 @@ def test_checks_against_the_arm_refuse_naming_the_field(case, text, field, words
     assert error.value.field == field, str(error.value)
     for word in [field] + words:
         assert word in str(error.value), (word, str(error.value))
+
+
+def test_the_error_crosses_process_boundaries():
+    import pickle
+
+    from tjhic_drake.errors import ConfigurationError as Error
+
+    error = pickle.loads(pickle.dumps(Error("surface.stiffness", "surface.stiffness = 0")))
+    assert (error.field, str(error)) == ("surface.stiffness", "surface.stiffness = 0")

@@ -26,6 +26,10 @@ class ConfigurationError(TjhicDrakeError, ValueError):
         super().__init__(message)
         self.field = field
 
+    def __reduce__(self):
+        # Picklable (it crosses process boundaries in parallel studies).
+        return type(self), (self.field, str(self))
+
 
 def format_value(value: Any) -> str:
     """Short printable form of a bad value for an error message."""

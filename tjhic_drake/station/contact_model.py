@@ -102,25 +102,34 @@ def _check_pad_size(size: np.ndarray) -> tuple[float, float, float]:
 
 
 def pad_hydroelastic_modulus(stiffness: float, size: np.ndarray,
-                             reference_force: float = 20.0) -> float:
+                             reference_force: float = 20.0,
+                             largest_force: float = 0.0) -> float:
     """Hydroelastic modulus E (Pa) giving secant stiffness F/δ = ``stiffness`` (N/m) at
     contact force ``reference_force`` (N), for a compliant box of ``size`` (w, l, h)
-    pressed on its w x l face against a rigid plane (module docstring)."""
+    pressed on its w x l face against a rigid plane (module docstring).
+
+    The too-soft rule: the largest force the pad will carry, max(reference_force,
+    largest_force) (the task's |F_d|), must not press it deeper than 80 % of its half
+    thickness, where the law above holds."""
     width, length, thickness = _check_pad_size(np.asarray(size))
     half = thickness / 2
-    delta = reference_force / stiffness
-    if delta >= 0.8 * min(half, width / 2, length / 2):
+    force = max(reference_force, largest_force)
+    depth = force / stiffness
+    if depth >= 0.8 * min(half, width / 2, length / 2):
+        what = ("surface.reference_force" if force == reference_force
+                else "the task's largest |F_d|")
         raise config_error(
             "surface.stiffness", stiffness,
-            f"is too soft for this pad: {reference_force} N would press it "
-            f"{1000 * delta:.1f} mm deep, more than 80 % of half its thickness "
+            f"is too soft for this pad: {force:g} N ({what}) would press it "
+            f"{1000 * depth:.1f} mm deep, more than 80 % of half its thickness "
             f"({1000 * half:.1f} mm). Use a stiffness of at least "
-            f"{reference_force / (0.8 * half):.0f} N/m or a thicker pad")
+            f"{force / (0.8 * half):.0f} N/m, a smaller force or a thicker pad")
+    delta = reference_force / stiffness
     return half * reference_force / pressed_face_area_moment(delta, width, length)
 
 
 def apply_surface_config(plant, scene_graph, pad_body, table_body,
-                         surface: SurfaceConfig) -> float:
+                         surface: SurfaceConfig, largest_force: float = 0.0) -> float:
     """Sets the pad's hydroelastic modulus from ``surface.stiffness`` and the pair's
     friction and dissipation on both geometries; returns the modulus (Pa).
 
@@ -142,7 +151,7 @@ def apply_surface_config(plant, scene_graph, pad_body, table_body,
                            "has no collision geometry")
     modulus = pad_hydroelastic_modulus(
         surface.stiffness, inspector.GetShape(pad_ids[0]).size(),
-        surface.reference_force)
+        surface.reference_force, largest_force)
     for geometry_id in list(pad_ids) + list(table_ids):
         props = inspector.GetProximityProperties(geometry_id)
         if props is None:

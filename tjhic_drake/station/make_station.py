@@ -144,7 +144,9 @@ def make_station(scenario) -> Diagram:
     process_directives(directives, plant, parser)
     pad_body = find_body(plant, config.pad_body, "station.pad_body")
     table_body = find_body(plant, config.table_body, "station.table_body")
-    apply_surface_config(plant, scene_graph, pad_body, table_body, scenario.surface)
+    largest_force = scenario.task.max_force_between(0.0, np.inf, scenario.desired_force)
+    apply_surface_config(plant, scene_graph, pad_body, table_body, scenario.surface,
+                         largest_force)
     plant.Finalize()
     robot = plant.GetModelInstanceByName(config.robot_model)
     n = plant.num_velocities(robot)
