@@ -141,25 +141,11 @@ def run_diagram(scenario):
 def controller_diagram(scenario):
     """(C) the station and the TJ-HIC controller, wired as build_run wires them, nothing
     else: (diagram, station)."""
-    from tjhic_drake.controller import make_arm_model, make_tjhic_controller
-    from tjhic_drake.run.checks import check_scenario_against_arm
-    from tjhic_drake.station import WRENCH_PORT, make_station
+    from tjhic_drake.run.execute import add_closed_loop
 
-    arm = make_arm_model(scenario.directives, scenario.station.end_effector_frame,
-                         scenario.controller.controller_model)
-    check_scenario_against_arm(scenario, arm)
     builder = DiagramBuilder()
-    station = builder.AddSystem(make_station(scenario))
-    controller = builder.AddSystem(make_tjhic_controller(
-        arm, scenario.controller, scenario.task, scenario.desired_force))
-    robot = scenario.station.robot_model
-    builder.Connect(station.GetOutputPort(f"{robot}.state_estimated"),
-                    controller.GetInputPort("estimated_state"))
-    builder.Connect(station.GetOutputPort(WRENCH_PORT),
-                    controller.GetInputPort("measured_wrench"))
-    builder.Connect(controller.GetOutputPort("actuation"),
-                    station.GetInputPort(f"{robot}.actuation"))
-    return builder.Build(), station
+    loop = add_closed_loop(builder, scenario)
+    return builder.Build(), loop.station
 
 
 def floor_diagram(scenario, torques: np.ndarray):

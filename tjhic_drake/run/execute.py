@@ -54,15 +54,25 @@ class TjhicRun:
     R_WC: RotationMatrix
 
 
-def build_run(scenario) -> TjhicRun:
-    """The run diagram of ``scenario`` (validated; see load_scenario): checks the scenario
-    against the arm's model, then builds the station, the controller, the loggers, the
-    watchdog and (if enabled) Meshcat."""
+@dc.dataclass
+class ClosedLoop:
+    """The station and the controller in one builder, their loop closed."""
+
+    station: Diagram
+    controller: Diagram
+    #: the task frame's orientation in W (S, F_d and the impedance act on its axes)
+    R_WC: RotationMatrix
+
+
+def add_closed_loop(builder: DiagramBuilder, scenario) -> ClosedLoop:
+    """Checks ``scenario`` (validated; see load_scenario) against the arm's model, adds
+    the station and the TJ-HIC controller to ``builder`` and closes the loop through
+    their ports: state and wrench to the controller, actuation back. This alone, with no
+    instruments, is what the benchmark's variant C and the modal analysis use."""
     arm = make_arm_model(scenario.directives, scenario.station.end_effector_frame,
                          scenario.controller.controller_model)
     R_WC = task_frame(scenario, arm)
     check_scenario_against_arm(scenario, arm, R_WC)
-    builder = DiagramBuilder()
     station = builder.AddSystem(make_station(scenario))
     controller = builder.AddSystem(make_tjhic_controller(
         arm, scenario.controller, scenario.task, scenario.desired_force, R_WC))
@@ -73,6 +83,16 @@ def build_run(scenario) -> TjhicRun:
                     controller.GetInputPort("measured_wrench"))
     builder.Connect(controller.GetOutputPort("actuation"),
                     station.GetInputPort(f"{robot}.actuation"))
+    return ClosedLoop(station, controller, R_WC)
+
+
+def build_run(scenario) -> TjhicRun:
+    """The run diagram of ``scenario`` (validated; see load_scenario): the closed loop
+    (add_closed_loop), then the loggers, the watchdog and (if enabled) Meshcat."""
+    builder = DiagramBuilder()
+    loop = add_closed_loop(builder, scenario)
+    station, controller, R_WC = loop.station, loop.controller, loop.R_WC
+    robot = scenario.station.robot_model
 
     plant = station.GetSubsystemByName("plant")
     contact = builder.AddNamedSystem("contact_force", PadContactForce(
