@@ -94,7 +94,7 @@ from tjhic_drake.controller.atjcm import AugmentedTransposeJacobianController
 from tjhic_drake.controller.ctgm import CartesianTrajectoryGenerator
 from tjhic_drake.controller.hicm import HybridImpedanceModule
 from tjhic_drake.errors import TjhicDrakeError, config_error
-from tjhic_drake.run.execute import add_station_and_controller
+from tjhic_drake.run.execute import add_closed_loop
 from tjhic_drake.run.scenario import apply_overrides
 from tjhic_drake.station import WRENCH_PORT
 from tjhic_drake.task_space import TASK_DIM
@@ -195,7 +195,7 @@ def _leaves(system):
 
 class ClosedLoop:
     """The station and the TJ-HIC controller of a scenario, wired as in a run
-    (tjhic_drake.run.execute.add_station_and_controller) and nothing else: no loggers,
+    (tjhic_drake.run.execute.add_closed_loop) and nothing else: no loggers,
     watchdog, monitor or visualization. Evaluates the one-step map (1) of the module
     docstring and simulates the loop.
 
@@ -216,7 +216,8 @@ class ClosedLoop:
                                "removes it)")
         self.scenario = scenario
         builder = DiagramBuilder()
-        self.station, self.controller = add_station_and_controller(builder, scenario)
+        loop = add_closed_loop(builder, scenario)
+        self.station, self.controller = loop.station, loop.controller
         self.diagram = builder.Build()
         self.diagram.set_name("closed_loop")
         self.plant = self.station.GetSubsystemByName("plant")
