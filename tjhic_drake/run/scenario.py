@@ -206,12 +206,17 @@ def load_scenario(
 ):
     """Reads a scenario: defaults, then the named scenario of ``filename`` (if given),
     then the fields in ``scenario_text`` (YAML) on top. Unknown or misspelled fields
-    raise ConfigurationError."""
+    raise ConfigurationError.
+
+    A file holds named scenarios (top-level keys), or one scenario's fields at the top
+    level (as run.outputs writes scenario.yaml); ``scenario_name`` may be left out when the
+    file holds a single named scenario, and is ignored for a file of bare fields."""
     scenario = schema()
     scenario_text = scenario_text if scenario_text.strip() else "{}"
     try:
         if filename is not None:
             data = yaml_load(filename=str(filename))
+            scenario_name = _child_name(data, scenario_name, schema, filename)
             _check_moved_fields(data.get(scenario_name, data) if scenario_name else data,
                                 str(filename))
         _check_moved_fields(yaml_load(data=scenario_text), "--scenario_text")
@@ -230,6 +235,23 @@ def load_scenario(
             f"{scenario_text!r}): {e}") from None
     scenario.validate()
     return scenario
+
+
+def _child_name(data, name, schema, filename):
+    """The key of ``data`` to read (None: the file's top level is the scenario)."""
+    if not isinstance(data, dict):
+        return name
+    fields = {field.name for field in dc.fields(schema)}
+    if data and set(data) <= fields:
+        return None                       # a bare scenario, e.g. a run's scenario.yaml
+    names = sorted(data)
+    if name is None and len(names) == 1:
+        return names[0]
+    if name is None or name not in data:
+        raise ConfigurationError(
+            "--scenario_name", f"--scenario_name = {name!r}: {filename} holds the "
+            f"scenarios {', '.join(names)}; name one of them")
+    return name
 
 
 def apply_overrides(scenario, scenario_text: str):
