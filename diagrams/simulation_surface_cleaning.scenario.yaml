@@ -33,15 +33,19 @@ simulation_surface_cleaning:
       B_force: [450, 450, 450, 450, 450, 450]
       force_travel_limit: 0.5  # m: X_d is 0.45 m above the table; if contact is lost the reference stops
       # 5 cm below the table top (not in the paper; HicmConfig.force_travel_limit).
-    # The paper gives no ATJCM gains for its simulation; these are ours, stiffer than the
-    # experiment's (a simulation has no flexibility or friction to excite): small-error
+    # The paper gives no ATJCM gains for its simulation; these are ours: small-error
     # stiffness K_p σ / 2 = 100 kN/m (position), 27 kN·m/rad (orientation), 20 kN·m/rad
-    # (posture); lighter joint damping, which on this arm couples the descent into x, y.
+    # (posture); light joint damping, which on this arm couples the descent into x, y;
+    # and the task damping of the gain rule (tjhic_drake/controller/gain_rule.py, not in
+    # the paper), which damps the arm about its reference on surfaces up to 100 kN/m:
+    # scripts/derive_gains.py on this file at the contact posture, ζ = 0.5 on the force
+    # axis and 0.15 elsewhere. docs/contact.md has the closed loop's modes.
     atjcm:
       potential: paper
       K_p: [4000, 4000, 4000, 900, 900, 900, 400]
       sigma: [50, 50, 50, 60, 60, 60, 100]
       K_v: [10, 10, 10, 6, 5, 4, 1.5]
+      task_damping: [325, 530, 1336, 42, 48, 12, 43]
     additional_tasks:
     - !PostureTask {joint: 2, target: 0.0}
   figures:

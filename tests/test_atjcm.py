@@ -45,8 +45,8 @@ def hand_torque(plant, q, v, X_r, X, z_d, z, J):
     return J.T @ grad - K_V * v - plant.CalcGravityGeneralizedForces(context), y
 
 
-def run_update(dut, q, v, X_r, X, z_d, z, J):
-    context = dut.CreateDefaultContext()
+def run_update(dut, q, v, X_r, X, z_d, z, J, context=None):
+    context = context or dut.CreateDefaultContext()
     dut.GetInputPort("X_r").FixValue(context, pose_vector(X_r))
     dut.GetInputPort("z_d").FixValue(context, z_d)
     dut.GetInputPort("kinematics").FixValue(context, AbstractValue.Make(
@@ -59,9 +59,10 @@ def run_update(dut, q, v, X_r, X, z_d, z, J):
 def test_port_sizes(controller_model):
     dut = AugmentedTransposeJacobianController(controller_model[0], AtjcmConfig())
     assert [dut.get_input_port(i).get_name() for i in range(dut.num_input_ports())] == \
-        ["X_r", "z_d", "kinematics"]
+        ["X_r", "z_d", "Xdot_r", "kinematics"]
     assert dut.GetInputPort("X_r").size() == 12 and dut.GetInputPort("z_d").size() == 1
-    assert [dut.get_output_port(i).size() for i in range(2)] == [7, 7]
+    assert dut.GetInputPort("Xdot_r").size() == 6
+    assert [dut.get_output_port(i).size() for i in range(3)] == [7, 7, 12]
 
 
 def test_torque_is_eq_14_at_random_inputs(controller_model):
@@ -76,6 +77,28 @@ def test_torque_is_eq_14_at_random_inputs(controller_model):
         tau_hand, y_hand = hand_torque(plant, q, v, X_r, X, z_d, z, J)
         np.testing.assert_allclose(y_err, y_hand, atol=1e-12)
         np.testing.assert_allclose(tau, tau_hand, atol=1e-12)
+
+
+def test_task_damping_adds_J_transpose_D_times_the_error_rate(controller_model):
+    """With task damping D, τ = eq. (14) + Jᵀ D (Ẏ_r − J q̇), Ẏ_r = [Ẋ_r; 0], at random
+    inputs, and with Ẋ_r = J_e q̇ (the end-effector moving with its reference: only the
+    posture row's rate is damped then)."""
+    plant = controller_model[0]
+    D = np.array([300.0, 500.0, 1300.0, 40.0, 50.0, 10.0, 40.0])
+    dut = AugmentedTransposeJacobianController(plant, AtjcmConfig(task_damping=list(D)))
+    for q in random_positions(plant, rng, 5):
+        v, Xdot_r = rng.normal(size=7), rng.normal(size=6)
+        X, X_r = random_pose(), random_pose()
+        z, z_d = rng.normal(size=1), rng.normal(size=1)
+        J = rng.normal(size=(7, 7))
+        for rate in (Xdot_r, (J @ v)[:6]):
+            context = dut.CreateDefaultContext()
+            dut.GetInputPort("Xdot_r").FixValue(context, rate)
+            tau, _ = run_update(dut, q, v, X_r, X, z_d, z, J, context)
+            tau_hand, _ = hand_torque(plant, q, v, X_r, X, z_d, z, J)
+            Ydot_r = np.concatenate((rate, [0.0]))
+            np.testing.assert_allclose(tau, tau_hand + J.T @ (D * (Ydot_r - J @ v)),
+                                       atol=1e-9)
 
 
 def test_custom_potential_is_used(controller_model):

@@ -33,8 +33,11 @@ MAIN = "simulation_surface_cleaning"
 # Pad down, 5 cm above the contact point (0.30, 0, 0.07) m, q2 = 0 (scripts/robustness.py).
 START = [0.031236702609, 0.0, -0.032745219817, -0.037371016528, -0.122912115915,
          0.136337851652, 0.015794759354]
+# Joint damping only (no task damping): the loop that rang, whose lightly damped modes
+# the tool must predict as the time domain shows them.
 SHORT = (f"{{initial_position: {START}, visualization: {{enabled: false}}, "
-         "controller: {hicm: {force_travel_limit: 0.1}}, surface: {stiffness: 20000}}")
+         "controller: {hicm: {force_travel_limit: 0.1}, atjcm: {task_damping: []}}, "
+         "surface: {stiffness: 20000}}")
 FRICTIONLESS = "{surface: {mu_static: 0.0, mu_dynamic: 0.0}}"
 SETTLE = 2.0  # s after contact; Newton's refinement does the rest
 

@@ -196,10 +196,12 @@ def test_sensor_noise_bias_and_filter_as_wired(filter_time_constant, bias):
 def test_each_log_row_pairs_the_torque_with_the_state_and_reference_it_came_from():
     """Eq. (14) recomputed from one row of the log alone — its q, v, X_r and z_d, with
     J and g(q) from MultibodyPlant calls at that q — equals the row's tau_command, during
-    the approach (X_r moving at F_d / B_d) and in contact."""
+    the approach (X_r moving at F_d / B_d) and in contact. (Eq. 14 as in the paper: with
+    task damping τ also needs Ẋ_r, which the log does not hold.)"""
     from pydrake.multibody.tree import JacobianWrtVariable
 
-    run = build_run(scenario(", simulation_duration: 11.0, logging: {period: 0.001}"))
+    run = build_run(scenario(", simulation_duration: 11.0, logging: {period: 0.001}, "
+                             "controller: {atjcm: {task_damping: []}}"))
     status, simulator = run_simulation(run.diagram, 11.0, progress=False)
     assert status.status == "completed", status.reason
     log = run.loggers.extract(simulator.get_context())

@@ -34,6 +34,12 @@ class AtjcmConfig:
             the bound of each saturating spring.
         sigma: potential shape σ, 1/m or 1/rad; small-error stiffness is K_p σ / 2.
         K_v: joint damping, N·m·s/rad, one per joint.
+        task_damping: D, N·s/m (translation) or N·m·s/rad, one per augmented task
+            coordinate: damping on the rate of the task error, τ gets Jᵀ D (Ẏ_r − J q̇)
+            with Ẏ_r = [Ẋ_r; 0] (the HICM's reference velocity), so it damps the arm
+            about its reference without dragging it behind a moving one. Empty (the
+            default): none, the paper's eq. (12) exactly. Not in the paper; the gain rule
+            (gain_rule.py) derives it, for contact with stiff surfaces (docs/contact.md).
     """
 
     potential: str = "paper"
@@ -43,6 +49,7 @@ class AtjcmConfig:
         default_factory=lambda: [8.0, 8.0, 8.0, 15.0, 22.0, 22.0, 22.0])
     K_v: typing.List[float] = dc.field(
         default_factory=lambda: [35.0, 35.0, 35.0, 25.0, 20.0, 15.0, 5.0])
+    task_damping: typing.List[float] = dc.field(default_factory=list)
 
     def validate(self, field: str) -> None:
         """Checks every field (called once, when the scenario loads); that each gain has
@@ -52,6 +59,8 @@ class AtjcmConfig:
         for name, what in (("K_p", "potential gains"), ("sigma", "potential shapes"),
                            ("K_v", "joint damping gains (N·m·s/rad)")):
             require_vector(f"{field}.{name}", getattr(self, name), positive=True, what=what)
+        require_vector(f"{field}.task_damping", self.task_damping, nonnegative=True,
+                       what="task damping gains, one per task coordinate (empty: none)")
 
     def make_potential(self) -> PotentialFunction:
         """The configured potential."""
@@ -68,6 +77,9 @@ class AugmentedTransposeJacobianController(LeafSystem):
     """ATJCM: the transpose-Jacobian inner loop with an artificial potential (eq. 12)
 
         τ = Jᵀ(q) ∇U(ỹ) − K_v q̇ + g(q),     ỹ = Y_d − Y                  (eq. 12)
+
+    (with an optional task damping D, not in the paper, τ = Jᵀ (∇U(ỹ) + D (Ẏ_r − J q̇))
+    − K_v q̇ + g(q), Ẏ_r = [Ẋ_r; 0]: still no inverse of J; AtjcmConfig.task_damping)
 
     with the augmented task Y = [X; Z] (eq. 9), its reference Y_d = [X_r; Z_d] (eq. 10),
     J = [J_e; J_c] the augmented Jacobian (eq. 11), and ỹ built as
@@ -104,7 +116,8 @@ class AugmentedTransposeJacobianController(LeafSystem):
 
     Ports::
 
-        X_r (12), z_d (r), kinematics (FKM: q, q̇, X, Z, J) ──▶ ATJCM ──▶ tau (n),
+        X_r (12), Xdot_r (6, read only with task damping), z_d (r),
+        kinematics (FKM: q, q̇, X, Z, J) ──▶ ATJCM ──▶ tau (n),
                                                                          y_err (n),
                                                                          X_r_used (12)
 
@@ -139,11 +152,15 @@ class AugmentedTransposeJacobianController(LeafSystem):
         self._plant_context = (controller_context.Clone() if controller_context is not None
                                else controller_plant.CreateDefaultContext())
         self._K_v = K_v
+        self._D = (np.asarray(config.task_damping, dtype=float) if config.task_damping
+                   else None)
+        assert self._D is None or self._D.shape == (n,)
         self._n = n
         self.control_period = control_period
 
         self._X_r = self.DeclareVectorInputPort("X_r", 12)
         self._z_d = self.DeclareVectorInputPort("z_d", r)
+        self._Xdot_r = self.DeclareVectorInputPort("Xdot_r", TASK_DIM)  # read with D only
         self._kinematics = self.DeclareAbstractInputPort(
             "kinematics", AbstractValue.Make(Kinematics(n, r)))
         tau_state = self.DeclareDiscreteState(n)
@@ -169,18 +186,27 @@ class AugmentedTransposeJacobianController(LeafSystem):
         return y_err
 
     def torque(self, y_err: np.ndarray, J_aug: np.ndarray, q: np.ndarray,
-               v: np.ndarray) -> np.ndarray:
-        """τ = Jᵀ ∇U(ỹ) − K_v q̇ + g(q) (eq. 12), unsaturated."""
+               v: np.ndarray, Ydot_r: "np.ndarray | None" = None) -> np.ndarray:
+        """τ = Jᵀ ∇U(ỹ) − K_v q̇ + g(q) (eq. 12), unsaturated; with Ydot_r (Ẏ_r) and the
+        task damping D, Jᵀ D (Ẏ_r − J q̇) on top."""
         self._plant.SetPositions(self._plant_context, q)
         tau_g = self._plant.CalcGravityGeneralizedForces(self._plant_context)
-        return J_aug.T @ self._potential.gradient(y_err) - self._K_v * v - tau_g
+        wrench = self._potential.gradient(y_err)
+        if Ydot_r is not None:
+            wrench = wrench + self._D * (Ydot_r - J_aug @ v)        # D (Ẏ_r − Ẏ)
+        return J_aug.T @ wrench - self._K_v * v - tau_g
 
-    def _compute(self, context, discrete_state, X_r: "np.ndarray | None") -> EventStatus:
+    def _compute(self, context, discrete_state, X_r: "np.ndarray | None",
+                 Xdot_r: "np.ndarray | None") -> EventStatus:
         kin = self._kinematics.Eval(context)
         if X_r is None:
             X_r = kin.X
         y_err = self.task_error(X_r, self._z_d.Eval(context), kin.X, kin.z)
-        tau = self.torque(y_err, kin.J_aug, kin.q, kin.v)
+        Ydot_r = None
+        if self._D is not None:
+            Ydot_r = np.zeros(self._n)
+            Ydot_r[:TASK_DIM] = kin.Xdot if Xdot_r is None else Xdot_r
+        tau = self.torque(y_err, kin.J_aug, kin.q, kin.v, Ydot_r)
         if not np.isfinite(tau).all():
             # Never command a non-finite torque: stop the run, saying where it came from.
             return EventStatus.ReachedTermination(self, (
@@ -192,7 +218,9 @@ class AugmentedTransposeJacobianController(LeafSystem):
         return EventStatus.Succeeded()
 
     def _update(self, context, discrete_state) -> EventStatus:
-        return self._compute(context, discrete_state, self._X_r.Eval(context))
+        return self._compute(context, discrete_state, self._X_r.Eval(context),
+                             self._Xdot_r.Eval(context) if self._D is not None else None)
 
     def _initialize(self, context, discrete_state) -> EventStatus:
-        return self._compute(context, discrete_state, None)  # X_r(0) = X(0), eq. (5b)
+        # X_r(0) = X(0), Ẋ_r(0) = Ẋ(0) (eq. 5b).
+        return self._compute(context, discrete_state, None, None)

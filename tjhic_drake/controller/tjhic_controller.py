@@ -137,6 +137,7 @@ def make_tjhic_controller(arm: ArmModel, config: ControllerConfig, task: TaskCon
         builder.Connect(ctgm.GetOutputPort(name), hicm.GetInputPort(name))
     builder.Connect(ctgm.GetOutputPort("z_d"), atjcm.GetInputPort("z_d"))
     builder.Connect(hicm.GetOutputPort("X_r"), atjcm.GetInputPort("X_r"))
+    builder.Connect(hicm.GetOutputPort("Xdot_r"), atjcm.GetInputPort("Xdot_r"))
     builder.Connect(atjcm.GetOutputPort("tau"), saturation.get_input_port())
     builder.ExportOutput(saturation.get_output_port(), "actuation")
     systems = {"FKM": fkm, "CTGM": ctgm, "HICM": hicm, "ATJCM": atjcm}

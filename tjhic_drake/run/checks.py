@@ -113,6 +113,11 @@ def _check_per_joint_lists(scenario, arm: ArmModel, n: int) -> None:
                     f"x y z, three orientation, then {n - TASK_DIM} additional task(s)")
             raise config_error(f"controller.atjcm.{name}", value,
                                f"must have {n} entries ({what})")
+    damping = controller.atjcm.task_damping
+    if damping and len(damping) != n:
+        raise config_error("controller.atjcm.task_damping", damping,
+                           f"must be empty or have {n} entries (x y z, three orientation, "
+                           f"then {n - TASK_DIM} additional task(s))")
     friction = scenario.station.joint_friction
     for name in ("coulomb", "viscous"):
         value = getattr(friction, name)

@@ -10,7 +10,8 @@ Rows. A row is sampled at time t, before that tick's updates: q, v, X, z, F_e an
 f_contact are those of the state at t; tau_command, tau_applied, y_err and X_r are what
 the controller computed from that same state (at the end of the previous tick, when the
 plant's step to t was done), the torque the plant applies over [t, t + T). So τ can be
-recomputed from a row alone (tests/test_tjhic_controller.py does).
+recomputed from a row alone (tests/test_tjhic_controller.py does), but for the task
+damping's term, which also needs Ẋ_r.
 
 Read it back with :func:`load_log`.
 """
