@@ -73,10 +73,10 @@ CASES = {
     "bias_filtered": ("sensor bias (0.2, -0.1, 0.5) N, 10 ms low-pass filter",
                       f"station: {{force_sensor: {{bias: {BIAS}, {FILTER}}}}}",
                       "standard"),
-    "stiffness_1000": ("surface 1000 N/m", "surface: {stiffness: 1000}", "standard"),
-    "stiffness_3000": ("surface 3000 N/m", "surface: {stiffness: 3000}", "standard"),
-    "stiffness_30000": ("surface 30000 N/m", "surface: {stiffness: 30000}", "standard"),
-    "stiffness_100000": ("surface 100000 N/m", "surface: {stiffness: 100000}", "standard"),
+    "stiffness_1000": ("surface 1000 N/m", "surface: {stiffness: 1000}", "contact"),
+    "stiffness_3000": ("surface 3000 N/m", "surface: {stiffness: 3000}", "contact"),
+    "stiffness_30000": ("surface 30000 N/m", "surface: {stiffness: 30000}", "contact"),
+    "stiffness_100000": ("surface 100000 N/m", "surface: {stiffness: 100000}", "contact"),
     "surface_up_1cm": ("table 1 cm higher than expected (earlier contact)",
                        "surface: {height_offset: 0.01}", "standard"),
     "surface_down_1cm": ("table 1 cm lower than expected (later contact)",
@@ -135,8 +135,17 @@ def judge(metrics: dict, log: dict, criteria: str) -> dict:
         value = metrics.get(key)
         return value is not None and value <= bound
 
-    checks["force"] = at_most("force_error_steady_rms_N", 1.0)
-    checks["sliding"] = at_most("force_error_moving_rms_N", 2.0)
+    if criteria == "contact":
+        # The contact-quality bounds (docs/contact.md): settled (±5 %) within 2 s of
+        # first contact, then within 0.05 N, and 0.2 N RMS while sliding.
+        settle, contact = metrics.get("force_settle_time_s"), metrics.get("contact_time_s")
+        checks["settles_in_2_s"] = (settle is not None and contact is not None
+                                    and settle - contact <= 2.0)
+        checks["force"] = at_most("force_error_steady_max_N", 0.05)
+        checks["sliding"] = at_most("force_error_moving_rms_N", 0.2)
+    else:
+        checks["force"] = at_most("force_error_steady_rms_N", 1.0)
+        checks["sliding"] = at_most("force_error_moving_rms_N", 2.0)
     checks["position"] = at_most("position_error_max_m", 0.02)
     checks["posture"] = at_most("posture_error_max_rad", 5e-3)
     return checks
