@@ -78,7 +78,7 @@ ABLATIONS = {
     "sim_experiment_gains": ("simulation_surface_cleaning", 13.0,
                              "{controller: {atjcm: {K_p: [650, 650, 650, 450, 450, 450, "
                              "50], sigma: [8, 8, 8, 15, 22, 22, 22], "
-                             "K_v: [35, 35, 35, 25, 20, 15, 5]}}}"),
+                             "K_v: [35, 35, 35, 25, 20, 15, 5], task_damping: []}}}"),
     "exp1_short_ramp": ("experiment_force_regulation", 15.0,
                         "{task: {force_ramp_time: 1.0}}"),
 }
@@ -102,7 +102,10 @@ NOTES = {
   L = 0.14 m), joint damping K_v q̇ maps to large task-space damping that couples the
   vertical descent into x and y. With the experiment's gains the same run (13 s) has
   {sim_experiment_gains[position_error_max_m]:.2g} m of lateral error and
-  {sim_experiment_gains[posture_error_max_rad]:.2g} rad of q2 error.
+  {sim_experiment_gains[posture_error_max_rad]:.2g} rad of q2 error. On top of the joint
+  damping the ATJCM has a task damping on the rate of the task error (not in the paper;
+  the gain rule of docs/contact.md), which keeps the force from ringing on stiffer
+  surfaces and leaves the lateral error as it was.
 * **The arm.** REDIESTRO's real kinematics and masses are not public; this is the
   isotropic stand-in of models/rediestro. Errors depend on the arm through the
   Jacobian; the scheme and the impedance are the paper's.
