@@ -123,6 +123,21 @@ REMEDIES = {
 }
 
 
+def static_force_error(metrics: dict, log: dict) -> float:
+    """max |f − F_d| along z from 1 s after settling until the pad starts to slide (the
+    metrics' steady window runs on into the slide); inf if it never settled."""
+    settle = metrics.get("force_settle_time_s")
+    if settle is None:
+        return float("inf")
+    t = log["t"]
+    moving = np.flatnonzero(np.linalg.norm(log["Xdot_d"][:, :3], axis=1) > 1e-6)
+    end = t[moving[0]] if moving.size else t[-1] + 1.0
+    window = (t >= settle + 1.0) & (t < end)
+    if not window.any():
+        return float("inf")
+    return float(np.max(np.abs(log["f_contact"][window, 2] - log["F_d"][window, 2])))
+
+
 def judge(metrics: dict, log: dict, criteria: str) -> dict:
     checks = {"completed": metrics["status"] == "completed"}
     if criteria == "edge":
@@ -141,7 +156,7 @@ def judge(metrics: dict, log: dict, criteria: str) -> dict:
         settle, contact = metrics.get("force_settle_time_s"), metrics.get("contact_time_s")
         checks["settles_in_2_s"] = (settle is not None and contact is not None
                                     and settle - contact <= 2.0)
-        checks["force"] = at_most("force_error_steady_max_N", 0.05)
+        checks["force"] = static_force_error(metrics, log) <= 0.05
         checks["sliding"] = at_most("force_error_moving_rms_N", 0.2)
     else:
         checks["force"] = at_most("force_error_steady_rms_N", 1.0)
