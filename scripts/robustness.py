@@ -115,11 +115,12 @@ REMEDIES = {
     "rate_250Hz": ("the experiment's softer gains (K_p σ / 2 = 2.6 kN/m) and a 10 ms "
                    "sensor filter against aliasing",
                    "controller: {atjcm: {K_p: [650, 650, 650, 450, 450, 450, 50], "
-                   "sigma: [8, 8, 8, 15, 22, 22, 22], K_v: [35, 35, 35, 25, 20, 15, 5]}}, "
-                   "station: {force_sensor: {filter_time_constant: 0.01}}"),
+                   "sigma: [8, 8, 8, 15, 22, 22, 22], K_v: [35, 35, 35, 25, 20, 15, 5], "
+                   "task_damping: []}}, station: {force_sensor: {filter_time_constant: 0.01}}"),
     "rate_500Hz": ("the experiment's softer gains (K_p σ / 2 = 2.6 kN/m)",
                    "controller: {atjcm: {K_p: [650, 650, 650, 450, 450, 450, 50], "
-                   "sigma: [8, 8, 8, 15, 22, 22, 22], K_v: [35, 35, 35, 25, 20, 15, 5]}}"),
+                   "sigma: [8, 8, 8, 15, 22, 22, 22], K_v: [35, 35, 35, 25, 20, 15, 5], "
+                   "task_damping: []}}"),
 }
 
 
