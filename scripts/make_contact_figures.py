@@ -16,7 +16,6 @@ import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-import numpy as np
 from matplotlib.figure import Figure
 
 STIFFNESSES = (1000.0, 3000.0, 10000.0, 30000.0, 100000.0)

@@ -1,7 +1,6 @@
 """The pad's effective contact stiffness, measured by pressing it statically on the table."""
 
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest

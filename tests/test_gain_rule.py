@@ -1,7 +1,6 @@
 """The gain rule (controller/gain_rule.py) against MultibodyPlant calls made here."""
 
 import numpy as np
-import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from conftest import six_joint_arm

@@ -13,7 +13,6 @@ from tjhic_drake.controller import (
     ControllerConfig,
     make_tjhic_controller,
 )
-from tjhic_drake.controller.additional_tasks import PostureTask
 from tjhic_drake.controller.atjcm import AtjcmConfig
 from tjhic_drake.controller.ctgm import SelectionSegment, TaskConfig, Waypoint
 from tjhic_drake.run.cli import DIAGRAMS_DIR

@@ -7,7 +7,6 @@ figures and (where visualization is on) the recording.
 
 import io
 import json
-import os
 import signal
 import subprocess
 import sys

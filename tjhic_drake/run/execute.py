@@ -55,7 +55,7 @@ class TjhicRun:
 
 
 @dc.dataclass
-class ClosedLoop:
+class StationAndController:
     """The station and the controller in one builder, their loop closed."""
 
     station: Diagram
@@ -64,7 +64,7 @@ class ClosedLoop:
     R_WC: RotationMatrix
 
 
-def add_closed_loop(builder: DiagramBuilder, scenario) -> ClosedLoop:
+def add_closed_loop(builder: DiagramBuilder, scenario) -> StationAndController:
     """Checks ``scenario`` (validated; see load_scenario) against the arm's model, adds
     the station and the TJ-HIC controller to ``builder`` and closes the loop through
     their ports: state and wrench to the controller, actuation back. This alone, with no
@@ -83,7 +83,7 @@ def add_closed_loop(builder: DiagramBuilder, scenario) -> ClosedLoop:
                     controller.GetInputPort("measured_wrench"))
     builder.Connect(controller.GetOutputPort("actuation"),
                     station.GetInputPort(f"{robot}.actuation"))
-    return ClosedLoop(station, controller, R_WC)
+    return StationAndController(station, controller, R_WC)
 
 
 def build_run(scenario) -> TjhicRun:

@@ -55,7 +55,7 @@ class FigureSpec:
                                    "must be [low, high] with low < high, or empty")
 
 
-def _plot_force(ax, log, n, R_WC):
+def _plot_force(ax, log, n):
     t = log["t"]
     ax.plot(t, log["F_e"][:, :3] @ n, label="actual")
     ax.plot(t, log["F_d"][:, :3] @ n, "--", label="desired")
@@ -63,21 +63,21 @@ def _plot_force(ax, log, n, R_WC):
     ax.set_ylabel("Force (N)")
 
 
-def _plot_position_error(ax, log, n, R_WC):
+def _plot_position_error(ax, log, R_WC):
     e_p, _, _ = pose_errors(log, R_WC)
     ax.plot(log["t"], e_p[:, 0], label="X")
     ax.plot(log["t"], e_p[:, 1], label="Y")
     ax.set_ylabel("Position error (M)")
 
 
-def _plot_orientation_error(ax, log, n, R_WC):
+def _plot_orientation_error(ax, log, R_WC):
     _, _, e_o = pose_errors(log, R_WC)
     for i, label in enumerate(("alpha", "beta", "gamma")):
         ax.plot(log["t"], e_o[:, i], label=label)
     ax.set_ylabel("Orientation error (Radians)")
 
 
-def _plot_posture(ax, log, n, R_WC, label="q2"):
+def _plot_posture(ax, log, label="q2"):
     ax.plot(log["t"], log["z"][:, 0], label=label)
     ax.plot(log["t"], log["z_d"][:, 0], "--", lw=0.8, label=f"{label} desired")
     ax.set_ylabel(f"{label} (Radians)")
@@ -95,13 +95,13 @@ def write_figures(log: dict, specs: list, R_WC, force_direction, out_dir: Path,
         fig = Figure(figsize=(6.4, 3.6), dpi=120)
         ax = fig.subplots()
         if spec.kind == "force":
-            _plot_force(ax, log, n, R_WC)
+            _plot_force(ax, log, n)
         elif spec.kind == "position_error":
-            _plot_position_error(ax, log, n, R_WC)
+            _plot_position_error(ax, log, R_WC)
         elif spec.kind == "orientation_error":
-            _plot_orientation_error(ax, log, n, R_WC)
+            _plot_orientation_error(ax, log, R_WC)
         else:
-            _plot_posture(ax, log, n, R_WC, posture_label)
+            _plot_posture(ax, log, posture_label)
         if spec.ylim:
             low, high = ax.dataLim.intervaly
             ax.set_ylim(min(spec.ylim[0], low), max(spec.ylim[1], high))
