@@ -31,6 +31,20 @@ class ConfigurationError(TjhicDrakeError, ValueError):
         return type(self), (self.field, str(self))
 
 
+#: The longest error message printed (longer ones keep their start and end).
+MAX_MESSAGE_CHARS = 400
+
+
+def shorten(text: str, limit: int = MAX_MESSAGE_CHARS) -> str:
+    """``text`` on one line (whitespace runs collapsed) and at most ``limit`` characters:
+    the start and the end are kept, the middle replaced by " ... "."""
+    line = " ".join(str(text).split())
+    if len(line) <= limit:
+        return line
+    keep = limit - 5
+    return line[: keep * 2 // 3] + " ... " + line[-(keep - keep * 2 // 3):]
+
+
 def format_value(value: Any) -> str:
     """Short printable form of a bad value for an error message."""
     import numpy as np

@@ -9,6 +9,7 @@ validated configs.
 
 from __future__ import annotations
 
+import dataclasses as dc
 import math
 import typing
 
@@ -107,6 +108,49 @@ def require_multiple(field: str, value, step: float, step_field: str) -> int:
         raise config_error(field, value, f"must be a whole multiple of {step_field} = "
                            f"{step} s (e.g. {step}, {2 * step}, {4 * step})")
     return steps
+
+
+def require_at_least(field: str, value, minimum: float, minimum_field: str,
+                     unit: str = "s") -> float:
+    """A finite number >= ``minimum`` (the value of the field ``minimum_field``)."""
+    number = require_finite(field, value, unit)
+    if number < minimum:
+        raise config_error(field, value, f"must be at least {minimum_field} = {minimum} "
+                           f"{unit}: nothing happens between the plant's steps")
+    return number
+
+
+def require_all_finite(value, field: str = "") -> None:
+    """Every number anywhere in ``value`` is finite: a walk over dataclasses, Drake's
+    serializable types (their ``__fields__``), lists, tuples, dicts and numpy arrays,
+    naming the first NaN or infinity by its field path, e.g. ``task.waypoints[1].time``.
+    Run once on a loaded scenario, before its own checks, so that no field (figure
+    limits, model directives' poses, ...) can let a non-finite number through."""
+    def child(name):
+        return f"{field}.{name}" if field else name
+
+    if isinstance(value, bool) or value is None or isinstance(value, (str, int)):
+        return
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise config_error(field or "scenario", value, "must be a finite number, "
+                               "not NaN or infinite")
+    elif isinstance(value, np.ndarray):
+        if value.dtype.kind in "fc" and not np.all(np.isfinite(value)):
+            raise config_error(field or "scenario", value.tolist(), "must hold finite "
+                               "numbers only, not NaN or infinite")
+    elif isinstance(value, (list, tuple)):
+        for i, item in enumerate(value):
+            require_all_finite(item, f"{field}[{i}]")
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            require_all_finite(item, child(key))
+    elif dc.is_dataclass(value):
+        for f in dc.fields(value):
+            require_all_finite(getattr(value, f.name), child(f.name))
+    elif hasattr(type(value), "__fields__"):
+        for f in type(value).__fields__:
+            require_all_finite(getattr(value, f.name), child(f.name))
 
 
 def _in(unit: str) -> str:

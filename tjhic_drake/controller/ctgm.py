@@ -97,7 +97,9 @@ class TaskConfig:
     align_time: float = 4.0
     force_direction: typing.List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
     force_ramp_time: float = 0.0
-    force_breakpoints: typing.List[typing.List[float]] = dc.field(default_factory=list)
+    # list[list[float]], not typing.List[typing.List[float]]: Drake's yaml_load_typed
+    # cannot instantiate the nested typing.List (tests/test_scenario_yaml.py).
+    force_breakpoints: list[list[float]] = dc.field(default_factory=list)
     selection: typing.List[SelectionSegment] = dc.field(
         default_factory=lambda: [SelectionSegment()])
 

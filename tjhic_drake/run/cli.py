@@ -2,8 +2,9 @@
 
 Every script takes ``--scenario_file``, ``--scenario_name`` and ``--scenario_text`` (YAML
 overriding fields, as in Drake's hardware_sim example), ``--out DIR`` and ``--debug``.
-A bad scenario or model stops the script before anything runs, with one message that
-names the field, the bad value and what would be valid; ``--debug`` adds the traceback.
+A bad scenario or model stops the script before anything runs, with one line on stderr
+that names the field (or file), the bad value and what would be valid, and exit status
+2; ``--debug`` adds the traceback.
 """
 
 import argparse
@@ -12,30 +13,34 @@ import traceback
 import typing
 from pathlib import Path
 
-from tjhic_drake.errors import TjhicDrakeError
+from tjhic_drake.errors import TjhicDrakeError, shorten
 
 #: The folder holding the diagram scripts and their scenario files.
 DIAGRAMS_DIR = Path(__file__).resolve().parents[2] / "diagrams"
 
 
-def make_argument_parser(script: str, description: str, scenario_name: str,
+def make_argument_parser(script: str, description: str,
                          scenario_file: typing.Optional[Path] = None
                          ) -> argparse.ArgumentParser:
     """The standard arguments; defaults point at diagrams/<script>.scenario.yaml and
-    out/<script>/."""
+    out/<script>/. ``--scenario_name`` defaults to None: a file holding one scenario
+    needs none (see run_script for the script's own file)."""
     parser = argparse.ArgumentParser(description=description)
     parser.add_argument(
         "--scenario_file", type=Path,
         default=scenario_file or DIAGRAMS_DIR / f"{script}.scenario.yaml",
-        help="YAML file of named scenarios (default: %(default)s)")
-    parser.add_argument("--scenario_name", default=scenario_name,
-                        help="which scenario of the file to run (default: %(default)s)")
+        help="YAML file of named scenarios, or a run's scenario.yaml "
+             "(default: %(default)s)")
+    parser.add_argument("--scenario_name", default=None,
+                        help="which scenario of the file to run (needed only when the "
+                             "file holds several)")
     parser.add_argument(
         "--scenario_text", default="{}",
         help="YAML overriding fields of the scenario, e.g. "
              "\"{simulation_duration: 20, desired_force: -10}\"")
     parser.add_argument("--out", type=Path, default=Path("out") / script,
-                        help="output folder (default: %(default)s)")
+                        help="output folder; an earlier run's outputs there are "
+                             "replaced (default: %(default)s)")
     parser.add_argument("--debug", action="store_true",
                         help="show Python tracebacks of errors")
     return parser
@@ -44,34 +49,31 @@ def make_argument_parser(script: str, description: str, scenario_name: str,
 def run_main(main: typing.Callable[[argparse.Namespace], int],
              parser: argparse.ArgumentParser,
              argv: typing.Optional[typing.Sequence[str]] = None) -> typing.NoReturn:
-    """Parses ``argv`` (default: the command line) and calls ``main(args)``; a
-    TjhicDrakeError (bad input) becomes one line on stderr and exit status 2, with the
-    traceback only under --debug."""
+    """Parses ``argv`` (default: the command line) and calls ``main(args)``.
+
+    Whatever goes wrong before the run starts is one line on stderr and exit status 2:
+    a TjhicDrakeError (bad input, named by its field), or any other exception (an input
+    that Drake or the YAML reader refused in a way not translated yet), shortened to a
+    readable length. ``--debug`` adds the traceback. Ctrl-C before the run starts exits
+    130 with nothing written. (A run that has started never raises: it stops cleanly and
+    writes its outputs, tjhic_drake.run.execute.)"""
     args = parser.parse_args(argv)
     try:
         code = main(args)
     except TjhicDrakeError as e:
-        if args.debug:
-            traceback.print_exc()
-        print(f"error: {e}", file=sys.stderr)
-        if not args.debug:
-            print("(run with --debug for the traceback)", file=sys.stderr)
+        _print_error(args, shorten(f"error: {e}"))
+        sys.exit(2)
+    except KeyboardInterrupt:
+        _print_error(args, "error: interrupted before the run started; nothing was written")
+        sys.exit(130)
+    except Exception as e:  # noqa: BLE001 -- the promise: one line, exit 2
+        _print_error(args, shorten(f"error: {type(e).__name__}: {e}") +
+                     " (--debug shows the traceback)")
         sys.exit(2)
     sys.exit(code)
 
 
-def prepare_output_dir(path: Path) -> Path:
-    """Creates ``path`` (and parents) and checks that files can be written in it."""
-    from tjhic_drake.errors import ConfigurationError
-
-    path = Path(path)
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        probe = path / ".write_test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as e:
-        raise ConfigurationError(
-            "--out", f"--out = '{path}': cannot write there ({e.strerror or e}); give a folder "
-            "you can write to, e.g. --out out/my_run") from None
-    return path
+def _print_error(args, line: str) -> None:
+    if getattr(args, "debug", False):
+        traceback.print_exc()
+    print(line, file=sys.stderr, flush=True)

@@ -26,12 +26,14 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 
 from tjhic_drake.controller import ControllerConfig
 from tjhic_drake.controller.ctgm import TaskConfig
-from tjhic_drake.errors import ConfigurationError, config_error
+from tjhic_drake.errors import ConfigurationError, config_error, shorten
 from tjhic_drake.run.figures import FigureSpec
 from tjhic_drake.run.watchdog import WatchdogConfig
 from tjhic_drake.station import StationConfig
 from tjhic_drake.station.contact_model import SurfaceConfig
 from tjhic_drake.validation import (
+    require_all_finite,
+    require_at_least,
     require_multiple,
     require_one_of,
     require_positive,
@@ -166,7 +168,17 @@ class Scenario:
         self.logging.validate("logging")
         for i, figure in enumerate(self.figures):
             figure.validate(f"figures[{i}]")
+        names = [figure.name for figure in self.figures]
+        for name in names:
+            if names.count(name) > 1:
+                raise config_error("figures[*].name", names, f"names {name!r} twice: each "
+                                   "figure needs its own file name")
         self.watchdog.validate("watchdog")
+        for period_field, period in (
+                ("logging.period", self.logging.period),
+                ("watchdog.period", self.watchdog.period),
+                ("visualization.publish_period", self.visualization.publish_period)):
+            require_at_least(period_field, period, h, "plant_config.time_step")
 
 
 #: Fields that have moved, as (old path, new path or None if removed, why).
@@ -198,6 +210,102 @@ def _check_moved_fields(data, where: str) -> None:
             raise ConfigurationError(old, message)
 
 
+#: The largest scenario file or --scenario_text accepted, bytes (checked before parsing).
+MAX_SCENARIO_BYTES = 1_000_000
+#: The most YAML nodes a scenario may expand to, aliases counted at every use (a scenario
+#: has a few hundred; this bounds "billion laughs" alias bombs).
+MAX_YAML_NODES = 100_000
+
+
+def read_scenario_file(filename: "str | Path", field: str = "--scenario_file") -> str:
+    """The text of a scenario file; ConfigurationError (``field``) if it is missing, a
+    folder, unreadable, not UTF-8 text, or larger than MAX_SCENARIO_BYTES."""
+    path = Path(filename)
+    fix = "give the path of a YAML scenario file, e.g. diagrams/hold_home.scenario.yaml"
+    if not path.exists():
+        raise ConfigurationError(field, f"{field} = '{path}': no such file; {fix}")
+    if path.is_dir():
+        raise ConfigurationError(field, f"{field} = '{path}': is a folder, not a file; {fix}")
+    try:
+        size = path.stat().st_size
+        if size > MAX_SCENARIO_BYTES:
+            raise ConfigurationError(
+                field, f"{field} = '{path}': is {size:,} bytes; a scenario file may be at "
+                f"most {MAX_SCENARIO_BYTES:,} bytes (is it the right file?)")
+        with open(path, "rb") as f:
+            raw = f.read(MAX_SCENARIO_BYTES + 1)
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigurationError(field, f"{field} = '{path}': is not a text (UTF-8) file; "
+                                 f"{fix}") from None
+    except OSError as e:
+        raise ConfigurationError(field, f"{field} = '{path}': cannot be read "
+                                 f"({e.strerror or e}); {fix}") from None
+
+
+def parse_scenario_yaml(text: str, where: str):
+    """The untyped YAML data of ``text`` (from ``where``: a file name or --scenario_text),
+    after bounding its size and its alias expansion; ConfigurationError (field
+    ``where``) naming the line and column of a syntax error."""
+    if len(text.encode("utf-8")) > MAX_SCENARIO_BYTES:
+        raise ConfigurationError(where, f"{where}: is {len(text.encode('utf-8')):,} bytes; "
+                                 f"a scenario may be at most {MAX_SCENARIO_BYTES:,} bytes")
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        if node is not None:
+            _count_nodes(node, where)
+        data = yaml_load(data=text) if node is not None else None
+    except ConfigurationError:
+        raise
+    except yaml.MarkedYAMLError as e:
+        mark = e.problem_mark or e.context_mark
+        at = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        raise ConfigurationError(where, f"{where}: is not valid YAML ({at}"
+                                 f"{e.problem or e.context})") from None
+    except (yaml.YAMLError, RecursionError, ValueError, TypeError) as e:
+        raise ConfigurationError(where, f"{where}: is not valid YAML "
+                                 f"({type(e).__name__}: {e})") from None
+    if not isinstance(data, dict):
+        raise ConfigurationError(where, f"{where}: is not a scenario: its top level must be "
+                                 f"a mapping of fields (or of named scenarios), not "
+                                 f"{type(data).__name__}")
+    return data
+
+
+def _count_nodes(root, where: str) -> None:
+    """Raises ConfigurationError when ``root`` expands to more than MAX_YAML_NODES nodes,
+    every alias counted at each use (aliases share node objects, so counts are memoized)."""
+    counts: dict = {}
+    active: set = set()
+
+    def count(node) -> int:
+        key = id(node)
+        if key in counts:
+            return counts[key]
+        if key in active:
+            raise ConfigurationError(where, f"{where}: has a YAML alias that refers to "
+                                     "itself; a scenario must be a finite tree")
+        active.add(key)
+        total = 1
+        if isinstance(node, yaml.MappingNode):
+            children = [child for pair in node.value for child in pair]
+        elif isinstance(node, yaml.SequenceNode):
+            children = node.value
+        else:
+            children = []
+        for child in children:
+            total += count(child)
+            if total > MAX_YAML_NODES:
+                raise ConfigurationError(
+                    where, f"{where}: expands to more than {MAX_YAML_NODES:,} YAML nodes "
+                    "(aliases counted at each use); a scenario has a few hundred")
+        active.discard(key)
+        counts[key] = total
+        return total
+
+    count(root)
+
+
 def load_scenario(
     filename: "str | Path | None" = None,
     scenario_name: "str | None" = None,
@@ -205,69 +313,76 @@ def load_scenario(
     schema: type = Scenario,
 ):
     """Reads a scenario: defaults, then the named scenario of ``filename`` (if given),
-    then the fields in ``scenario_text`` (YAML) on top. Unknown or misspelled fields
-    raise ConfigurationError.
+    then the fields in ``scenario_text`` (YAML) on top. Unknown or misspelled fields,
+    non-finite numbers anywhere, and every invalid value raise ConfigurationError.
 
     A file holds named scenarios (top-level keys), or one scenario's fields at the top
-    level (as run.outputs writes scenario.yaml); ``scenario_name`` may be left out when the
-    file holds a single named scenario, and is ignored for a file of bare fields."""
+    level (as run.outputs writes scenario.yaml). ``scenario_name`` may be left out when
+    the file holds a single scenario; a file holding several needs one (the error lists
+    them). It is ignored for a file of bare fields. Files and texts are bounded
+    (MAX_SCENARIO_BYTES, MAX_YAML_NODES) before they are parsed."""
     scenario = schema()
     scenario_text = scenario_text if scenario_text.strip() else "{}"
-    try:
-        if filename is not None:
-            data = yaml_load(filename=str(filename))
-            scenario_name = _child_name(data, scenario_name, schema, filename)
-            _check_moved_fields(data.get(scenario_name, data) if scenario_name else data,
-                                str(filename))
-        _check_moved_fields(yaml_load(data=scenario_text), "--scenario_text")
-        if filename is not None:
-            scenario = yaml_load_typed(
-                schema=schema, filename=str(filename), child_name=scenario_name,
-                defaults=scenario)
-        scenario = yaml_load_typed(schema=schema, data=scenario_text, defaults=scenario)
-    except ConfigurationError:
-        raise
-    except (RuntimeError, ValueError, TypeError, AssertionError, OSError,
-            yaml.YAMLError) as e:
+    if filename is not None:
+        file_text = read_scenario_file(filename)
+        data = parse_scenario_yaml(file_text, f"--scenario_file {filename}")
+        scenario_name = _child_name(data, scenario_name, schema, filename)
+        chosen = data[scenario_name] if scenario_name else data
+        if not isinstance(chosen, dict):
+            raise ConfigurationError(
+                "--scenario_name", f"--scenario_name = {scenario_name!r}: in {filename} "
+                f"it is {type(chosen).__name__}, not a scenario (a mapping of fields)")
+        _check_moved_fields(chosen, str(filename))
         where = f"{filename}" + (f" [{scenario_name}]" if scenario_name else "")
-        raise ConfigurationError(
-            "scenario", f"cannot read the scenario ({where}; --scenario_text "
-            f"{scenario_text!r}): {e}") from None
+        scenario = _load_typed(schema, file_text, scenario_name, scenario, where)
+    _check_moved_fields(parse_scenario_yaml(scenario_text, "--scenario_text"),
+                        "--scenario_text")
+    scenario = _load_typed(schema, scenario_text, None, scenario,
+                           f"--scenario_text {scenario_text!r}")
+    require_all_finite(scenario)
     scenario.validate()
     return scenario
 
 
+def _load_typed(schema, text: str, child_name, defaults, where: str):
+    """Drake's yaml_load_typed of ``text`` over ``defaults``, its errors (an unknown field,
+    a value of the wrong type) told as one ConfigurationError."""
+    try:
+        return yaml_load_typed(schema=schema, data=text, child_name=child_name,
+                               defaults=defaults)
+    except ConfigurationError:
+        raise
+    except Exception as e:  # noqa: BLE001 -- whatever Drake's YAML reader raises
+        raise ConfigurationError("scenario", f"cannot read the scenario ({shorten(where, 120)}): "
+                                 f"{type(e).__name__ + ': ' if not str(e) else ''}"
+                                 f"{e}") from None
+
+
 def _child_name(data, name, schema, filename):
     """The key of ``data`` to read (None: the file's top level is the scenario)."""
-    if not isinstance(data, dict):
-        return name
     fields = {field.name for field in dc.fields(schema)}
     if data and set(data) <= fields:
         return None                       # a bare scenario, e.g. a run's scenario.yaml
-    names = sorted(data)
+    names = sorted(str(key) for key in data)
     if name is None and len(names) == 1:
-        return names[0]
+        return next(iter(data))
     if name is None or name not in data:
+        shown = ", ".join(names[:20]) + (f" and {len(names) - 20} more"
+                                          if len(names) > 20 else "")
+        given = "no --scenario_name" if name is None else f"--scenario_name = {name!r}"
         raise ConfigurationError(
-            "--scenario_name", f"--scenario_name = {name!r}: {filename} holds the "
-            f"scenarios {', '.join(names)}; name one of them")
+            "--scenario_name", f"{given}: {filename} holds the scenarios {shown}; "
+            "name one of them with --scenario_name")
     return name
 
 
 def apply_overrides(scenario, scenario_text: str):
     """A copy of ``scenario`` with the fields of ``scenario_text`` (YAML) on top, validated;
     nested fields merge, so successive overrides compose."""
-    try:
-        _check_moved_fields(yaml_load(data=scenario_text), "overrides")
-        scenario = yaml_load_typed(schema=type(scenario), data=scenario_text,
-                                   defaults=scenario)
-    except ConfigurationError:
-        raise
-    except (RuntimeError, ValueError, TypeError, AssertionError, OSError,
-            yaml.YAMLError) as e:
-        raise ConfigurationError(
-            "scenario", f"cannot apply the scenario overrides {scenario_text!r}: "
-            f"{e}") from None
+    _check_moved_fields(parse_scenario_yaml(scenario_text, "overrides"), "overrides")
+    scenario = _load_typed(type(scenario), scenario_text, None, scenario,
+                           f"overrides {scenario_text!r}")
+    require_all_finite(scenario)
     scenario.validate()
     return scenario
 

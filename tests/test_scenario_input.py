@@ -1,0 +1,292 @@
+"""Every bad input is one line and exit 2, by class (issue: reliability, second pass).
+
+Classes: scenario files that are missing, folders, not text, not YAML, not a scenario,
+too large or alias bombs; --scenario_text likewise; unknown scenario names; unknown
+model names and model files Drake cannot use; non-finite numbers in any field (every
+float of a fully populated scenario is tried); physical limits (joint limits, a log that
+cannot fit, periods shorter than the plant's step). Also the repeat promise of the
+README (a run's scenario.yaml runs again as it is) and the YAML round trip of every
+field.
+"""
+
+import copy
+import dataclasses as dc
+import io
+import math
+
+import numpy as np
+import pytest
+from pydrake.common.yaml import yaml_dump_typed
+
+from tjhic_drake.errors import MAX_MESSAGE_CHARS, ConfigurationError
+from tjhic_drake.run.cli import DIAGRAMS_DIR
+from tjhic_drake.run.execute import execute_run, run_script
+from tjhic_drake.run.scenario import (
+    MAX_SCENARIO_BYTES,
+    MAX_YAML_NODES,
+    Scenario,
+    dump_scenario,
+    load_scenario,
+)
+from tjhic_drake.run.signal_log import load_log
+
+MAIN = "simulation_surface_cleaning"
+MAIN_FILE = DIAGRAMS_DIR / f"{MAIN}.scenario.yaml"
+
+
+def run_cli(capsys, tmp_path, *argv):
+    """The main script's entry point in-process: (exit status, stdout, stderr)."""
+    with pytest.raises(SystemExit) as exit_info:
+        run_script(MAIN, "test", MAIN, ["--out", str(tmp_path / "out"), *argv])
+    out, err = capsys.readouterr()
+    return exit_info.value.code, out, err
+
+
+def assert_one_line(code, err, *words):
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("error: ") and "Traceback" not in err
+    assert len(lines[0]) <= MAX_MESSAGE_CHARS + 40
+    for word in words:
+        assert word in lines[0], (word, lines[0])
+
+
+def _alias_bomb() -> str:
+    lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
+    for i in range(1, 9):
+        lines.append(f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 10) + "]")
+    return "\n".join(lines) + "\n"
+
+
+# (case, file content (None: no file; "DIR": a folder), words the line must name)
+FILE_CASES = [
+    ("missing file", None, ["--scenario_file", "no such file"]),
+    ("a folder", "DIR", ["--scenario_file", "is a folder"]),
+    ("binary", b"\x89PNG\r\n\x1a\n\x00\xff\xfe", ["--scenario_file", "not a text"]),
+    ("YAML syntax", "a: [1,\n", ["--scenario_file", "not valid YAML", "line 2"]),
+    ("tab indentation", "a:\n\tb: 1\n", ["--scenario_file", "not valid YAML"]),
+    ("two documents", "a: 1\n---\nb: 2\n", ["--scenario_file", "not valid YAML"]),
+    ("not a mapping", "- 1\n- 2\n", ["--scenario_file", "not a scenario"]),
+    ("a scalar", "hello\n", ["--scenario_file", "not a scenario"]),
+    ("empty", "", ["--scenario_file", "not a scenario"]),
+    ("too large", "x: " + "1" * (MAX_SCENARIO_BYTES + 10) + "\n",
+     ["--scenario_file", "bytes", "at most"]),
+    ("alias bomb", _alias_bomb(), ["--scenario_file", f"{MAX_YAML_NODES:,}"]),
+    ("recursive alias", "a: &a [*a]\n", ["--scenario_file"]),
+    ("named scenario not a mapping", "only: 3\n", ["--scenario_name", "not a scenario"]),
+    ("unknown field", "only: {desierd_force: -20}\n", ["desierd_force"]),
+]
+
+
+@pytest.mark.parametrize("case,content,words", FILE_CASES, ids=[c[0] for c in FILE_CASES])
+def test_bad_scenario_file_is_one_line(case, content, words, capsys, tmp_path):
+    path = tmp_path / "scenario.yaml"
+    if content == "DIR":
+        path.mkdir()
+    elif isinstance(content, bytes):
+        path.write_bytes(content)
+    elif content is not None:
+        path.write_text(content)
+    code, out, err = run_cli(capsys, tmp_path, "--scenario_file", str(path))
+    assert_one_line(code, err, *words)
+    assert not (tmp_path / "out" / "metrics.json").exists()
+
+
+TEXT_CASES = [
+    ("YAML syntax", "{a: [1,", ["--scenario_text", "not valid YAML", "column"]),
+    ("not a mapping", "[1, 2]", ["--scenario_text", "not a scenario"]),
+    ("too large", "{x: " + "1" * (MAX_SCENARIO_BYTES + 10) + "}", ["--scenario_text", "bytes"]),
+    ("alias bomb", _alias_bomb(), ["--scenario_text", "YAML nodes"]),
+    ("wrong type", "{simulation_duration: [1, 2]}", ["simulation_duration"]),
+    ("unknown tag", "{controller: {additional_tasks: [!NoSuchTask {joint: 2}]}}",
+     ["NoSuchTask"]),
+]
+
+
+@pytest.mark.parametrize("case,text,words", TEXT_CASES, ids=[c[0] for c in TEXT_CASES])
+def test_bad_scenario_text_is_one_line(case, text, words, capsys, tmp_path):
+    code, out, err = run_cli(capsys, tmp_path, "--scenario_text", text)
+    assert_one_line(code, err, *words)
+
+
+MODEL_CASES = [
+    ("unknown robot model", "{station: {robot_model: iiwa}}",
+     ["station.robot_model", "rediestro"]),
+    ("missing directive file", "{directives: [{add_directives: {file: "
+     "'package://tjhic_drake/nothing.dmd.yaml'}}]}", ["directives", "does not exist"]),
+    ("unknown package", "{directives: [{add_model: {name: arm, file: "
+     "'package://no_such_package/arm.urdf'}}]}", ["directives", "no_such_package"]),
+    ("a model file that does not parse", "{directives: [{add_model: {name: arm, file: "
+     "'package://tjhic_drake/package.xml'}}]}", ["directives"]),
+    ("weld to a frame that is not there", "{directives: [{add_directives: {file: "
+     "'package://tjhic_drake/surface_cleaning.dmd.yaml'}}, {add_weld: {parent: world, "
+     "child: 'nothing::base'}}]}", ["directives"]),
+    ("unknown frame", "{station: {end_effector_frame: 'eraser_pad::tip'}}",
+     ["station.end_effector_frame", "no such frame"]),
+]
+
+
+@pytest.mark.parametrize("case,text,words", MODEL_CASES, ids=[c[0] for c in MODEL_CASES])
+def test_models_drake_cannot_use_are_one_line(case, text, words, capsys, tmp_path):
+    code, out, err = run_cli(capsys, tmp_path, "--scenario_text", text)
+    assert_one_line(code, err, *words)
+
+
+def test_a_file_of_several_scenarios_needs_a_name_and_lists_them(capsys, tmp_path):
+    path = tmp_path / "two.yaml"
+    path.write_text("first: {simulation_duration: 1}\nsecond: {simulation_duration: 2}\n")
+    code, out, err = run_cli(capsys, tmp_path, "--scenario_file", str(path))
+    assert_one_line(code, err, "--scenario_name", "first", "second")
+    code, out, err = run_cli(capsys, tmp_path, "--scenario_file", str(path),
+                             "--scenario_name", "third")
+    assert_one_line(code, err, "'third'", "first", "second")
+    # a single scenario needs no name
+    single = tmp_path / "one.yaml"
+    single.write_text(MAIN_FILE.read_text())
+    assert load_scenario(single).simulation_duration == \
+        load_scenario(MAIN_FILE, MAIN).simulation_duration
+
+
+def test_physical_limits_are_refused_at_load(capsys, tmp_path):
+    code, out, err = run_cli(capsys, tmp_path, "--scenario_text",
+                             "{initial_position: [0, 0, 0, 3.5, 0, 0, 0]}")
+    assert_one_line(code, err, "initial_position", "joint 4", "outside its limits")
+    for field, text in (
+            ("logging.period", "{logging: {period: 0.0005}}"),
+            ("watchdog.period", "{watchdog: {period: 0.0002}}"),
+            ("visualization.publish_period", "{visualization: {publish_period: 0.0001}}")):
+        code, out, err = run_cli(capsys, tmp_path, "--scenario_text", text)
+        assert_one_line(code, err, field, "plant_config.time_step")
+
+
+def test_a_log_that_cannot_fit_is_refused_with_its_size(capsys, tmp_path):
+    """1e9 s at 10 ms: 1e11 samples of ~100 values, about 80 TB; the estimate in the
+    message is checked against duration / period × values × 8."""
+    code, out, err = run_cli(capsys, tmp_path, "--scenario_text",
+                             "{simulation_duration: 1e9, visualization: {enabled: false}}")
+    assert_one_line(code, err, "simulation_duration", "100,000,000,001 samples", "TB")
+    values = int(err.split(" samples of ")[1].split(" values")[0])
+    terabytes = float(err.split(" values (")[1].split(" TB")[0])
+    assert terabytes == pytest.approx((1e9 / 0.01 + 1) * values * 8 / 1e12, rel=1e-2)
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+# -- non-finite numbers, in every field ------------------------------------------------
+
+
+def full_scenario() -> Scenario:
+    """The main scenario with every optional list filled in, so that every field of the
+    schema holds a value (what the NaN sweep and the round trip walk over)."""
+    text = """{
+      task: {waypoints: [{time: 0}, {time: 5, offset: [0, 0.1, 0], rpy_deg: [180, 0, 0]},
+                         {time: 8, position: [0.5, 0.1, 0.3]}],
+             force_breakpoints: [[0, 0], [1, -10], [2, -20]],
+             selection: [{start_time: 0, S: [1, 1, 0, 1, 1, 1]},
+                         {start_time: 3, S: [1, 1, 0, 1, 1, 1]}]},
+      station: {joint_friction: {coulomb: [1, 1, 1, 1, 1, 1, 1],
+                                 viscous: [1, 1, 1, 1, 1, 1, 1]}},
+      figures: [{kind: force, name: f, title: t, ylim: [-25, 0]}],
+    }"""
+    return load_scenario(MAIN_FILE, MAIN, text)
+
+
+def float_fields(value, path=""):
+    """(path, setter) of every float of ``value``: dataclasses, Drake's serializable
+    types, lists."""
+    if isinstance(value, bool):
+        return
+    if dc.is_dataclass(value):
+        names = [f.name for f in dc.fields(value)]
+    elif hasattr(type(value), "__fields__"):
+        names = [f.name for f in type(value).__fields__]
+    elif isinstance(value, list):
+        for i, item in enumerate(value):
+            if isinstance(item, float):
+                yield f"{path}[{i}]", (value, i)
+            else:
+                yield from float_fields(item, f"{path}[{i}]")
+        return
+    else:
+        return
+    for name in names:
+        item = getattr(value, name)
+        child = f"{path}.{name}" if path else name
+        if isinstance(item, float):
+            yield child, (value, name)
+        else:
+            yield from float_fields(item, child)
+
+
+def _set(target, key, number):
+    if isinstance(key, int):
+        target[key] = number
+    else:
+        setattr(target, key, number)
+
+
+def test_every_float_field_refuses_nan_and_infinity_naming_it():
+    base = full_scenario()
+    paths = [path for path, _ in float_fields(base)]
+    assert len(paths) > 150                         # every gain, limit, time, ...
+    assert "task.force_breakpoints[1][1]" in paths
+    assert "plant_config.penetration_allowance" in paths
+    for i, (path, _) in enumerate(float_fields(base)):
+        scenario = copy.deepcopy(base)
+        target, key = dict(float_fields(scenario))[path]
+        _set(target, key, [math.nan, math.inf, -math.inf][i % 3])
+        text = yaml_dump_typed(scenario)
+        with pytest.raises(ConfigurationError) as error:
+            load_scenario(None, None, text)
+        assert error.value.field == path, (path, str(error.value))
+        assert "finite" in str(error.value)
+
+
+def test_metrics_json_is_strict_with_undefined_values_as_null():
+    from tjhic_drake.run.metrics import metrics_json
+    import json
+    text = metrics_json({"status": "aborted", "a": math.nan, "b": [1.0, -math.inf],
+                         "c": 2.5})
+    data = json.loads(text, parse_constant=lambda c: pytest.fail(f"{c} in metrics.json"))
+    assert data["a"] is None and data["b"] == [1.0, None] and data["c"] == 2.5
+    assert set(data["undefined"]) == {"a", "b[1]"}
+
+
+# -- the YAML round trip of every field, and the repeat promise -----------------------
+
+
+def test_every_field_round_trips_through_yaml(tmp_path):
+    scenario = full_scenario()
+    assert scenario.task.force_breakpoints == [[0.0, 0.0], [1.0, -10.0], [2.0, -20.0]]
+    path = tmp_path / "scenario.yaml"
+    dump_scenario(scenario, path)
+    again = load_scenario(path)
+    assert yaml_dump_typed(again) == yaml_dump_typed(scenario)
+    for (p1, (t1, k1)), (p2, (t2, k2)) in zip(float_fields(scenario), float_fields(again)):
+        assert p1 == p2
+        a = t1[k1] if isinstance(k1, int) else getattr(t1, k1)
+        b = t2[k2] if isinstance(k2, int) else getattr(t2, k2)
+        assert a == b, p1
+    # every field that is a dataclass of ours compares equal as a whole
+    for field in dc.fields(Scenario):
+        value = getattr(scenario, field.name)
+        if dc.is_dataclass(value):
+            assert getattr(again, field.name) == value, field.name
+
+
+def test_a_runs_scenario_yaml_repeats_the_run(capsys, tmp_path):
+    """The README's promise: --scenario_file out/<script>/scenario.yaml repeats the run
+    (no --scenario_name), sample for sample."""
+    text = "{simulation_duration: 0.4, visualization: {enabled: false}}"
+    first = tmp_path / "first"
+    execute_run(load_scenario(MAIN_FILE, MAIN, text), first, progress=False,
+                stream=io.StringIO())
+    with pytest.raises(SystemExit) as exit_info:
+        run_script(MAIN, "test", MAIN, ["--scenario_file", str(first / "scenario.yaml"),
+                                        "--out", str(tmp_path / "again")])
+    assert exit_info.value.code == 0, capsys.readouterr().err
+    log1, _ = load_log(first / "log.npz")
+    log2, _ = load_log(tmp_path / "again" / "log.npz")
+    assert log1.keys() == log2.keys()
+    for name in log1:
+        np.testing.assert_array_equal(log1[name], log2[name], err_msg=name)
