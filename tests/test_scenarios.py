@@ -49,7 +49,14 @@ def test_run_completes_and_writes_everything(short_run):
         assert (out / path).stat().st_size > 0
     for figure in scenario.figures:
         assert (out / "figures" / f"{figure.name}.png").stat().st_size > 0
-    assert json.loads((out / "metrics.json").read_text()) == pytest.approx(metrics)
+    written = json.loads((out / "metrics.json").read_text())
+    assert written.keys() == metrics.keys()
+    for key, value in metrics.items():
+        assert written[key] == (pytest.approx(value) if isinstance(value, float)
+                                else value), key
+    assert sorted(written["files"]) == sorted(
+        str(p.relative_to(out)) for p in out.rglob("*") if p.is_file())
+    assert written["files_not_written"] == {}
     log, meta = load_log(out / "log.npz")
     assert set(log) == set(SIGNALS) | {"t"}
     assert all(meta[name]["units"] for name in log)

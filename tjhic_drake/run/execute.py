@@ -5,19 +5,26 @@ controller wired to its ports, and around them, connected to their exported port
 the loggers, the watchdog, the true-contact-force monitor and Meshcat. So the top-level
 picture is "station ↔ controller" plus instruments, and the controller's own picture is
 the paper's Fig. 1. :func:`execute_run` runs it and writes, whatever happens (completed,
-watchdog, exception, Ctrl-C), everything logged up to the end into the output folder:
+watchdog, exception, Ctrl-C, SIGTERM, a full disk), everything logged up to the end into
+the output folder, which holds that run only (run.output_folder), each file written
+whole or not at all, in this order (metrics.json last, marking a complete folder):
 
     scenario.yaml        the fully resolved scenario (repeat the run with --scenario_file)
     diagram.dot/svg      the whole diagram, nested (svg where Graphviz is installed)
     controller.dot/svg   the controller alone: the paper's Fig. 1
     log.npz              every signal with its sample times, names and units (signal_log)
-    metrics.json         the run's figures of merit (metrics)
-    figures/*.png        the paper's figures redrawn from this run (figures)
     recording.html       the Meshcat recording, a self-contained page (visualization)
+    figures/*.png        the paper's figures redrawn from this run (figures)
+    metrics.json         the run's figures of merit (metrics), and which files were written
+
+The controller is TJ-HIC unless another factory is given (``make_controller``; the
+gravity compensation of diagrams/hold_home.py is one).
 """
 
+import contextlib
 import dataclasses as dc
-import json
+import os
+import shutil
 import sys
 import typing
 from pathlib import Path
@@ -27,14 +34,20 @@ from pydrake.math import RotationMatrix
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from tjhic_drake.controller import make_arm_model, make_tjhic_controller
+from tjhic_drake.errors import ConfigurationError, TjhicDrakeError, config_error, shorten
 from tjhic_drake.models import find_body
 from tjhic_drake.run.checks import check_scenario_against_arm
 from tjhic_drake.run.contact_monitor import PadContactForce
 from tjhic_drake.run.figures import write_figures
-from tjhic_drake.run.metrics import compute_metrics
+from tjhic_drake.run.metrics import compute_metrics, metrics_json
+from tjhic_drake.run.output_folder import (
+    OutputWriter,
+    check_output_dir,
+    prepare_output_dir,
+)
 from tjhic_drake.run.outputs import write_diagrams, write_scenario
 from tjhic_drake.run.signal_log import SignalLoggers, add_signal_loggers, save_log
-from tjhic_drake.run.simulate import RunStatus, run_simulation
+from tjhic_drake.run.simulate import RunStatus, StopSignals, run_simulation
 from tjhic_drake.run.visualization import Visualization, add_visualization
 from tjhic_drake.run.watchdog import Watchdog
 from tjhic_drake.station import WRENCH_PORT, make_station
@@ -64,33 +77,59 @@ class StationAndController:
     R_WC: RotationMatrix
 
 
-def add_closed_loop(builder: DiagramBuilder, scenario) -> StationAndController:
+#: make_controller(arm, scenario.controller, scenario.task, desired_force, R_WC) → a
+#: Diagram with inputs ``estimated_state`` (and optionally ``measured_wrench``), output
+#: ``actuation``, and any of the diagnostic outputs that SIGNALS logs (make_tjhic_controller;
+#: make_gravity_compensation_controller).
+ControllerFactory = typing.Callable[..., Diagram]
+
+
+def add_closed_loop(builder: DiagramBuilder, scenario,
+                    make_controller: ControllerFactory = make_tjhic_controller
+                    ) -> StationAndController:
     """Checks ``scenario`` (validated; see load_scenario) against the arm's model, adds
-    the station and the TJ-HIC controller to ``builder`` and closes the loop through
-    their ports: state and wrench to the controller, actuation back. This alone, with no
-    instruments, is what the benchmark's variant C and the modal analysis use."""
+    the station and the controller (by default TJ-HIC) to ``builder`` and closes the loop
+    through their ports: state and wrench to the controller, actuation back. This alone,
+    with no instruments, is what the benchmark's variant C and the modal analysis use."""
     arm = make_arm_model(scenario.directives, scenario.station.end_effector_frame,
                          scenario.controller.controller_model)
     R_WC = task_frame(scenario, arm)
     check_scenario_against_arm(scenario, arm, R_WC)
     station = builder.AddSystem(make_station(scenario))
-    controller = builder.AddSystem(make_tjhic_controller(
+    controller = builder.AddSystem(make_controller(
         arm, scenario.controller, scenario.task, scenario.desired_force, R_WC))
     robot = scenario.station.robot_model
     builder.Connect(station.GetOutputPort(f"{robot}.state_estimated"),
                     controller.GetInputPort("estimated_state"))
-    builder.Connect(station.GetOutputPort(WRENCH_PORT),
-                    controller.GetInputPort("measured_wrench"))
+    if controller.HasInputPort("measured_wrench"):
+        builder.Connect(station.GetOutputPort(WRENCH_PORT),
+                        controller.GetInputPort("measured_wrench"))
     builder.Connect(controller.GetOutputPort("actuation"),
                     station.GetInputPort(f"{robot}.actuation"))
     return StationAndController(station, controller, R_WC)
 
 
-def build_run(scenario) -> TjhicRun:
+def build_run(scenario, make_controller: ControllerFactory = make_tjhic_controller,
+              out_dir: "Path | None" = None) -> TjhicRun:
     """The run diagram of ``scenario`` (validated; see load_scenario): the closed loop
-    (add_closed_loop), then the loggers, the watchdog and (if enabled) Meshcat."""
+    (add_closed_loop), then the loggers, the watchdog and (if enabled) Meshcat. An error
+    that Drake raises while building (a model it cannot use) becomes a
+    ConfigurationError. Given the output folder ``out_dir``, it also checks, before
+    Meshcat is made, that the run's outputs fit (check_outputs_fit)."""
+    try:
+        return _build_run(scenario, make_controller, out_dir)
+    except TjhicDrakeError:
+        raise
+    except (RuntimeError, ValueError, TypeError, IndexError) as e:
+        raise ConfigurationError("scenario", shorten(
+            f"Drake could not build this scenario's station and controller "
+            f"({type(e).__name__}: {e}); check directives and the station's names",
+            300)) from None
+
+
+def _build_run(scenario, make_controller: ControllerFactory, out_dir) -> TjhicRun:
     builder = DiagramBuilder()
-    loop = add_closed_loop(builder, scenario)
+    loop = add_closed_loop(builder, scenario, make_controller)
     station, controller, R_WC = loop.station, loop.controller, loop.R_WC
     robot = scenario.station.robot_model
 
@@ -101,7 +140,7 @@ def build_run(scenario) -> TjhicRun:
                     contact.GetInputPort("contact_results"))
     ports = {name: controller.GetOutputPort(name) for name in (
         "F_d", "S", "X", "X_d", "Xdot_d", "X_r", "tau_command", "z", "z_d", "y_err",
-        "sigma_min")}
+        "sigma_min") if controller.HasOutputPort(name)}
     ports.update({
         "F_e": station.GetOutputPort(WRENCH_PORT),
         "f_contact": contact.GetOutputPort("f_contact"),
@@ -118,6 +157,8 @@ def build_run(scenario) -> TjhicRun:
                         watchdog.GetInputPort("state"))
         for name in ("tau_command", "F_e", "X", "sigma_min", "f_contact"):
             builder.Connect(ports[name], watchdog.GetInputPort(name))
+    if out_dir is not None:
+        check_outputs_fit(scenario, loggers, out_dir)
     visualization = add_visualization(builder, station, scenario.visualization)
     diagram = builder.Build()
     diagram.set_name("run")
@@ -163,64 +204,162 @@ def format_metrics(metrics: dict) -> str:
     return "\n".join(lines)
 
 
-def execute_run(scenario, out_dir: Path, progress: bool = True,
-                stream=sys.stdout) -> dict:
-    """Builds and runs ``scenario``, writes the output folder, returns the metrics."""
+#: Bytes a Meshcat recording takes per frame, measured on the main scene (12.4 MB for
+#: 4,800 frames of the 150 s run, 32 frames/s), for the size estimate.
+RECORDING_BYTES_PER_FRAME = 2600
+
+
+def check_outputs_fit(scenario, loggers: SignalLoggers, out_dir: Path) -> None:
+    """Refuses (ConfigurationError on simulation_duration) a run whose log, held in
+    memory while it runs and copied once when saved, would not fit in half the memory
+    available now, or whose log and recording would not fit on the output folder's
+    disk. The log: duration / logging.period samples × (logged values + 1) × 8 bytes."""
+    duration, period = scenario.simulation_duration, scenario.logging.period
+    values = 1 + sum(logger.get_input_port().size()
+                     for logger in loggers.loggers.values())
+    samples = int(duration / period) + 1
+    log_bytes = samples * values * 8
+    recording = 0
+    options = scenario.visualization
+    if options.enabled and options.record:
+        recording = (int(duration / options.publish_period) + 1) \
+            * RECORDING_BYTES_PER_FRAME
+    memory = _available_memory()
+    folder = Path(out_dir).resolve()
+    while not folder.exists():
+        folder = folder.parent
+    disk = shutil.disk_usage(folder).free
+    needs = [(2 * log_bytes + recording, memory / 2, "half the memory available"),
+             (log_bytes + recording, disk, f"the free space on {folder}")]
+    for need, have, what in needs:
+        if need > have:
+            raise config_error(
+                "simulation_duration", duration,
+                f"would log {samples:,} samples of {values} values ({_size(log_bytes)}: "
+                f"duration / logging.period × values × 8 bytes)"
+                + (f" and record {_size(recording)} of animation" if recording else "")
+                + f", {_size(need)} in all, more than {what} ({_size(have)}): shorten "
+                "the run, or lengthen logging.period (and visualization.publish_period, "
+                "or set visualization.record: false)")
+
+
+def _available_memory() -> float:
+    """Bytes of memory available (Linux: MemAvailable; else the physical memory)."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+
+
+def _size(n: float) -> str:
+    for unit in ("B", "kB", "MB", "GB", "TB", "PB"):
+        if n < 1000 or unit == "PB":
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    return f"{n:.3g} PB"
+
+
+def execute_run(scenario, out_dir: Path, progress: bool = True, stream=sys.stdout,
+                make_controller: ControllerFactory = make_tjhic_controller,
+                stop: "StopSignals | None" = None) -> dict:
+    """Builds and runs ``scenario``, writes the output folder, returns the metrics.
+
+    Nothing is written when the scenario cannot be built or its outputs would not fit
+    (ConfigurationError). Then the folder is emptied of an earlier run's outputs
+    (prepare_output_dir), and from there on every ending keeps its data: SIGINT, SIGTERM
+    and SIGHUP stop the simulation at its next check (StopSignals) and stay deferred
+    while the outputs are written, each file atomically, metrics.json last. ``stop``:
+    the caller's active StopSignals, to keep signals deferred beyond this call (default:
+    its own)."""
     out_dir = Path(out_dir)
-    run = build_run(scenario)
-    write_scenario(scenario, out_dir)
-    write_diagrams(run.diagram, run.controller, out_dir)
+    with contextlib.nullcontext(stop) if stop is not None else StopSignals() as stop:
+        check_output_dir(out_dir)
+        run = build_run(scenario, make_controller, out_dir)
+        prepare_output_dir(out_dir)
+        writer = OutputWriter(out_dir)
+        write_scenario(scenario, writer)
+        write_diagrams(run.diagram, run.controller, writer)
 
-    def start(simulator):
-        if run.visualization is not None:
-            run.visualization.start_recording()
+        def start(simulator):
+            if run.visualization is not None:
+                run.visualization.start_recording()
 
-    status, simulator = run_simulation(run.diagram, scenario.simulation_duration,
-                                       progress=progress, before_start=start,
-                                       stream=stream)
-    return write_results(run, simulator.get_context(), status, out_dir, stream)
+        status, simulator = run_simulation(run.diagram, scenario.simulation_duration,
+                                           progress=progress, before_start=start,
+                                           stream=stream, stop=stop)
+        return write_results(run, simulator.get_context(), status, out_dir, stream,
+                             writer)
 
 
 def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
-                  stream=sys.stdout) -> dict:
-    """log.npz, metrics.json, figures and recording.html of a finished (or stopped) run."""
+                  stream=sys.stdout, writer: "OutputWriter | None" = None) -> dict:
+    """log.npz, recording.html, figures and, last, metrics.json of a finished (or
+    stopped) run, each written whole or not at all; a file that cannot be written (a
+    full disk, a figure that cannot be drawn) costs only itself, and metrics.json lists
+    what was written (``files``) and what was not (``files_not_written``)."""
+    out_dir = Path(out_dir)
+    writer = writer if writer is not None else OutputWriter(out_dir)
     log = run.loggers.extract(context)
-    save_log(log, out_dir / "log.npz")
+    writer.write("log.npz", lambda tmp: save_log(log, tmp))
     metrics = compute_metrics(log, run.scenario, status, run.R_WC)
-    (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    figures = write_figures(log, run.scenario.figures, run.R_WC,
-                            run.scenario.task.force_direction, out_dir) \
-        if log["t"].size else []
-    html = None
     if run.visualization is not None:
-        html = run.visualization.write_html(out_dir / "recording.html")
+        writer.write("recording.html", run.visualization.write_html)
+    figures = write_figures(log, run.scenario.figures, run.R_WC,
+                            run.scenario.task.force_direction, out_dir, writer=writer) \
+        if log["t"].size else []
+    metrics["files"] = writer.written + ["metrics.json"]
+    metrics["files_not_written"] = dict(writer.failed)
+    writer.write("metrics.json", lambda tmp: tmp.write_text(metrics_json(metrics)))
+    if "metrics.json" in writer.failed:
+        metrics["files"].remove("metrics.json")
     print(format_metrics(metrics), file=stream)
     print(f"wrote {out_dir}/:", file=stream)
-    if html:
-        print(f"  recording  {html}   (open it in a browser)", file=stream)
+    if "recording.html" in writer.written:
+        print(f"  recording  {out_dir / 'recording.html'}   (open it in a browser)",
+              file=stream)
     print(f"  figures    {out_dir / 'figures'}/ ({len(figures)}: "
           f"{', '.join(p.name for p in figures)})", file=stream)
     print(f"  metrics    {out_dir / 'metrics.json'}", file=stream)
     print(f"  log        {out_dir / 'log.npz'}; scenario {out_dir / 'scenario.yaml'}; "
           f"diagrams {out_dir / 'diagram.dot'}, {out_dir / 'controller.dot'}",
           file=stream)
+    writer.report()
     return metrics
 
 
-def run_script(script: str, description: str, scenario_name: str,
-               argv: typing.Optional[typing.Sequence[str]] = None) -> None:
+def run_script(script: str, description: str, scenario_name: "str | None" = None,
+               argv: typing.Optional[typing.Sequence[str]] = None,
+               make_controller: ControllerFactory = make_tjhic_controller) -> None:
     """The whole of a diagram script: arguments (``argv``, default the command line),
-    scenario, run, outputs, exit status (0 completed, 1 aborted, 2 bad input)."""
-    from tjhic_drake.run.cli import make_argument_parser, prepare_output_dir, run_main
+    scenario, run, outputs, exit status (0 completed with every file written, 1 aborted
+    or a file not written, 2 bad input). ``scenario_name`` is the scenario read from the
+    script's own file (diagrams/<script>.scenario.yaml) when --scenario_name is not
+    given; any other file needs --scenario_name only if it holds several scenarios."""
+    from tjhic_drake.run.cli import make_argument_parser, run_main
     from tjhic_drake.run.scenario import load_scenario
 
-    def main(args) -> int:
-        scenario = load_scenario(args.scenario_file, args.scenario_name,
-                                 args.scenario_text)
-        out = prepare_output_dir(args.out)
-        print(f"{script}: {args.scenario_name}, {scenario.simulation_duration:g} s "
-              f"simulated; writing to {out}/")
-        metrics = execute_run(scenario, out)
-        return 0 if metrics["status"] == "completed" else 1
+    parser = make_argument_parser(script, description)
+    own_file = parser.get_default("scenario_file")
 
-    run_main(main, make_argument_parser(script, description, scenario_name), argv)
+    def main(args) -> int:
+        name = args.scenario_name
+        if name is None and Path(args.scenario_file) == own_file:
+            name = scenario_name
+        scenario = load_scenario(args.scenario_file, name, args.scenario_text)
+        print(f"{script}: {args.scenario_file}" + (f" [{name}]" if name else "") +
+              f", {scenario.simulation_duration:g} s simulated; writing to {args.out}/",
+              flush=True)
+        # Signals stay deferred from here to the exit: one that comes while the run is
+        # being built stops it at t = 0, with its outputs; once they are written, the
+        # process exits with its status whatever comes (argv None: a real command line).
+        with StopSignals(ignore_afterwards=argv is None) as stop:
+            metrics = execute_run(scenario, args.out, make_controller=make_controller,
+                                  stop=stop)
+            complete = metrics["status"] == "completed" and not metrics["files_not_written"]
+            return 0 if complete else 1
+
+    run_main(main, parser, argv)

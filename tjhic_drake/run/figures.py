@@ -12,17 +12,21 @@ A scenario lists the figures it reproduces (scenario field ``figures``); each ha
 """
 
 import dataclasses as dc
+import re
 import typing
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from tjhic_drake.errors import config_error
+from tjhic_drake.errors import config_error, shorten
 from tjhic_drake.run.metrics import pose_errors
+from tjhic_drake.run.output_folder import FIGURES_DIR, OutputWriter
 from tjhic_drake.validation import require_finite, require_one_of
 
 KINDS = ("force", "position_error", "orientation_error", "posture")
+#: What a figure's name may be (it becomes figures/<name>.png on every platform).
+FIGURE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,99}")
 
 
 @dc.dataclass
@@ -44,9 +48,11 @@ class FigureSpec:
 
     def validate(self, field: str) -> None:
         require_one_of(f"{field}.kind", self.kind, KINDS)
-        if not self.name or "/" in self.name or "\\" in self.name or self.name in (".", ".."):
+        if not isinstance(self.name, str) or not FIGURE_NAME.fullmatch(self.name):
             raise config_error(f"{field}.name", self.name,
-                               "must be a file name without folders")
+                               "must be a portable file name without folders or "
+                               "extension: 1 to 100 letters, digits, '_', '-' or '.', "
+                               "starting with a letter or digit, e.g. fig2_force")
         if self.ylim:
             low, high = (require_finite(f"{field}.ylim", y) for y in self.ylim) \
                 if len(self.ylim) == 2 else (0.0, 0.0)
@@ -83,37 +89,51 @@ def _plot_posture(ax, log, label="q2"):
     ax.set_ylabel(f"{label} (Radians)")
 
 
-def write_figures(log: dict, specs: list, R_WC, force_direction, out_dir: Path,
-                  posture_label: str = "q2") -> list[Path]:
-    """Draws each FigureSpec from ``log`` into out_dir/figures/<name>.png: forces along
-    the task frame's normal R_WC force_direction, errors on the task frame's axes."""
-    folder = Path(out_dir) / "figures"
-    folder.mkdir(parents=True, exist_ok=True)
+def draw_figure(log: dict, spec: FigureSpec, R_WC, force_direction,
+                posture_label: str = "q2") -> Figure:
+    """The figure ``spec`` drawn from ``log``: forces along the task frame's normal
+    R_WC force_direction, errors on the task frame's axes."""
     n = R_WC.matrix() @ np.asarray(force_direction, dtype=float)
+    fig = Figure(figsize=(6.4, 3.6), dpi=120)
+    ax = fig.subplots()
+    if spec.kind == "force":
+        _plot_force(ax, log, n)
+    elif spec.kind == "position_error":
+        _plot_position_error(ax, log, R_WC)
+    elif spec.kind == "orientation_error":
+        _plot_orientation_error(ax, log, R_WC)
+    else:
+        _plot_posture(ax, log, posture_label)
+    if spec.ylim:
+        low, high = ax.dataLim.intervaly
+        ax.set_ylim(min(spec.ylim[0], low), max(spec.ylim[1], high))
+    ax.set_xlim(0.0, max(float(log["t"][-1]), 1e-3))
+    ax.set_xlabel("Time (S)")
+    ax.grid(True, lw=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
+    if spec.title:
+        ax.set_title(spec.title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def write_figures(log: dict, specs: list, R_WC, force_direction, out_dir: Path,
+                  posture_label: str = "q2", writer: "OutputWriter | None" = None
+                  ) -> list[Path]:
+    """Draws each FigureSpec from ``log`` (draw_figure) into out_dir/figures/<name>.png,
+    each written whole or not at all; a figure that fails (say, a signal the log does not
+    have) is reported in one line and costs only itself. Returns the files written."""
+    writer = writer if writer is not None else OutputWriter(out_dir)
     written = []
     for spec in specs:
-        fig = Figure(figsize=(6.4, 3.6), dpi=120)
-        ax = fig.subplots()
-        if spec.kind == "force":
-            _plot_force(ax, log, n)
-        elif spec.kind == "position_error":
-            _plot_position_error(ax, log, R_WC)
-        elif spec.kind == "orientation_error":
-            _plot_orientation_error(ax, log, R_WC)
-        else:
-            _plot_posture(ax, log, posture_label)
-        if spec.ylim:
-            low, high = ax.dataLim.intervaly
-            ax.set_ylim(min(spec.ylim[0], low), max(spec.ylim[1], high))
-        ax.set_xlim(0.0, max(float(log["t"][-1]), 1e-3))
-        ax.set_xlabel("Time (S)")
-        ax.grid(True, lw=0.3)
-        ax.legend(loc="best", fontsize=8)
-        ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
-        if spec.title:
-            ax.set_title(spec.title, fontsize=9)
-        fig.tight_layout()
-        path = folder / f"{spec.name}.png"
-        fig.savefig(path)
-        written.append(path)
+        name = f"{FIGURES_DIR}/{spec.name}.png"
+        try:
+            fig = draw_figure(log, spec, R_WC, force_direction, posture_label)
+        except Exception as e:  # noqa: BLE001 -- one figure must not cost the others
+            writer.failed[name] = shorten(f"not drawn: {type(e).__name__}: {e}", 200)
+            continue
+        path = writer.write(name, lambda tmp, fig=fig: fig.savefig(tmp, format="png"))
+        if path is not None:
+            written.append(path)
     return written

@@ -30,6 +30,8 @@ sensor is judged by what the arm really did to the surface; ``sensor_force_error
 give the same on the sensor's reading.
 """
 
+import json
+
 import numpy as np
 
 from tjhic_drake.task_space import orientation_error
@@ -48,15 +50,16 @@ def _first_index_staying_within(error: np.ndarray, band: float):
 
 
 def pose_errors(log: dict, R_WC=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(p_d − p, p_r − p, e_o(R_d, R)), each (N, 3), from a log, expressed in the task
-    frame C (R_WC, a RotationMatrix; default W), whose axes S refers to."""
+    """(p_d − p, p_r − p, e_o(R_d, R)), each (N, 3) (p_r − p None when the log has no
+    X_r), from a log, expressed in the task frame C (R_WC, a RotationMatrix; default W), whose axes S refers to."""
     e_p = log["X_d"][:, :3] - log["X"][:, :3]
-    e_r = log["X_r"][:, :3] - log["X"][:, :3]
+    e_r = log["X_r"][:, :3] - log["X"][:, :3] if "X_r" in log else None
     e_o = np.array([orientation_error(x_d, x)
                     for x_d, x in zip(log["X_d"], log["X"])]).reshape(-1, 3)
     if R_WC is not None:
         R = R_WC.matrix()            # rows e_W → e_C = R_CW e_W, i.e. e_W @ R_WC
-        e_p, e_r, e_o = e_p @ R, e_r @ R, e_o @ R
+        e_p, e_o = e_p @ R, e_o @ R
+        e_r = e_r @ R if e_r is not None else None
     return e_p, e_r, e_o
 
 
@@ -77,7 +80,8 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
         "sim_time_s": status.sim_time_s,
         "wall_time_s": status.wall_time_s,
         "realtime_factor": status.realtime_factor,
-        "desired_force_N": scenario.desired_force,
+        # None for a controller that controls no force (its log has no F_d)
+        "desired_force_N": scenario.desired_force if "F_d" in log else None,
     }
     keys = ("contact_time_s", "force_settle_time_s", "steady_state_start_s",
             "force_error_steady_max_N",
@@ -90,11 +94,12 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
         return metrics
     f = log["f_contact"] @ n                      # true normal force, F_e sign
     f_sensor = log["F_e"][:, :3] @ n
-    F_d = log["F_d"][:, :3] @ n
     touching = np.abs(f) > CONTACT_THRESHOLD_N
     if touching.any():
+        metrics["contact_time_s"] = float(t[int(np.argmax(touching))])
+    if "F_d" in log and touching.any():     # (a controller without a force task has none)
+        F_d = log["F_d"][:, :3] @ n
         i_contact = int(np.argmax(touching))
-        metrics["contact_time_s"] = float(t[i_contact])
         final = F_d[-1]
         reached = np.flatnonzero(np.abs(F_d - final) > 1e-9)
         i_hold = max(i_contact, int(reached[-1]) + 1 if reached.size else 0)
@@ -124,7 +129,8 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
     position_axes = log["S"][:, :3] > 0.5
     if position_axes.any():
         metrics["position_error_max_m"] = float(np.max(np.abs(e_p[position_axes])))
-        metrics["tracking_error_max_m"] = float(np.max(np.abs(e_r[position_axes])))
+        if e_r is not None:
+            metrics["tracking_error_max_m"] = float(np.max(np.abs(e_r[position_axes])))
     metrics["orientation_error_max_rad"] = float(np.max(np.abs(e_o)))
     if log["z"].shape[1]:
         metrics["posture_error_max_rad"] = float(np.max(np.abs(log["z"] - log["z_d"])))
@@ -132,3 +138,25 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
     saturated = np.any(np.abs(log["tau_command"] - log["tau_applied"]) > 1e-9, axis=1)
     metrics["torque_saturated_fraction"] = float(np.mean(saturated))
     return metrics
+
+
+def metrics_json(metrics: dict) -> str:
+    """metrics.json's text: strict JSON (no NaN or Infinity tokens). A value that is not
+    a finite number (a run that diverged) is written as null, and ``undefined`` says
+    which and why."""
+    undefined = {}
+
+    def clean(key, value):
+        if isinstance(value, float) and not np.isfinite(value):
+            undefined[key] = f"was {value} (not a finite number: the run diverged)"
+            return None
+        if isinstance(value, dict):
+            return {k: clean(f"{key}.{k}", v) for k, v in value.items()}
+        if isinstance(value, (list, tuple)):
+            return [clean(f"{key}[{i}]", v) for i, v in enumerate(value)]
+        return value
+
+    cleaned = {key: clean(key, value) for key, value in metrics.items()}
+    if undefined:
+        cleaned["undefined"] = undefined
+    return json.dumps(cleaned, indent=2, allow_nan=False) + "\n"

@@ -1,4 +1,5 @@
-"""What a run writes to its output folder, besides the log and metrics."""
+"""What a run writes to its output folder, besides the log and metrics: the resolved
+scenario and the diagrams' pictures, each written whole or not at all (OutputWriter)."""
 
 import shutil
 import subprocess
@@ -6,33 +7,34 @@ from pathlib import Path
 
 from pydrake.systems.framework import Diagram
 
+from tjhic_drake.run.output_folder import OutputWriter
 from tjhic_drake.run.scenario import dump_scenario
 
 
-def write_scenario(scenario, out_dir: Path) -> Path:
+def write_scenario(scenario, writer: OutputWriter) -> "Path | None":
     """scenario.yaml: the fully resolved scenario, to repeat the run exactly."""
-    path = Path(out_dir) / "scenario.yaml"
-    dump_scenario(scenario, path)
-    return path
+    return writer.write("scenario.yaml", lambda tmp: dump_scenario(scenario, tmp))
 
 
-def write_graphviz(system, out_dir: Path, name: str) -> list[Path]:
+def write_graphviz(system, writer: OutputWriter, name: str) -> list[Path]:
     """<name>.dot (every level of nesting), and <name>.svg when Graphviz's ``dot`` is
     installed."""
-    dot = Path(out_dir) / f"{name}.dot"
-    dot.write_text(system.GetGraphvizString())
-    written = [dot]
-    if shutil.which("dot"):
-        svg = dot.with_suffix(".svg")
-        subprocess.run(["dot", "-Tsvg", str(dot), "-o", str(svg)], check=False,
-                       capture_output=True)
-        if svg.exists():
+    text = system.GetGraphvizString()
+    dot = writer.write(f"{name}.dot", lambda tmp: tmp.write_text(text))
+    written = [dot] if dot else []
+    if dot and shutil.which("dot"):
+        def render(tmp: Path) -> None:
+            subprocess.run(["dot", "-Tsvg", str(dot), "-o", str(tmp)], check=True,
+                           capture_output=True, timeout=120)
+        svg = writer.write(f"{name}.svg", render)
+        if svg:
             written.append(svg)
     return written
 
 
-def write_diagrams(diagram: Diagram, controller: Diagram, out_dir: Path) -> list[Path]:
+def write_diagrams(diagram: Diagram, controller: Diagram, writer: OutputWriter
+                   ) -> list[Path]:
     """diagram.dot/.svg, the whole run (station, controller, loggers, monitors, nested),
     and controller.dot/.svg, the controller alone (the paper's Fig. 1)."""
-    return write_graphviz(diagram, out_dir, "diagram") + write_graphviz(
-        controller, out_dir, "controller")
+    return write_graphviz(diagram, writer, "diagram") + write_graphviz(
+        controller, writer, "controller")

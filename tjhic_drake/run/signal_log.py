@@ -90,7 +90,8 @@ def save_log(log: dict, path: "str | Path") -> Path:
             for name in log if name != "t"}
     meta["t"] = {"units": "s", "meaning": "sample times", "size": 1}
     path = Path(path)
-    np.savez_compressed(path, meta=json.dumps(meta, ensure_ascii=False), **log)
+    with open(path, "wb") as f:     # a file object: numpy adds no ".npz" to the name
+        np.savez_compressed(f, meta=json.dumps(meta, ensure_ascii=False), **log)
     return path
 
 

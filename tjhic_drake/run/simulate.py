@@ -1,11 +1,13 @@
 """Running a diagram for a scenario's duration: progress, interruption, clean stops.
 
 :func:`run_simulation` advances a Simulator in short chunks, prints progress (simulated
-time and real-time factor), and never loses a run: Ctrl-C, an exception raised inside
-the diagram, or a watchdog's termination all end the loop with a :class:`RunStatus`
+time and real-time factor), and never loses a run: Ctrl-C or a termination signal
+(SIGTERM, SIGHUP; :class:`StopSignals`), an exception raised inside the diagram, or a
+watchdog's termination all end the loop with a :class:`RunStatus`
 saying what happened, and the caller then writes everything logged up to that moment.
 """
 
+import contextlib
 import dataclasses as dc
 import signal
 import sys
@@ -37,28 +39,58 @@ class RunStatus:
         return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else 0.0
 
 
-class _InterruptFlag:
-    """Turns SIGINT (Ctrl-C) into a flag checked between simulation chunks."""
+#: The signals that stop a run cleanly: Ctrl-C, ``kill`` (SIGTERM), a closed terminal.
+STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP")
+                     if hasattr(signal, name))
 
-    def __init__(self):
-        self.raised = False
-        self._previous = None
+
+class StopSignals:
+    """While active, SIGINT, SIGTERM and SIGHUP only raise a flag: the simulation loop
+    stops at its next check, and whatever runs afterwards inside the same ``with`` (the
+    writing of the outputs) is not interrupted by a second signal. Outside the main thread
+    (where Python cannot install handlers) it does nothing.
+
+    Attributes:
+        received: the signals received so far, in order.
+    """
+
+    def __init__(self, ignore_afterwards: bool = False):
+        """``ignore_afterwards``: on exit, ignore these signals instead of restoring the
+        previous handlers (for a process that exits right after: its outputs are
+        written, and a late signal must not turn its exit status into a kill)."""
+        self.received: list[int] = []
+        self._previous: dict = {}
+        self._ignore_afterwards = ignore_afterwards
 
     def __enter__(self):
-        self._previous = signal.getsignal(signal.SIGINT)
         try:
-            signal.signal(signal.SIGINT, self._handle)
-        except ValueError:  # not in the main thread: leave Ctrl-C alone
-            self._previous = None
+            for signum in STOP_SIGNALS:
+                self._previous[signum] = signal.signal(signum, self._handle)
+        except ValueError:  # not the main thread: leave the signals alone
+            self._restore()
         return self
 
     def _handle(self, signum, frame):
-        self.raised = True
+        self.received.append(signum)
+
+    def _restore(self, ignore: bool = False):
+        for signum, previous in self._previous.items():
+            signal.signal(signum, signal.SIG_IGN if ignore else previous)
+        self._previous = {}
 
     def __exit__(self, *exc):
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
+        self._restore(self._ignore_afterwards)
         return False
+
+    @property
+    def reason(self) -> str:
+        """Why the run was stopped, from the first signal ("" if none)."""
+        if not self.received:
+            return ""
+        first = self.received[0]
+        if first == signal.SIGINT:
+            return "interrupted by the user (Ctrl-C)"
+        return f"stopped by signal {signal.Signals(first).name}"
 
 
 def run_simulation(
@@ -69,6 +101,7 @@ def run_simulation(
     chunk: float = 0.25,
     before_start: typing.Optional[typing.Callable[[Simulator], None]] = None,
     stream=sys.stdout,
+    stop: typing.Optional[StopSignals] = None,
 ) -> tuple[RunStatus, Simulator]:
     """Simulates ``diagram`` from its initial state for ``duration`` seconds.
 
@@ -79,6 +112,9 @@ def run_simulation(
         chunk: s of simulated time between checks for Ctrl-C and progress lines.
         before_start: called with the initialized Simulator just before time advances
             (e.g. to start a Meshcat recording).
+        stop: an active StopSignals whose flag ends the loop (default: one of its own,
+            active only while the loop runs). Pass the caller's own to keep the signals
+            deferred while it writes the outputs afterwards.
 
     Returns:
         (RunStatus, the Simulator, whose context holds everything logged so far).
@@ -88,7 +124,7 @@ def run_simulation(
         simulator = Simulator(diagram)
     wall_start = time.perf_counter()
     status, reason = "completed", ""
-    with _InterruptFlag() as interrupt:
+    with contextlib.nullcontext(stop) if stop is not None else StopSignals() as stop:
         try:
             if initialize:
                 simulator.Initialize()
@@ -98,8 +134,8 @@ def run_simulation(
             last_print = wall_start
             t = simulator.get_context().get_time()
             while t < duration - 1e-12:
-                if interrupt.raised:
-                    status, reason = "aborted", "interrupted by the user (Ctrl-C)"
+                if stop.received:
+                    status, reason = "aborted", stop.reason
                     break
                 result = simulator.AdvanceTo(min(duration, t + chunk))
                 t = simulator.get_context().get_time()
