@@ -7,3 +7,7 @@ hold_home:
   # cleaning_start of models/rediestro/rediestro.yaml: pad 0.45 m above the table, q2 = 0.
   initial_position: [-0.481565886353, 0.0, -0.480193966255, -0.305116068742,
                      -1.281435687097, 1.386055213283, -0.746863407347]
+  figures:
+  - {kind: position_error, name: drift_position, title: "End-effector drift from the start pose (X, Y)"}
+  - {kind: orientation_error, name: drift_orientation, title: "End-effector orientation drift from the start pose"}
+  - {kind: posture, name: q2, title: "Joint angle q2"}
