@@ -305,7 +305,12 @@ def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
     writer = writer if writer is not None else OutputWriter(out_dir)
     log = run.loggers.extract(context)
     writer.write("log.npz", lambda tmp: save_log(log, tmp))
-    metrics = compute_metrics(log, run.scenario, status, run.R_WC)
+    try:
+        metrics = compute_metrics(log, run.scenario, status, run.R_WC)
+    except Exception as e:  # noqa: BLE001 -- a metric must not cost the folder
+        metrics = {"status": status.status, "reason": status.reason,
+                   "sim_time_s": status.sim_time_s, "wall_time_s": status.wall_time_s,
+                   "metrics_error": shorten(f"{type(e).__name__}: {e}", 300)}
     if run.visualization is not None:
         writer.write("recording.html", run.visualization.write_html)
     figures = write_figures(log, run.scenario.figures, run.R_WC,
