@@ -23,15 +23,18 @@ def fix_inputs(dut, context, X_d=X0, Xdot_d=np.zeros(6), Xddot_d=np.zeros(6),
                F_d=np.zeros(6), F_e=np.zeros(6), S=S_SURFACE, X=X0, Xdot=np.zeros(6)):
     # X, Xdot: the measured pose and velocity, as the FKM provides them (read at
     # initialization only).
+    # X_d_next, Xdot_d_next: the CTGM's values one period ahead, which the HICM composes
+    # its held reference with; equal to X_d, Xdot_d while those stand still.
     values = dict(X_d=pose_vector(X_d), Xdot_d=Xdot_d, Xddot_d=Xddot_d, F_d=F_d,
-                  F_e=F_e, S=S, X=pose_vector(X), Xdot=Xdot)
+                  F_e=F_e, S=S, X=pose_vector(X), Xdot=Xdot, X_d_next=pose_vector(X_d),
+                  Xdot_d_next=Xdot_d)
     for name, value in values.items():
         dut.GetInputPort(name).FixValue(context, value)
 
 
 def step(dut, context):
     """One periodic update of the HICM, advancing time by its period."""
-    context.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(context).value())
+    context.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(context))
     context.SetTime(context.get_time() + dut.control_period)
 
 
@@ -39,7 +42,8 @@ def test_port_sizes():
     dut, _ = make_dut()
     sizes = {dut.get_input_port(i).get_name(): dut.get_input_port(i).size()
              for i in range(dut.num_input_ports())}
-    assert sizes == dict(X_d=12, Xdot_d=6, Xddot_d=6, F_d=6, F_e=6, S=6, X=12, Xdot=6)
+    assert sizes == dict(X_d=12, Xdot_d=6, Xddot_d=6, F_d=6, F_e=6, S=6, X=12, Xdot=6,
+                         X_d_next=12, Xdot_d_next=6)
     assert [dut.get_output_port(i).size() for i in range(dut.num_output_ports())] == [12, 6]
 
 
@@ -168,7 +172,7 @@ def test_force_axis_ignores_the_desired_motion_through_its_feed_forward():
     z0 = X0.translation()[Z]
     for k in range(1, 301):
         X_d = RigidTransform(X0.rotation(), X0.translation() + [0.0, 0.0, speed * k * T])
-        dut.GetInputPort("X_d").FixValue(context, pose_vector(X_d))
+        dut.GetInputPort("X_d_next").FixValue(context, pose_vector(X_d))
         step(dut, context)
         z, zdot = free_space_z(k * T, z0, F_d, M, B)
         assert dut.GetOutputPort("X_r").Eval(context)[Z] == pytest.approx(z, abs=1e-12)
@@ -287,7 +291,7 @@ def test_orientation_is_composed_while_R_d_turns():
     R_int = pose_parts(dut.GetOutputPort("X_r").Eval(context))[1]
     omega_prev = dut.GetOutputPort("Xdot_r").Eval(context)[3:]
     for k in range(1, steps + 1):
-        dut.GetInputPort("X_d").FixValue(context, pose_vector(RigidTransform(
+        dut.GetInputPort("X_d_next").FixValue(context, pose_vector(RigidTransform(
             RotationMatrix(R_d_at(k * period)), X0.translation())))
         step(dut, context)
         omega = dut.GetOutputPort("Xdot_r").Eval(context)[3:]

@@ -4,6 +4,7 @@ Frames: W world, E end-effector. Task-space order and the 12-vector pose: task_s
 """
 
 import dataclasses as dc
+import math
 import typing
 
 import numpy as np
@@ -17,6 +18,7 @@ from tjhic_drake.task_space import (
     pose_parts,
     rotation_exp,
     rotation_log,
+    skew_series,
 )
 from tjhic_drake.validation import require_nonnegative, require_vector
 
@@ -108,15 +110,19 @@ class HybridImpedanceModule(LeafSystem):
     in free space) matches the continuous solution exactly at the sample times; the only
     discretization effect is the hold of F_e, which the closed loop samples once per T.
 
-    Outputs: X_r = X_d ⊕ Δ (what the ATJCM tracks) and Ẋ_r (above).
+    Outputs: X_r = X_d ⊕ Δ (what the ATJCM tracks) and Ẋ_r (above), held in the HICM's
+    state: each update, having advanced Δ, composes them with the CTGM's desired pose and
+    velocity one period ahead (X_d_next, Xdot_d_next), which is the tick at which the
+    ATJCM reads them. So the ATJCM sees exactly X_d(t) ⊕ Δ(t), and no output callback
+    runs.
 
     Ports::
 
-        X_d (12), Xdot_d (6), Xddot_d (6), F_d (6), F_e (6), S (6), X (12), Xdot (6)
-            ──▶ HICM ──▶ X_r (12), Xdot_r (6)
+        X_d (12), Xdot_d (6), Xddot_d (6), F_d (6), F_e (6), S (6), X (12), Xdot (6),
+        X_d_next (12), Xdot_d_next (6) ──▶ HICM ──▶ X_r (12), Xdot_r (6)
 
-    The measured pose X and velocity Ẋ (from the FKM) are read only at initialization,
-    for eq. (5b).
+    The measured pose X and velocity Ẋ (from the FKM) and X_d are read only at
+    initialization, for eq. (5b).
     """
 
     def __init__(self, config: HicmConfig, control_period: float = 0.001,
@@ -163,9 +169,13 @@ class HybridImpedanceModule(LeafSystem):
         self._S = self.DeclareVectorInputPort("S", TASK_DIM)
         self._X = self.DeclareVectorInputPort("X", 12)
         self._Xdot = self.DeclareVectorInputPort("Xdot", TASK_DIM)
-        self.DeclareDiscreteState(2 * TASK_DIM)  # [Δ (6); Δ̇ (6)]
-        self.DeclareVectorOutputPort("X_r", 12, self._calc_X_r)
-        self.DeclareVectorOutputPort("Xdot_r", TASK_DIM, self._calc_Xdot_r)
+        self._X_d_next = self.DeclareVectorInputPort("X_d_next", 12)
+        self._Xdot_d_next = self.DeclareVectorInputPort("Xdot_d_next", TASK_DIM)
+        self._deviation = self.DeclareDiscreteState(2 * TASK_DIM)  # [Δ (6); Δ̇ (6)]
+        self._X_r = self.DeclareDiscreteState(12)
+        self._Xdot_r = self.DeclareDiscreteState(TASK_DIM)
+        self.DeclareStateOutputPort("X_r", self._X_r)
+        self.DeclareStateOutputPort("Xdot_r", self._Xdot_r)
         self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
 
@@ -182,7 +192,7 @@ class HybridImpedanceModule(LeafSystem):
     def _update(self, context, discrete_state) -> None:
         mode = self._mode(self._S.Eval(context))
         inputs = np.concatenate((
-            context.get_discrete_state(0).value(),
+            context.get_discrete_state(self._deviation).value(),
             self._F_d.Eval(context), self._Xddot_d.Eval(context),
             self._Xdot_d.Eval(context), self._F_e.Eval(context)))
         new = mode.W @ inputs                       # [Δ; Δ̇]⁺ = Φ [Δ; Δ̇] + Γ u
@@ -192,7 +202,8 @@ class HybridImpedanceModule(LeafSystem):
             if over.any():
                 new[:TASK_DIM][over] = np.sign(new[:TASK_DIM][over]) * self._travel_limit
                 new[TASK_DIM:][over] = 0.0
-        discrete_state.set_value(new)
+        self._write(discrete_state, new, self._X_d_next.Eval(context),
+                    self._Xdot_d_next.Eval(context))
 
     def _initialize(self, context, discrete_state) -> None:
         p, R = pose_parts(self._X.Eval(context))            # eq. (5b): X_r(0) = X(0)
@@ -206,48 +217,50 @@ class HybridImpedanceModule(LeafSystem):
                             Xdot[3:] - rotation_exp(delta[3:]) @ Xdot_d[3:])))
         if self._R_WC is not None:                         # W → C
             delta, delta_dot = self._R_WC.T @ delta, self._R_WC.T @ delta_dot
-        discrete_state.set_value(np.concatenate((delta, delta_dot)))
+        self._write(discrete_state, np.concatenate((delta, delta_dot)),
+                    self._X_d_next.Eval(context), self._Xdot_d_next.Eval(context))
 
-    def _deviation_in_W(self, context) -> tuple[np.ndarray, np.ndarray]:
-        """(Δ, Δ̇) in W."""
-        x = context.get_discrete_state(0).value()
-        delta, delta_dot = x[:TASK_DIM], x[TASK_DIM:]
+    def refresh_reference(self, context) -> None:
+        """Recomputes the held X_r, Ẋ_r in ``context`` from its Δ state and the current
+        X_d_next, Xdot_d_next inputs (for tools that write the state directly, such as
+        the modal analysis)."""
+        self._write(context.get_mutable_discrete_state(),
+                    context.get_discrete_state(self._deviation).value().copy(),
+                    self._X_d_next.Eval(context), self._Xdot_d_next.Eval(context))
+
+    def _write(self, discrete_state, deviation: np.ndarray, x_d: np.ndarray,
+               Xdot_d: np.ndarray) -> None:
+        """Holds [Δ; Δ̇] and the reference it gives with the CTGM's next desired pose and
+        velocity: X_r = X_d ⊕ Δ and Ẋ_r, what the ATJCM uses at the next tick."""
+        discrete_state.set_value(self._deviation, deviation)
+        delta, delta_dot = deviation[:TASK_DIM], deviation[TASK_DIM:]
         if self._R_WC is not None:                         # C → W
             delta, delta_dot = self._R_WC @ delta, self._R_WC @ delta_dot
-        return delta, delta_dot
-
-    def _calc_X_r(self, context, output) -> None:
-        delta, _ = self._deviation_in_W(context)
-        x_d = self._X_d.Eval(context)
+        E = rotation_exp(delta[3:6])
         X_r = np.empty(12)
         X_r[:3] = x_d[:3] + delta[:3]
         # R_r = exp([Δ_o]×) R_d, column by column (x_d[3:] holds R_d's columns).
-        X_r[3:] = (rotation_exp(delta[3:6]) @ x_d[3:].reshape(3, 3, order="F")
-                   ).reshape(9, order="F")
-        output.SetFromVector(X_r)
-
-    def _calc_Xdot_r(self, context, output) -> None:
-        delta, delta_dot = self._deviation_in_W(context)
-        Xdot_d = self._Xdot_d.Eval(context)
+        X_r[3:] = (E @ x_d[3:].reshape(3, 3, order="F")).reshape(9, order="F")
         Xdot_r = np.empty(TASK_DIM)
         Xdot_r[:3] = Xdot_d[:3] + delta_dot[:3]
         # The angular velocity of R_r = exp([Δ_o]×) R_d: ω_r = J_l(Δ_o) Δ̇_o + exp(Δ_o) ω_d.
-        Xdot_r[3:] = (left_jacobian(delta[3:]) @ delta_dot[3:]
-                      + rotation_exp(delta[3:]) @ Xdot_d[3:])
-        output.SetFromVector(Xdot_r)
+        Xdot_r[3:] = left_jacobian(delta[3:]) @ delta_dot[3:] + E @ Xdot_d[3:]
+        discrete_state.set_value(self._X_r, X_r)
+        discrete_state.set_value(self._Xdot_r, Xdot_r)
 
 
 def left_jacobian(phi: np.ndarray) -> np.ndarray:
     """J_l(φ) of SO(3): d/dt exp([φ]×) = [J_l(φ) φ̇]× exp([φ]×), i.e.
-    J_l = I + (1 − cos θ)/θ² [φ]× + (θ − sin θ)/θ³ [φ]×², θ = |φ| (series below 1e-4)."""
-    theta = float(np.linalg.norm(phi))
-    K = np.array(((0.0, -phi[2], phi[1]), (phi[2], 0.0, -phi[0]), (-phi[1], phi[0], 0.0)))
-    if theta < 1e-4:
-        a, b = 0.5 - theta**2 / 24.0, 1.0 / 6.0 - theta**2 / 120.0
+    J_l = I + (1 − cos θ)/θ² [φ]× + (θ − sin θ)/θ³ [φ]×², θ = |φ| (series below 1e-4);
+    scalar arithmetic, as rotation_exp."""
+    x, y, z = float(phi[0]), float(phi[1]), float(phi[2])
+    t2 = x * x + y * y + z * z
+    if t2 < 1e-8:
+        a, b = 0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0
     else:
-        a = (1.0 - np.cos(theta)) / theta**2
-        b = (theta - np.sin(theta)) / theta**3
-    return np.eye(3) + a * K + b * (K @ K)
+        t = math.sqrt(t2)
+        a, b = (1.0 - math.cos(t)) / t2, (t - math.sin(t)) / (t2 * t)
+    return skew_series(x, y, z, a, b)
 
 
 class _Mode:
