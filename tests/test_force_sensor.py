@@ -57,3 +57,30 @@ def test_weight_compensation_in_free_space():
             np.testing.assert_allclose(F_e, np.zeros(6), atol=1e-9)
         else:
             np.testing.assert_allclose(F_e[:3], [0.0, 0.0, 9.81 * pad_mass], atol=1e-9)
+
+
+def test_arithmetic_equals_drakes_spatial_force_rotate_and_shift():
+    """The sensor's written-out Rotate/Shift equals Drake's SpatialForce algebra on the
+    same reaction and pose (to 1e-12), on a tilted rig where every term is non-zero."""
+    from pydrake.multibody.math import SpatialForce
+
+    rig, dut = make_rig((0.03, -0.02, 0.4))
+    result, context = rig.press(10.0 - rig.moving_weight, duration=0.3)
+    plant_context = rig.plant.GetMyContextFromRoot(context)
+    F_S_S = rig.plant.get_reaction_forces_output_port().Eval(plant_context)[
+        int(rig.sensor_joint.index())]
+    tool = rig.sensor_joint.child_body()
+    X_WB = rig.plant.EvalBodyPoseInWorld(plant_context, tool)
+    X_BS = rig.sensor_joint.frame_on_child().GetFixedPoseInBodyFrame()
+    X_BE = rig.pad_contact.GetFixedPoseInBodyFrame()
+    R_WB = X_WB.rotation()
+    p_SE_W = R_WB @ (X_BE.translation() - X_BS.translation())
+    mass = tool.get_mass(rig.plant.CreateDefaultContext())
+    p_EC_W = R_WB @ (tool.CalcCenterOfMassInBodyFrame(rig.plant.CreateDefaultContext())
+                     - X_BE.translation())
+    expected = (F_S_S.Rotate(R_WB @ X_BS.rotation()).Shift(p_SE_W)
+                + SpatialForce(np.zeros(3), mass * rig.plant.gravity_field()
+                               .gravity_vector()).Shift(-p_EC_W))
+    np.testing.assert_allclose(
+        sensor_reading(rig, dut, context),
+        np.concatenate((expected.translational(), expected.rotational())), atol=1e-12)

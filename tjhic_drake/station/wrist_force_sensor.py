@@ -80,8 +80,8 @@ class WristForceSensor(LeafSystem):
         F_e = (F_arm on tool, at S, in S) rotated by R_WS, shifted from S to E
               + (m g at C, shifted to E)
 
-    i.e. f_e = R_WS f_S + m g_W and τ_e = R_WS τ_S + p_ES_W × R_WS f_S + p_EC_W × m g_W,
-    computed with Drake's SpatialForce.Rotate and Shift. So pressing down on a horizontal
+    i.e. f_e = R_WS f_S + m g_W and τ_e = R_WS τ_S + p_ES_W × R_WS f_S + p_EC_W × m g_W
+    (Drake's SpatialForce.Rotate and Shift, written out). So pressing down on a horizontal
     surface gives f_e,z < 0 (the paper's sign, F_d = −20 N), and a tool hanging in free
     space reads 0. With ``compensate_weight`` off the m g terms are dropped (the raw
     sensor: in free space it reads −m g, +3.3 N up for the default pad). The tool's
@@ -108,13 +108,14 @@ class WristForceSensor(LeafSystem):
         context = plant.CreateDefaultContext()
         X_BS = sensor_joint.frame_on_child().GetFixedPoseInBodyFrame()
         X_BE = end_effector_frame.GetFixedPoseInBodyFrame()
-        self._R_BS = X_BS.rotation()
+        self._R_BS = X_BS.rotation().matrix()
         self._p_SE_B = X_BE.translation() - X_BS.translation()
         self._p_EC_B = tool.CalcCenterOfMassInBodyFrame(context) - X_BE.translation()
         weight = tool.get_mass(context) * plant.gravity_field().gravity_vector()
-        self._weight_W = weight if compensate_weight else np.zeros(3)
+        self._weight_W = (weight if compensate_weight else np.zeros(3)).tolist()
         self._joint_index = int(sensor_joint.index())
         self._tool_index = int(tool.index())
+        self._zero = np.zeros(TASK_DIM)
 
         self._reactions = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()]))
@@ -125,16 +126,26 @@ class WristForceSensor(LeafSystem):
             {self._reactions.ticket(), self._poses.ticket()})
 
     def _calc_F_e(self, context, output) -> None:
+        # Drake's SpatialForce.Rotate and Shift written out (f' = R f, τ' = R τ; shifting
+        # from S to E: τ_E = τ_S − p_SE × f), in scalar arithmetic: it runs every tick,
+        # and on 3-vectors it is several times faster than the wrapped calls
+        # (tests/test_station.py checks it against SpatialForce).
         F_S_S = self._reactions.Eval(context)[self._joint_index]  # arm on tool, at S, in S
         f_S = F_S_S.translational()
         if not f_S.any():
             # The plant has not stepped yet (its sampled reaction outputs are zero until
             # the first step): report no force rather than −m g.
-            output.SetFromVector(np.zeros(TASK_DIM))
+            output.SetFromVector(self._zero)
             return
-        R_WB = self._poses.Eval(context)[self._tool_index].rotation()
-        F_E_W = F_S_S.Rotate(R_WB @ self._R_BS).Shift(R_WB @ self._p_SE_B)  # arm on tool
-        weight_E_W = SpatialForce(np.zeros(3), self._weight_W).Shift(
-            -(R_WB @ self._p_EC_B))                                  # m g at C, about E
-        F_e = F_E_W + weight_E_W                                     # = −(environment on tool)
-        output.SetFromVector(np.concatenate((F_e.translational(), F_e.rotational())))
+        R_WB = self._poses.Eval(context)[self._tool_index].rotation().matrix()
+        R_WS = R_WB @ self._R_BS
+        fx, fy, fz = (R_WS @ f_S).tolist()                          # arm on tool, in W
+        tx, ty, tz = (R_WS @ F_S_S.rotational()).tolist()
+        px, py, pz = (R_WB @ self._p_SE_B).tolist()                 # p_SE, in W
+        cx, cy, cz = (R_WB @ self._p_EC_B).tolist()                 # p_EC, in W
+        wx, wy, wz = self._weight_W                                 # m g at C
+        output.SetFromVector((
+            fx + wx, fy + wy, fz + wz,                              # = −(environment on tool)
+            tx - (py * fz - pz * fy) + (cy * wz - cz * wy),
+            ty - (pz * fx - px * fz) + (cz * wx - cx * wz),
+            tz - (px * fy - py * fx) + (cx * wy - cy * wx)))
