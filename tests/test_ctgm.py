@@ -48,8 +48,9 @@ SLIDE = TaskConfig(waypoints=[
 
 def test_port_sizes():
     dut, _ = make_dut(TaskConfig(), targets=(None, 0.3), z=(0.0, 0.0))
-    assert [dut.get_output_port(i).size() for i in range(dut.num_output_ports())] == \
-        [12, 6, 6, 6, 6, 2]
+    assert {dut.get_output_port(i).get_name(): dut.get_output_port(i).size()
+            for i in range(dut.num_output_ports())} == dict(
+        X_d=12, Xdot_d=6, Xddot_d=6, F_d=6, S=6, z_d=2, X_d_next=12, Xdot_d_next=6)
 
 
 def test_outputs_hold_the_sample_of_the_current_tick():
@@ -70,6 +71,12 @@ def test_outputs_hold_the_sample_of_the_current_tick():
         for name, value in expected.items():
             np.testing.assert_allclose(dut.GetOutputPort(name).Eval(context), value,
                                        atol=1e-12, err_msg=f"{name} at t = {t}")
+        # ... and X_d_next, Xdot_d_next hold the pose one period later.
+        ahead = sample(dut, context, t + dut.control_period)
+        for name in ("X_d", "Xdot_d"):
+            np.testing.assert_allclose(dut.GetOutputPort(f"{name}_next").Eval(context),
+                                       ahead[name], atol=1e-12,
+                                       err_msg=f"{name}_next at t = {t}")
 
 
 def test_starts_exactly_where_the_arm_is():

@@ -84,7 +84,7 @@ def test_map_with_two_plant_steps_per_period():
 def test_left_out_states_and_steps(stiction, frictionless):
     for analysis in (stiction, frictionless):
         # CTGM samples held, ỹ feeds nothing back, abstract state not needed.
-        assert set(analysis.checks) == {"held", "output-only", "abstract"}
+        assert set(analysis.checks) == {"held", "output-only", "derived", "abstract"}
         assert max(analysis.checks.values()) == 0.0
         assert analysis.step_check < 1e-4
         assert analysis.refined and analysis.residual_history[-1] < 1e-3

@@ -227,3 +227,34 @@ def test_each_log_row_pairs_the_torque_with_the_state_and_reference_it_came_from
         tau = J.T @ (K_p * np.tanh(sigma * y / 2)) - K_v * v \
             - plant.CalcGravityGeneralizedForces(context)
         np.testing.assert_allclose(log["tau_command"][i], tau, rtol=1e-9, atol=1e-8)
+
+
+def test_the_reference_used_is_the_current_desired_pose_composed_with_the_deviation():
+    """While X_d moves (a 5 cm slide in 0.5 s), at every tick the ATJCM's X_r_used is
+    the CTGM's desired pose of that tick, X_d(t), composed with the HICM's deviation Δ
+    from before the tick (p_r = p_d + Δ_p, R_r = exp([Δ_o]×) R_d, to 1e-12): the HICM's
+    held reference, written a tick ahead with X_d_next, is exactly what a reference
+    computed at the tick would be."""
+    from tjhic_drake.task_space import rotation_exp
+
+    run = build_run(scenario(", task: {waypoints: [{time: 0}, {time: 0.5, offset: "
+                             "[0.0, 0.05, 0.0]}]}"))
+    simulator = Simulator(run.diagram)
+    simulator.Initialize()
+    context = simulator.get_mutable_context()
+    parts = {name: run.controller.GetSubsystemByName(name) for name in ("CTGM", "HICM",
+                                                                          "ATJCM")}
+    ctx = {name: system.GetMyContextFromRoot(context) for name, system in parts.items()}
+    moved = 0.0
+    for k in range(1, 400):
+        deviation = ctx["HICM"].get_discrete_state(0).value().copy()   # Δ before the tick
+        simulator.AdvanceTo(k * 0.001)
+        X_d = parts["CTGM"].GetOutputPort("X_d").Eval(ctx["CTGM"])
+        X_r = parts["ATJCM"].GetOutputPort("X_r_used").Eval(ctx["ATJCM"])
+        p_d, R_d = pose_parts(X_d)
+        p_r, R_r = pose_parts(X_r)
+        np.testing.assert_allclose(p_r, p_d + deviation[:3], atol=1e-12)
+        np.testing.assert_allclose(R_r, rotation_exp(deviation[3:6]) @ R_d, atol=1e-12)
+        moved = max(moved, abs(p_d[1] - pose_parts(
+            parts["CTGM"].GetOutputPort("X_d_next").Eval(ctx["CTGM"]))[0][1]))
+    assert moved > 1e-5        # X_d did move between ticks (up to 0.15 mm per tick)

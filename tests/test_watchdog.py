@@ -77,7 +77,7 @@ def corrupt_the_reference(run, simulator):
     """NaN in the HICM's state, as a broken upstream computation would leave it."""
     hicm = run.controller.GetSubsystemByName("HICM")
     context = hicm.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    context.SetDiscreteState(np.full(12, np.nan))
+    context.SetDiscreteState(0, np.full(12, np.nan))   # Δ, Δ̇
 
 
 def test_nan_command_stops_the_run_and_the_recording_is_kept(tmp_path):

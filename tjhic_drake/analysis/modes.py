@@ -60,6 +60,9 @@ States left out of A (StateInfo.role), both checked on every analysis
     output-only  the ATJCM's ỹ (y_err): written every tick, read by nothing in the loop
                  (a diagnostic port); kept it would add z = 0. Checked: perturbing it
                  changes no other state.
+    derived      the HICM's held reference X_r, Ẋ_r: a function of its deviation Δ and
+                 the CTGM's held next sample, recomputed from them whenever the state is
+                 written (set_state). Checked: f's values equal that recomputation.
 
 Noise. Sensor noise makes (1) random; the analysis is of the noise-free loop (the
 scenario's noise_std is set to zero, with a note).
@@ -145,7 +148,7 @@ class StateInfo:
         subsystem: the leaf system holding it ("plant", "HICM", "ATJCM", ...).
         label: what it is, e.g. "plant v3", "HICM Δ_z", "HICM Δ̇_z", "ATJCM τ5".
         kind: a key of KINDS.
-        role: "active" (in A), "held" or "output-only" (module docstring).
+        role: "active" (in A), "held", "output-only" or "derived" (module docstring).
     """
 
     index: int
@@ -237,6 +240,10 @@ class ClosedLoop:
         self.held = np.array([s.index for s in self.states if s.role == "held"], dtype=int)
         self.output_only = np.array([s.index for s in self.states
                                      if s.role == "output-only"], dtype=int)
+        self.derived = np.array([s.index for s in self.states if s.role == "derived"],
+                                dtype=int)
+        self._hicm = next((leaf for leaf in _leaves(self.diagram)
+                           if isinstance(leaf, HybridImpedanceModule)), None)
 
     # -- the state vector ---------------------------------------------------------------
 
@@ -247,12 +254,15 @@ class ClosedLoop:
                                for i in range(values.num_groups())])
 
     def set_state(self, context, x: np.ndarray) -> None:
-        """Writes the full discrete-state vector ``x`` into ``context``."""
+        """Writes the full discrete-state vector ``x`` into ``context``; the derived
+        states (the HICM's held X_r, Ẋ_r) are then recomputed from the rest."""
         start = 0
         for i, size in enumerate(self._sizes):
             if size:
                 context.get_mutable_discrete_state(i).SetFromVector(x[start:start + size])
             start += size
+        if getattr(self, "derived", np.zeros(0)).size:
+            self._hicm.refresh_reference(self._hicm.GetMyMutableContextFromRoot(context))
 
     def force(self, context) -> float:
         """F_n = n · F_e, N: the sensed wrench along the task's force direction."""
@@ -290,6 +300,9 @@ class ClosedLoop:
             kind = "q" if i < n else "v"
             return StateInfo(index, "plant", f"plant {kind}{i % n + 1}", kind)
         if isinstance(leaf, HybridImpedanceModule):
+            if group > 0:      # X_r, Ẋ_r held for the next tick: functions of Δ and X_d
+                return StateInfo(index, name, f"{name} {('X_r', 'Xdot_r')[group - 1]}[{i}]",
+                                 "other", "derived")
             axis, rate = AXES[i % TASK_DIM], i >= TASK_DIM
             kind = ("Δ̇" if rate else "Δ") + ("_p" if i % TASK_DIM < 3 else "_o")
             return StateInfo(index, name, f"{name} {'Δ̇' if rate else 'Δ'}_{axis}", kind)
@@ -1018,6 +1031,11 @@ def _check_left_out(loop: ClosedLoop, x: np.ndarray, x_next: np.ndarray,
         moved = loop.step(perturbed, tick)[0]
         checks["output-only"] = float(np.max(np.abs(moved[loop.active] -
                                                     x_next[loop.active])))
+    if loop.derived.size:
+        context = loop.diagram.CreateDefaultContext()
+        loop.set_state(context, x_next)
+        checks["derived"] = float(np.max(np.abs(
+            loop.get_state(context)[loop.derived] - x_next[loop.derived])))
     # The map from a Context holding another time's abstract state (the plant's
     # sampled outputs): run one period elsewhere first, then restart at x.
     loop.step(loop.step(x, tick)[0], tick + loop.period_ticks)

@@ -222,6 +222,11 @@ class _Sample:
         self.z_d = np.zeros(r)
 
 
+#: The CTGM's sampled outputs, and the pose part of them it also writes one tick ahead.
+_SAMPLED = ("X_d", "Xdot_d", "Xddot_d", "F_d", "S", "z_d")
+_POSE = ("X_d", "Xdot_d", "Xddot_d")
+
+
 def _within(intervals, t: float, margin: float) -> bool:
     """Whether t lies in some [a, b + margin] of ``intervals``."""
     return any(a <= t <= b + margin for a, b in intervals)
@@ -263,10 +268,15 @@ class CartesianTrajectoryGenerator(LeafSystem):
     (most of a surface-cleaning task) there is nothing to write and the update returns
     at once. :meth:`evaluate` gives the sample at any time.
 
+    One tick ahead. It also outputs X_d_next and Xdot_d_next, the desired pose and
+    velocity one control period after X_d and Ẋ_d (written in the same update): the
+    HICM composes with them the reference the ATJCM will use at the next tick, and holds
+    it in its state, so no output of either is computed by a callback.
+
     Ports::
 
         X (12), z (r) (FKM) ──▶ CTGM ──▶ X_d (12), Xdot_d (6), Xddot_d (6), F_d (6),
-                                          S (6), z_d (r)
+                                          S (6), z_d (r), X_d_next (12), Xdot_d_next (6)
     """
 
     def __init__(self, task: TaskConfig, desired_force: float,
@@ -320,9 +330,12 @@ class CartesianTrajectoryGenerator(LeafSystem):
         self._plans = {}
         self._groups = {}
         for name, size in (("X_d", 12), ("Xdot_d", TASK_DIM), ("Xddot_d", TASK_DIM),
-                           ("F_d", TASK_DIM), ("S", TASK_DIM), ("z_d", r)):
+                           ("F_d", TASK_DIM), ("S", TASK_DIM), ("z_d", r),
+                           ("X_d_next", 12), ("Xdot_d_next", TASK_DIM),
+                           ("Xddot_d_next", TASK_DIM)):
             self._groups[name] = self.DeclareDiscreteState(size)
-            self.DeclareStateOutputPort(name, self._groups[name])
+            if name != "Xddot_d_next":
+                self.DeclareStateOutputPort(name, self._groups[name])
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(control_period, 0.0, self._update)
 
@@ -415,19 +428,34 @@ class CartesianTrajectoryGenerator(LeafSystem):
         discrete_state = state.get_mutable_discrete_state()
         discrete_state.set_value(self._start, np.concatenate((X, z)))
         plan = self.resolve_plan(rigid_transform(X), z)
-        self._write(discrete_state, self.evaluate(plan, context.get_time()), self._groups)
+        t = context.get_time()
+        self._write(discrete_state, self.evaluate(plan, t), _SAMPLED)
+        self._write_next(discrete_state, plan, t + self._T)
+
+    def _write_next(self, discrete_state, plan: _Plan, t: float) -> None:
+        """The pose sample one period ahead of the current one (X_d_next, Xdot_d_next,
+        Xddot_d_next): what the HICM composes its next reference with."""
+        sample = _Sample(self._r)
+        self._evaluate_pose(plan, t, sample)
+        for name in _POSE:
+            discrete_state.set_value(self._groups[name + "_next"], getattr(sample, name))
 
     def _update(self, context, state) -> None:
-        """Writes the sample for the next tick, only the parts that change."""
+        """Writes the sample for the next tick, only the parts that change: its pose is
+        the one written a tick ago one period ahead (X_d_next, ...), and the pose one
+        period after it is evaluated anew."""
         discrete_state = state.get_mutable_discrete_state()
-        t_next = context.get_time() + self._T
-        if t_next > self._static_after + self._T:
+        T = self._T
+        t_next = context.get_time() + T
+        if t_next > self._static_after + 2 * T:
             return
         plan = self.plan(context)
-        if _within(plan.moving, t_next, self._T):
-            sample = _Sample(self._r)
-            self._evaluate_pose(plan, t_next, sample)
-            self._write(discrete_state, sample, ("X_d", "Xdot_d", "Xddot_d"))
+        if _within(plan.moving, t_next, T):
+            for name in _POSE:
+                discrete_state.set_value(self._groups[name], context.get_discrete_state(
+                    self._groups[name + "_next"]).value())
+        if _within(plan.moving, t_next + T, T):
+            self._write_next(discrete_state, plan, t_next + T)
         if _within(self._force_changing, t_next, self._T):
             sample = _Sample(self._r)
             self._evaluate_force(t_next, sample)

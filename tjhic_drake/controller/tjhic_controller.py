@@ -133,7 +133,7 @@ def make_tjhic_controller(arm: ArmModel, config: ControllerConfig, task: TaskCon
         builder.Connect(fkm.GetOutputPort(name), ctgm.GetInputPort(name))
     for name in ("X", "Xdot"):
         builder.Connect(fkm.GetOutputPort(name), hicm.GetInputPort(name))
-    for name in ("X_d", "Xdot_d", "Xddot_d", "F_d", "S"):
+    for name in ("X_d", "Xdot_d", "Xddot_d", "F_d", "S", "X_d_next", "Xdot_d_next"):
         builder.Connect(ctgm.GetOutputPort(name), hicm.GetInputPort(name))
     builder.Connect(ctgm.GetOutputPort("z_d"), atjcm.GetInputPort("z_d"))
     builder.Connect(hicm.GetOutputPort("X_r"), atjcm.GetInputPort("X_r"))
