@@ -215,8 +215,7 @@ def check_outputs_fit(scenario, loggers: SignalLoggers, out_dir: Path) -> None:
     available now, or whose log and recording would not fit on the output folder's
     disk. The log: duration / logging.period samples × (logged values + 1) × 8 bytes."""
     duration, period = scenario.simulation_duration, scenario.logging.period
-    values = 1 + sum(logger.get_input_port().size()
-                     for logger in loggers.loggers.values())
+    values = 1 + loggers.num_values
     samples = int(duration / period) + 1
     log_bytes = samples * values * 8
     recording = 0

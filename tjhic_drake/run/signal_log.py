@@ -1,6 +1,7 @@
 """Every signal of a TJ-HIC run, logged with Drake's LogVectorOutput, saved as log.npz.
 
-All loggers share one sample period, so the log has one time vector ``t``. In
+The signals are stacked by a Multiplexer into one vector that one logger records, so
+the log has one time vector ``t``. In
 ``log.npz`` each signal is an array of shape (N, size) under its name, next to ``t``
 (N,), and ``meta`` (a JSON string: for each signal its units, size and meaning). Poses
 are 12-vectors [p; n; s; a] (tjhic_drake.task_space); task vectors are in the paper's
@@ -22,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.systems.framework import Context, DiagramBuilder, OutputPort
-from pydrake.systems.primitives import LogVectorOutput
+from pydrake.systems.primitives import LogVectorOutput, Multiplexer
 
 #: name → (units, meaning), in the order they are saved.
 SIGNALS = {
@@ -49,38 +50,46 @@ SIGNALS = {
 
 @dc.dataclass
 class SignalLoggers:
-    """The loggers of a diagram, by signal name."""
+    """The one logger of a diagram and the signals it records: ``sizes`` maps each
+    signal's name to its width, in the order of the logged vector."""
 
-    loggers: dict
+    logger: object
+    sizes: dict
     period: float
+
+    @property
+    def num_values(self) -> int:
+        """Numbers logged per sample (all signals), without the time."""
+        return sum(self.sizes.values())
 
     def extract(self, root_context: Context) -> dict:
         """{"t": (N,), name: (N, size), ...} of everything logged so far."""
-        logs = {name: logger.FindLog(root_context) for name, logger in self.loggers.items()}
-        counts = {log.num_samples() for log in logs.values()}
-        n = min(counts) if counts else 0
-        first = next(iter(logs.values()))
-        out = {"t": first.sample_times()[:n].copy()}
-        for name, log in logs.items():
-            out[name] = log.data()[:, :n].T.copy()
+        log = self.logger.FindLog(root_context)
+        data = log.data()
+        out = {"t": log.sample_times().copy()}
+        start = 0
+        for name, size in self.sizes.items():
+            out[name] = data[start:start + size].T.copy()
+            start += size
         return out
 
 
 def add_signal_loggers(builder: DiagramBuilder, ports: dict, period: float) -> SignalLoggers:
-    """LogVectorOutput on each port of ``ports`` (name → OutputPort; names from SIGNALS),
-    all at ``period``."""
+    """Logs each port of ``ports`` (name → OutputPort; names from SIGNALS) at ``period``:
+    Drake's Multiplexer stacks them into one vector, which one LogVectorOutput records.
+    (One logger, not one per signal: the Simulator pays a few µs per step for every
+    system with a periodic event, whatever its period; docs/performance.md.)"""
     unknown = set(ports) - set(SIGNALS)
     if unknown:
         raise ValueError(f"no units/meaning declared for signals {sorted(unknown)}")
-    loggers = {}
-    for name in SIGNALS:
-        port: OutputPort = ports.get(name)
-        if port is None:
-            continue
-        logger = LogVectorOutput(port, builder, period)
-        logger.set_name(f"log_{name}")
-        loggers[name] = logger
-    return SignalLoggers(loggers, period)
+    names = [name for name in SIGNALS if ports.get(name) is not None]
+    sizes = {name: ports[name].size() for name in names}
+    mux = builder.AddNamedSystem("signals", Multiplexer(list(sizes.values())))
+    for i, name in enumerate(names):
+        builder.Connect(ports[name], mux.get_input_port(i))
+    logger = LogVectorOutput(mux.get_output_port(0), builder, period)
+    logger.set_name("signal_log")
+    return SignalLoggers(logger, sizes, period)
 
 
 def save_log(log: dict, path: "str | Path") -> Path:
