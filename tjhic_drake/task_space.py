@@ -29,6 +29,8 @@ import math
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
+from tjhic_drake import kernels
+
 #: Number of task-space coordinates of an end-effector pose (m in the paper).
 TASK_DIM = 6
 
@@ -57,21 +59,14 @@ def rigid_transform(x: np.ndarray) -> RigidTransform:
     return RigidTransform(RotationMatrix(R), p)
 
 
-def orientation_error(x_d: np.ndarray, x: np.ndarray) -> tuple:
+def orientation_error(x_d: np.ndarray, x: np.ndarray) -> np.ndarray:
     """e_o(R_d, R) = ½ (n × n_d + s × s_d + a × a_d) = sin θ · k for two 12-vector poses
     (desired x_d, current x), as the paper writes it, on the columns n, s, a stored in
-    x[3:12]. Scalar arithmetic: on 3-vectors it is several times faster than numpy, and
-    this runs every control tick."""
-    d = x_d[3:12].tolist()
-    c = x[3:12].tolist()
-    ex = ey = ez = 0.0
-    for k in (0, 3, 6):              # columns n, s, a
-        ux, uy, uz = c[k], c[k + 1], c[k + 2]
-        vx, vy, vz = d[k], d[k + 1], d[k + 2]
-        ex += uy * vz - uz * vy
-        ey += uz * vx - ux * vz
-        ez += ux * vy - uy * vx
-    return 0.5 * ex, 0.5 * ey, 0.5 * ez
+    x[3:12] (compiled: tjhic_drake.kernels.orientation_error)."""
+    out = np.empty(3)
+    kernels.orientation_error(np.asarray(x_d, dtype=float), np.asarray(x, dtype=float),
+                              out, 0)
+    return out
 
 
 def rotation_exp(w: np.ndarray) -> np.ndarray:

@@ -17,7 +17,8 @@ from tjhic_drake.controller.potentials import (
     PotentialFunction,
     QuadraticPotential,
 )
-from tjhic_drake.task_space import TASK_DIM, orientation_error
+from tjhic_drake import kernels
+from tjhic_drake.task_space import TASK_DIM
 from tjhic_drake.validation import require_one_of, require_vector
 
 
@@ -155,6 +156,7 @@ class AugmentedTransposeJacobianController(LeafSystem):
         self._D = (np.asarray(config.task_damping, dtype=float) if config.task_damping
                    else None)
         assert self._D is None or self._D.shape == (n,)
+        self._no_damping = np.zeros(0)
         self._n = n
         self.control_period = control_period
 
@@ -178,23 +180,25 @@ class AugmentedTransposeJacobianController(LeafSystem):
 
     def task_error(self, X_r: np.ndarray, z_d: np.ndarray, X: np.ndarray,
                    z: np.ndarray) -> np.ndarray:
-        """ỹ = Y_d − Y (eqs. 9-10): [p_r − p; e_o(R_r, R); z_d − z]."""
+        """ỹ = Y_d − Y (eqs. 9-10): [p_r − p (eq. 6); e_o(R_r, R) (§II.1.3); z_d − z]
+        (kernels.task_error)."""
         y_err = np.empty(self._n)
-        y_err[0:3] = X_r[:3] - X[:3]                                  # eq. (6)
-        y_err[3:6] = orientation_error(X_r, X)                   # e_o, §II.1.3
-        y_err[6:] = z_d - z                                           # additional tasks
+        kernels.task_error(X_r, z_d, X, z, y_err)
         return y_err
 
     def torque(self, y_err: np.ndarray, J_aug: np.ndarray, q: np.ndarray,
                v: np.ndarray, Ydot_r: "np.ndarray | None" = None) -> np.ndarray:
         """τ = Jᵀ ∇U(ỹ) − K_v q̇ + g(q) (eq. 12), unsaturated; with Ydot_r (Ẏ_r) and the
-        task damping D, Jᵀ D (Ẏ_r − J q̇) on top."""
+        task damping D, Jᵀ D (Ẏ_r − J q̇) on top (kernels.transpose_jacobian_torque)."""
         self._plant.SetPositions(self._plant_context, q)
         tau_g = self._plant.CalcGravityGeneralizedForces(self._plant_context)
-        wrench = self._potential.gradient(y_err)
-        if Ydot_r is not None:
-            wrench = wrench + self._D * (Ydot_r - J_aug @ v)        # D (Ẏ_r − Ẏ)
-        return J_aug.T @ wrench - self._K_v * v - tau_g
+        tau = np.empty(self._n)
+        damped = Ydot_r is not None and self._D is not None
+        kernels.transpose_jacobian_torque(
+            J_aug, self._potential.gradient(y_err), v, self._K_v, tau_g,
+            Ydot_r if damped else self._no_damping, self._D if damped else self._no_damping,
+            tau)
+        return tau
 
     def _compute(self, context, discrete_state, X_r: "np.ndarray | None",
                  Xdot_r: "np.ndarray | None") -> EventStatus:

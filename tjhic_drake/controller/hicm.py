@@ -20,6 +20,7 @@ from tjhic_drake.task_space import (
     rotation_log,
     skew_series,
 )
+from tjhic_drake import kernels
 from tjhic_drake.validation import require_nonnegative, require_vector
 
 
@@ -142,6 +143,10 @@ class HybridImpedanceModule(LeafSystem):
         # (the arithmetic is then exactly that of a world-frame HICM).
         rotated = not np.array_equal(R_WC.matrix(), np.eye(3))
         self._R_WC = np.kron(np.eye(2), R_WC.matrix()) if rotated else None
+        self._R_WC3 = np.ascontiguousarray(R_WC.matrix())
+        self._new = np.empty(2 * TASK_DIM)               # the tick's results (kernels)
+        self._X_r_value = np.empty(12)
+        self._Xdot_r_value = np.empty(TASK_DIM)
         self._M = {1: gains["M_position"], 0: gains["M_force"]}
         self._B = {1: gains["B_position"], 0: gains["B_force"]}
         self._K = {1: gains["K_position"], 0: np.zeros(TASK_DIM)}
@@ -191,19 +196,18 @@ class HybridImpedanceModule(LeafSystem):
 
     def _update(self, context, discrete_state) -> None:
         mode = self._mode(self._S.Eval(context))
-        inputs = np.concatenate((
-            context.get_discrete_state(self._deviation).value(),
+        # [Δ; Δ̇]⁺ = Φ [Δ; Δ̇] + Γ u, the force axes' travel limit, and the reference
+        # composed with the next desired pose (kernels.hicm_advance).
+        kernels.hicm_advance(
+            mode.W, context.get_discrete_state(self._deviation).value(),
             self._F_d.Eval(context), self._Xddot_d.Eval(context),
-            self._Xdot_d.Eval(context), self._F_e.Eval(context)))
-        new = mode.W @ inputs                       # [Δ; Δ̇]⁺ = Φ [Δ; Δ̇] + Γ u
-        if self._travel_limit > 0:
-            # Force-controlled translational axes stop at |Δ| = limit (no runaway).
-            over = mode.limited & (np.abs(new[:TASK_DIM]) > self._travel_limit)
-            if over.any():
-                new[:TASK_DIM][over] = np.sign(new[:TASK_DIM][over]) * self._travel_limit
-                new[TASK_DIM:][over] = 0.0
-        self._write(discrete_state, new, self._X_d_next.Eval(context),
-                    self._Xdot_d_next.Eval(context))
+            self._Xdot_d.Eval(context), self._F_e.Eval(context), mode.limited,
+            self._travel_limit, self._R_WC3, self._X_d_next.Eval(context),
+            self._Xdot_d_next.Eval(context), self._new, self._X_r_value,
+            self._Xdot_r_value)
+        discrete_state.set_value(self._deviation, self._new)
+        discrete_state.set_value(self._X_r, self._X_r_value)
+        discrete_state.set_value(self._Xdot_r, self._Xdot_r_value)
 
     def _initialize(self, context, discrete_state) -> None:
         p, R = pose_parts(self._X.Eval(context))            # eq. (5b): X_r(0) = X(0)
@@ -236,15 +240,9 @@ class HybridImpedanceModule(LeafSystem):
         delta, delta_dot = deviation[:TASK_DIM], deviation[TASK_DIM:]
         if self._R_WC is not None:                         # C → W
             delta, delta_dot = self._R_WC @ delta, self._R_WC @ delta_dot
-        E = rotation_exp(delta[3:6])
-        X_r = np.empty(12)
-        X_r[:3] = x_d[:3] + delta[:3]
-        # R_r = exp([Δ_o]×) R_d, column by column (x_d[3:] holds R_d's columns).
-        X_r[3:] = (E @ x_d[3:].reshape(3, 3, order="F")).reshape(9, order="F")
-        Xdot_r = np.empty(TASK_DIM)
-        Xdot_r[:3] = Xdot_d[:3] + delta_dot[:3]
-        # The angular velocity of R_r = exp([Δ_o]×) R_d: ω_r = J_l(Δ_o) Δ̇_o + exp(Δ_o) ω_d.
-        Xdot_r[3:] = left_jacobian(delta[3:]) @ delta_dot[3:] + E @ Xdot_d[3:]
+        X_r, Xdot_r = np.empty(12), np.empty(TASK_DIM)
+        kernels.compose_reference(np.ascontiguousarray(delta),
+                                  np.ascontiguousarray(delta_dot), x_d, Xdot_d, X_r, Xdot_r)
         discrete_state.set_value(self._X_r, X_r)
         discrete_state.set_value(self._Xdot_r, Xdot_r)
 

@@ -22,7 +22,7 @@ import json
 from pathlib import Path
 
 import numpy as np
-from pydrake.systems.framework import Context, DiagramBuilder, OutputPort
+from pydrake.systems.framework import Context, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer
 
 #: name → (units, meaning), in the order they are saved.

@@ -17,6 +17,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, Joint
 from pydrake.systems.framework import LeafSystem
 
+from tjhic_drake import kernels
 from tjhic_drake.task_space import TASK_DIM
 from tjhic_drake.validation import require_nonnegative, require_positive, require_vector
 
@@ -81,7 +82,8 @@ class WristForceSensor(LeafSystem):
               + (m g at C, shifted to E)
 
     i.e. f_e = R_WS f_S + m g_W and τ_e = R_WS τ_S + p_ES_W × R_WS f_S + p_EC_W × m g_W
-    (Drake's SpatialForce.Rotate and Shift, written out). So pressing down on a horizontal
+    (Drake's SpatialForce.Rotate and Shift, written out in kernels.wrist_wrench; tested
+    against SpatialForce). So pressing down on a horizontal
     surface gives f_e,z < 0 (the paper's sign, F_d = −20 N), and a tool hanging in free
     space reads 0. With ``compensate_weight`` off the m g terms are dropped (the raw
     sensor: in free space it reads −m g, +3.3 N up for the default pad). The tool's
@@ -112,7 +114,8 @@ class WristForceSensor(LeafSystem):
         self._p_SE_B = X_BE.translation() - X_BS.translation()
         self._p_EC_B = tool.CalcCenterOfMassInBodyFrame(context) - X_BE.translation()
         weight = tool.get_mass(context) * plant.gravity_field().gravity_vector()
-        self._weight_W = (weight if compensate_weight else np.zeros(3)).tolist()
+        self._weight_W = weight if compensate_weight else np.zeros(3)
+        self._F_e = np.empty(TASK_DIM)
         self._joint_index = int(sensor_joint.index())
         self._tool_index = int(tool.index())
         self._zero = np.zeros(TASK_DIM)
@@ -126,10 +129,6 @@ class WristForceSensor(LeafSystem):
             {self._reactions.ticket(), self._poses.ticket()})
 
     def _calc_F_e(self, context, output) -> None:
-        # Drake's SpatialForce.Rotate and Shift written out (f' = R f, τ' = R τ; shifting
-        # from S to E: τ_E = τ_S − p_SE × f), in scalar arithmetic: it runs every tick,
-        # and on 3-vectors it is several times faster than the wrapped calls
-        # (tests/test_station.py checks it against SpatialForce).
         F_S_S = self._reactions.Eval(context)[self._joint_index]  # arm on tool, at S, in S
         f_S = F_S_S.translational()
         if not f_S.any():
@@ -138,14 +137,6 @@ class WristForceSensor(LeafSystem):
             output.SetFromVector(self._zero)
             return
         R_WB = self._poses.Eval(context)[self._tool_index].rotation().matrix()
-        R_WS = R_WB @ self._R_BS
-        fx, fy, fz = (R_WS @ f_S).tolist()                          # arm on tool, in W
-        tx, ty, tz = (R_WS @ F_S_S.rotational()).tolist()
-        px, py, pz = (R_WB @ self._p_SE_B).tolist()                 # p_SE, in W
-        cx, cy, cz = (R_WB @ self._p_EC_B).tolist()                 # p_EC, in W
-        wx, wy, wz = self._weight_W                                 # m g at C
-        output.SetFromVector((
-            fx + wx, fy + wy, fz + wz,                              # = −(environment on tool)
-            tx - (py * fz - pz * fy) + (cy * wz - cz * wy),
-            ty - (pz * fx - px * fz) + (cz * wx - cx * wz),
-            tz - (px * fy - py * fx) + (cx * wy - cy * wx)))
+        kernels.wrist_wrench(R_WB, self._R_BS, f_S, F_S_S.rotational(), self._p_SE_B,
+                             self._p_EC_B, self._weight_W, self._F_e)
+        output.SetFromVector(self._F_e)

@@ -1,0 +1,167 @@
+"""The per-tick arithmetic of the paper's modules and of the wrist sensor, compiled with
+numba: on vectors of 3 to 12 numbers, interpreted numpy spends its time in call
+overhead, and inside the closed loop (between the plant's C++ steps) every interpreted
+operation costs several times what it costs alone. Each kernel is the formula of its
+caller's docstring, written out; the callers (the LeafSystems) keep the Drake calls,
+the ports and the state. docs/performance.md has the measurements.
+
+Conventions as in tjhic_drake.task_space: 6-vectors in the paper's order [lin; ang],
+poses as 12-vectors [p; n; s; a] (the rotation's columns).
+"""
+
+import math
+
+import numba
+import numpy as np
+
+_jit = numba.njit(cache=True, nogil=True)
+
+
+@_jit
+def _skew_series_into(x, y, z, a, b, M):
+    """M = I + a [w]× + b [w]×² for w = (x, y, z) (task_space.skew_series)."""
+    M[0, 0] = 1.0 - b * (y * y + z * z)
+    M[0, 1] = b * x * y - a * z
+    M[0, 2] = b * x * z + a * y
+    M[1, 0] = b * x * y + a * z
+    M[1, 1] = 1.0 - b * (x * x + z * z)
+    M[1, 2] = b * y * z - a * x
+    M[2, 0] = b * x * z - a * y
+    M[2, 1] = b * y * z + a * x
+    M[2, 2] = 1.0 - b * (x * x + y * y)
+
+
+@_jit
+def compose_reference(delta, delta_dot, x_d, xdot_d, X_r, Xdot_r):
+    """The HICM's reference from its deviation (in W) and a desired pose and velocity:
+
+        p_r = p_d + Δ_p,   R_r = exp([Δ_o]×) R_d,   ṗ_r = ṗ_d + Δ̇_p,
+        ω_r = J_l(Δ_o) Δ̇_o + exp([Δ_o]×) ω_d
+
+    (exp by Rodrigues, J_l SO(3)'s left Jacobian; series below |Δ_o| = 1e-4, as
+    task_space.rotation_exp and hicm.left_jacobian). Writes X_r (12) and Xdot_r (6)."""
+    x, y, z = delta[3], delta[4], delta[5]
+    t2 = x * x + y * y + z * z
+    if t2 < 1e-8:
+        a, b = 1.0 - t2 / 6.0 + t2 * t2 / 120.0, 0.5 - t2 / 24.0 + t2 * t2 / 720.0
+        c, d = 0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0
+    else:
+        t = math.sqrt(t2)
+        sin, cos = math.sin(t), math.cos(t)
+        a, b = sin / t, (1.0 - cos) / t2
+        c, d = (1.0 - cos) / t2, (t - sin) / (t2 * t)
+    E = np.empty((3, 3))
+    J = np.empty((3, 3))
+    _skew_series_into(x, y, z, a, b, E)
+    _skew_series_into(x, y, z, c, d, J)
+    for i in range(3):
+        X_r[i] = x_d[i] + delta[i]
+        Xdot_r[i] = xdot_d[i] + delta_dot[i]
+    for col in range(3):
+        k = 3 + 3 * col
+        for row in range(3):
+            X_r[k + row] = (E[row, 0] * x_d[k] + E[row, 1] * x_d[k + 1]
+                            + E[row, 2] * x_d[k + 2])
+    for row in range(3):
+        Xdot_r[3 + row] = (J[row, 0] * delta_dot[3] + J[row, 1] * delta_dot[4]
+                           + J[row, 2] * delta_dot[5] + E[row, 0] * xdot_d[3]
+                           + E[row, 1] * xdot_d[4] + E[row, 2] * xdot_d[5])
+
+
+@_jit
+def hicm_advance(W, deviation, F_d, Xddot_d, Xdot_d, F_e, limited, travel_limit,
+                 R_WC, x_d_next, xdot_d_next, new_deviation, X_r, Xdot_r):
+    """One HICM tick: [Δ; Δ̇]⁺ = W [Δ; Δ̇; F_d; Ẍ_d; Ẋ_d; F_e] (eq. 5's exact
+    zero-order-hold update, hicm._Mode), the force axes' travel limit (|Δᵢ| ≤ limit and
+    Δ̇ᵢ = 0 there, on the ``limited`` axes, when limit > 0), then the reference composed
+    with the next desired pose (compose_reference), Δ rotated from C to W by R_WC."""
+    u = np.empty(36)
+    u[0:12] = deviation
+    u[12:18] = F_d
+    u[18:24] = Xddot_d
+    u[24:30] = Xdot_d
+    u[30:36] = F_e
+    for i in range(12):
+        total = 0.0
+        for j in range(36):
+            total += W[i, j] * u[j]
+        new_deviation[i] = total
+    if travel_limit > 0.0:
+        for i in range(6):
+            if limited[i] and abs(new_deviation[i]) > travel_limit:
+                new_deviation[i] = math.copysign(travel_limit, new_deviation[i])
+                new_deviation[6 + i] = 0.0
+    delta = np.empty(6)
+    delta_dot = np.empty(6)
+    for block in range(2):
+        for row in range(3):
+            delta[3 * block + row] = (R_WC[row, 0] * new_deviation[3 * block]
+                                      + R_WC[row, 1] * new_deviation[3 * block + 1]
+                                      + R_WC[row, 2] * new_deviation[3 * block + 2])
+            delta_dot[3 * block + row] = (
+                R_WC[row, 0] * new_deviation[6 + 3 * block]
+                + R_WC[row, 1] * new_deviation[7 + 3 * block]
+                + R_WC[row, 2] * new_deviation[8 + 3 * block])
+    compose_reference(delta, delta_dot, x_d_next, xdot_d_next, X_r, Xdot_r)
+
+
+@_jit
+def orientation_error(x_d, x, out, at):
+    """out[at:at + 3] = e_o(R_d, R) = ½ (n × n_d + s × s_d + a × a_d), the equivalent
+    angle-axis error of two 12-vector poses (paper §II.1.3; task_space.orientation_error)."""
+    ex = ey = ez = 0.0
+    for k in (3, 6, 9):
+        ux, uy, uz = x[k], x[k + 1], x[k + 2]
+        vx, vy, vz = x_d[k], x_d[k + 1], x_d[k + 2]
+        ex += uy * vz - uz * vy
+        ey += uz * vx - ux * vz
+        ez += ux * vy - uy * vx
+    out[at], out[at + 1], out[at + 2] = 0.5 * ex, 0.5 * ey, 0.5 * ez
+
+
+@_jit
+def task_error(X_r, z_d, X, z, y_err):
+    """ỹ = Y_d − Y (eqs. 9-10): [p_r − p; e_o(R_r, R); z_d − z]."""
+    for i in range(3):
+        y_err[i] = X_r[i] - X[i]
+    orientation_error(X_r, X, y_err, 3)
+    for i in range(z.size):
+        y_err[6 + i] = z_d[i] - z[i]
+
+
+@_jit
+def transpose_jacobian_torque(J, wrench, v, K_v, tau_g, Ydot_r, D, tau):
+    """τ = Jᵀ (∇U + D (Ẏ_r − J q̇)) − K_v q̇ − τ_g (eq. 12, with the optional task
+    damping; D empty: none), τ_g Drake's gravity generalized force (g(q) = −τ_g)."""
+    n = v.size
+    w = wrench.copy()
+    if D.size:
+        for i in range(n):
+            Jv = 0.0
+            for j in range(n):
+                Jv += J[i, j] * v[j]
+            w[i] += D[i] * (Ydot_r[i] - Jv)
+    for j in range(n):
+        total = 0.0
+        for i in range(n):
+            total += J[i, j] * w[i]
+        tau[j] = total - K_v[j] * v[j] - tau_g[j]
+
+
+@_jit
+def wrist_wrench(R_WB, R_BS, f_S, tau_S, p_SE_B, p_EC_B, weight, F_e):
+    """The wrist sensor's F_e about E in W from the weld's reaction (arm on tool, at S,
+    in S) and the tool's weight at its centre of mass C: SpatialForce.Rotate by R_WS =
+    R_WB R_BS, Shift from S to E (τ_E = τ_S − p_SE × f), plus m g shifted from C to E
+    (wrist_force_sensor.WristForceSensor)."""
+    R = R_WB @ R_BS
+    f = R @ f_S
+    t = R @ tau_S
+    p = R_WB @ p_SE_B
+    c = R_WB @ p_EC_B
+    F_e[0] = f[0] + weight[0]
+    F_e[1] = f[1] + weight[1]
+    F_e[2] = f[2] + weight[2]
+    F_e[3] = t[0] - (p[1] * f[2] - p[2] * f[1]) + (c[1] * weight[2] - c[2] * weight[1])
+    F_e[4] = t[1] - (p[2] * f[0] - p[0] * f[2]) + (c[2] * weight[0] - c[0] * weight[2])
+    F_e[5] = t[2] - (p[0] * f[1] - p[1] * f[0]) + (c[0] * weight[1] - c[1] * weight[0])
