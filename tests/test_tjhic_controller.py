@@ -11,6 +11,7 @@ from conftest import six_joint_arm
 from tjhic_drake.controller import (
     ArmModel,
     ControllerConfig,
+    make_arm_model,
     make_tjhic_controller,
 )
 from tjhic_drake.controller.atjcm import AtjcmConfig
@@ -35,6 +36,7 @@ FIG_1 = [
     ("CTGM", "X_d", "HICM", "X_d"), ("CTGM", "Xdot_d", "HICM", "Xdot_d"),
     ("CTGM", "Xddot_d", "HICM", "Xddot_d"), ("CTGM", "F_d", "HICM", "F_d"),
     ("CTGM", "S", "HICM", "S"), ("CTGM", "z_d", "ATJCM", "z_d"),
+    ("CTGM", "X_d_next", "HICM", "X_d_next"), ("CTGM", "Xdot_d_next", "HICM", "Xdot_d_next"),
     ("HICM", "X_r", "ATJCM", "X_r"),
     ("FKM", "kinematics", "ATJCM", "kinematics"),
     ("FKM", "X", "HICM", "X"), ("FKM", "Xdot", "HICM", "Xdot"),
@@ -258,3 +260,31 @@ def test_the_reference_used_is_the_current_desired_pose_composed_with_the_deviat
         moved = max(moved, abs(p_d[1] - pose_parts(
             parts["CTGM"].GetOutputPort("X_d_next").Eval(ctx["CTGM"]))[0][1]))
     assert moved > 1e-5        # X_d did move between ticks (up to 0.15 mm per tick)
+
+
+def test_gravity_is_the_controller_model_s_with_scaled_masses():
+    """With the controller's model 20 % heavier than the arm, the torque at rest at the
+    start is g(q) of that model (its own Context, posed here), not of the true arm: the
+    ATJCM evaluates g(q) in the FKM's already posed Context only because both were
+    cloned from the same model Context."""
+    s = scenario(", controller: {controller_model: {mass_scale: 1.2}}")
+    arm = make_arm_model(s.directives, s.station.end_effector_frame,
+                         s.controller.controller_model)
+    dut = make_tjhic_controller(arm, s.controller, TaskConfig(), -20.0)
+    context = dut.CreateDefaultContext()
+    q = np.array(s.initial_position)
+    dut.GetInputPort("estimated_state").FixValue(context, np.concatenate((q, np.zeros(7))))
+    dut.GetInputPort("measured_wrench").FixValue(context, np.zeros(6))
+    dut.ExecuteInitializationEvents(context)
+    model = arm.context.Clone()
+    arm.plant.SetPositions(model, q)
+    heavy = -arm.plant.CalcGravityGeneralizedForces(model)
+    true = arm.plant.CreateDefaultContext()
+    arm.plant.SetPositions(true, q)
+    light = -arm.plant.CalcGravityGeneralizedForces(true)
+    assert np.max(np.abs(heavy - light)) > 1.0              # the models differ
+    K_p, sigma = np.asarray(s.controller.atjcm.K_p), np.asarray(s.controller.atjcm.sigma)
+    expected = heavy.copy()
+    expected[1] += K_p[6] * np.tanh(sigma[6] * (0.0 - q[1]) / 2)   # the posture row
+    np.testing.assert_allclose(dut.GetOutputPort("tau_command").Eval(context), expected,
+                               rtol=1e-12, atol=1e-9)

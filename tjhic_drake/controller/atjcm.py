@@ -150,6 +150,7 @@ class AugmentedTransposeJacobianController(LeafSystem):
         assert K_v.shape == (n,)
         self._potential = potential if potential is not None else config.make_potential()
         self._plant = controller_plant
+        self._model_source = controller_context
         self._plant_context = (controller_context.Clone() if controller_context is not None
                                else controller_plant.CreateDefaultContext())
         self._K_v = K_v
@@ -187,11 +188,16 @@ class AugmentedTransposeJacobianController(LeafSystem):
         return y_err
 
     def torque(self, y_err: np.ndarray, J_aug: np.ndarray, q: np.ndarray,
-               v: np.ndarray, Ydot_r: "np.ndarray | None" = None) -> np.ndarray:
+               v: np.ndarray, Ydot_r: "np.ndarray | None" = None,
+               posed_context=None) -> np.ndarray:
         """τ = Jᵀ ∇U(ỹ) − K_v q̇ + g(q) (eq. 12), unsaturated; with Ydot_r (Ẏ_r) and the
-        task damping D, Jᵀ D (Ẏ_r − J q̇) on top (kernels.transpose_jacobian_torque)."""
-        self._plant.SetPositions(self._plant_context, q)
-        tau_g = self._plant.CalcGravityGeneralizedForces(self._plant_context)
+        task damping D, Jᵀ D (Ẏ_r − J q̇) on top (kernels.transpose_jacobian_torque).
+        ``posed_context``: a Context of the controller's model already at q (the FKM's,
+        whose position kinematics g(q) then reuses); default: pose the ATJCM's own."""
+        if posed_context is None:
+            posed_context = self._plant_context
+            self._plant.SetPositions(posed_context, q)
+        tau_g = self._plant.CalcGravityGeneralizedForces(posed_context)
         tau = np.empty(self._n)
         damped = Ydot_r is not None and self._D is not None
         kernels.transpose_jacobian_torque(
@@ -210,7 +216,11 @@ class AugmentedTransposeJacobianController(LeafSystem):
         if self._D is not None:
             Ydot_r = np.zeros(self._n)
             Ydot_r[:TASK_DIM] = kin.Xdot if Xdot_r is None else Xdot_r
-        tau = self.torque(y_err, kin.J_aug, kin.q, kin.v, Ydot_r)
+        # The FKM's model Context, already at q, when it was cloned from the same model
+        # Context as the ATJCM's own (the same masses, make_tjhic_controller).
+        shared = (kin.model_context if kin.model_source is not None
+                  and kin.model_source is self._model_source else None)
+        tau = self.torque(y_err, kin.J_aug, kin.q, kin.v, Ydot_r, shared)
         if not np.isfinite(tau).all():
             # Never command a non-finite torque: stop the run, saying where it came from.
             return EventStatus.ReachedTermination(self, (

@@ -25,9 +25,15 @@ class Kinematics:
         Xdot: [v_WE; ω_WE].
         J_aug: the augmented Jacobian [J_e; J_c] (n x n, eq. 11).
         z: the additional tasks' values Z = g(q) (eq. 8).
+        model_context: the FKM's Context of the controller's model, posed at (q, v),
+            and ``model_source`` the Context it was cloned from: a module built on the
+            same model Context (the ATJCM, for g(q)) may evaluate it there instead of
+            posing its own (None when unknown, e.g. from_values).
     """
 
     def __init__(self, n: int, r: int):
+        self.model_context = None
+        self.model_source = None
         self.q = np.zeros(n)
         self.v = np.zeros(n)
         self.X = np.zeros(12)
@@ -101,7 +107,11 @@ class ForwardKinematicsModule(LeafSystem):
     """
 
     def __init__(self, plant: MultibodyPlant, end_effector_frame: "Frame | str",
-                 additional_tasks: typing.Sequence[AdditionalTask]):
+                 additional_tasks: typing.Sequence[AdditionalTask],
+                 plant_context=None):
+        """``plant_context``: a Context of ``plant`` holding the controller's model
+        parameters (arm_model.make_arm_model; cloned here), which the Kinematics it
+        outputs carries for the ATJCM; default: the plant's default Context."""
         super().__init__()
         n = require_arm_plant(plant, len(additional_tasks))
         evaluators = [task.make_evaluator(plant) for task in additional_tasks]
@@ -109,7 +119,9 @@ class ForwardKinematicsModule(LeafSystem):
         self._plant = plant
         self._frame = resolve_frame(plant, end_effector_frame)
         self._world = plant.world_frame()
-        self._plant_context = plant.CreateDefaultContext()
+        self._model_source = plant_context
+        self._plant_context = (plant_context.Clone() if plant_context is not None
+                               else plant.CreateDefaultContext())
         self._evaluators = evaluators
         self._n, self._r = n, r
         self._origin = np.zeros(3)
@@ -152,6 +164,7 @@ class ForwardKinematicsModule(LeafSystem):
         for i, evaluator in enumerate(self._evaluators):              # eq. (8)
             kin.z[i], J[TASK_DIM + i] = evaluator.calc(plant, ctx, q)
         np.dot(J[:TASK_DIM], v, out=kin.Xdot)
+        kin.model_context, kin.model_source = ctx, self._model_source
 
     def _kin(self, context) -> Kinematics:
         return self._kinematics.Eval(context)

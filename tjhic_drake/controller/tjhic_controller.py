@@ -117,7 +117,7 @@ def make_tjhic_controller(arm: ArmModel, config: ControllerConfig, task: TaskCon
     T = config.control_period
     builder = DiagramBuilder()
     fkm = builder.AddNamedSystem("FKM", ForwardKinematicsModule(
-        arm.plant, arm.end_effector_frame, config.additional_tasks))
+        arm.plant, arm.end_effector_frame, config.additional_tasks, arm.context))
     ctgm = builder.AddNamedSystem("CTGM", CartesianTrajectoryGenerator(
         task, desired_force, [t.target for t in config.additional_tasks], T, R_WC))
     hicm = builder.AddNamedSystem("HICM", HybridImpedanceModule(config.hicm, T, R_WC))

@@ -27,7 +27,8 @@ class PadContactForce(LeafSystem):
         self._pad_body_index = pad_body.index()
         self._results = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults()))
-        self.DeclareVectorOutputPort("f_contact", 3, self._calc)
+        self.DeclareVectorOutputPort("f_contact", 3, self._calc,
+                                     {self._results.ticket()})
 
     def _calc(self, context, output) -> None:
         results = self._results.Eval(context)
