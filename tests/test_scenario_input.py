@@ -74,6 +74,8 @@ FILE_CASES = [
      ["--scenario_file", "bytes", "at most"]),
     ("alias bomb", _alias_bomb(), ["--scenario_file", f"{MAX_YAML_NODES:,}"]),
     ("recursive alias", "a: &a [*a]\n", ["--scenario_file"]),
+    ("nested 5000 deep", "a: " + "[" * 5000 + "]" * 5000 + "\n",
+     ["--scenario_file", "nests deeper"]),
     ("named scenario not a mapping", "only: 3\n", ["--scenario_name", "not a scenario"]),
     ("unknown field", "only: {desierd_force: -20}\n", ["desierd_force"]),
 ]

@@ -262,7 +262,10 @@ def parse_scenario_yaml(text: str, where: str):
         at = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
         raise ConfigurationError(where, f"{where}: is not valid YAML ({at}"
                                  f"{e.problem or e.context})") from None
-    except (yaml.YAMLError, RecursionError, ValueError, TypeError) as e:
+    except RecursionError:
+        raise ConfigurationError(where, f"{where}: nests deeper than the YAML reader "
+                                 "follows; a scenario is a few levels deep") from None
+    except (yaml.YAMLError, ValueError, TypeError) as e:
         raise ConfigurationError(where, f"{where}: is not valid YAML "
                                  f"({type(e).__name__}: {e})") from None
     if not isinstance(data, dict):
