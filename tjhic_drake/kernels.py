@@ -3,7 +3,9 @@ numba: on vectors of 3 to 12 numbers, interpreted numpy spends its time in call
 overhead, and inside the closed loop (between the plant's C++ steps) every interpreted
 operation costs several times what it costs alone. Each kernel is the formula of its
 caller's docstring, written out; the callers (the LeafSystems) keep the Drake calls,
-the ports and the state. docs/performance.md has the measurements.
+the ports and the state. docs/performance.md has the measurements. No kernel uses
+numpy's linear algebra (``@``, ``np.dot``): numba implements it through SciPy's BLAS,
+which is not a dependency.
 
 Conventions as in tjhic_drake.task_space: 6-vectors in the paper's order [lin; ang],
 poses as 12-vectors [p; n; s; a] (the rotation's columns).
@@ -149,16 +151,28 @@ def transpose_jacobian_torque(J, wrench, v, K_v, tau_g, Ydot_r, D, tau):
 
 
 @_jit
+def _matvec3(M, x):
+    """M x for a 3x3 M (written out: numba's ``@`` needs SciPy's BLAS)."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = M[i, 0] * x[0] + M[i, 1] * x[1] + M[i, 2] * x[2]
+    return out
+
+
+@_jit
 def wrist_wrench(R_WB, R_BS, f_S, tau_S, p_SE_B, p_EC_B, weight, F_e):
     """The wrist sensor's F_e about E in W from the weld's reaction (arm on tool, at S,
     in S) and the tool's weight at its centre of mass C: SpatialForce.Rotate by R_WS =
     R_WB R_BS, Shift from S to E (τ_E = τ_S − p_SE × f), plus m g shifted from C to E
     (wrist_force_sensor.WristForceSensor)."""
-    R = R_WB @ R_BS
-    f = R @ f_S
-    t = R @ tau_S
-    p = R_WB @ p_SE_B
-    c = R_WB @ p_EC_B
+    R = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = R_WB[i, 0] * R_BS[0, j] + R_WB[i, 1] * R_BS[1, j] + R_WB[i, 2] * R_BS[2, j]
+    f = _matvec3(R, f_S)
+    t = _matvec3(R, tau_S)
+    p = _matvec3(R_WB, p_SE_B)
+    c = _matvec3(R_WB, p_EC_B)
     F_e[0] = f[0] + weight[0]
     F_e[1] = f[1] + weight[1]
     F_e[2] = f[2] + weight[2]
