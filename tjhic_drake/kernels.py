@@ -134,7 +134,8 @@ def task_error(X_r, z_d, X, z, y_err):
 @_jit
 def transpose_jacobian_torque(J, wrench, v, K_v, tau_g, Ydot_r, D, tau):
     """τ = Jᵀ (∇U + D (Ẏ_r − J q̇)) − K_v q̇ − τ_g (eq. 12, with the optional task
-    damping; D empty: none), τ_g Drake's gravity generalized force (g(q) = −τ_g)."""
+    damping; D empty: none), τ_g Drake's gravity generalized force (g(q) = −τ_g).
+    Returns whether every entry of τ is finite."""
     n = v.size
     w = wrench.copy()
     if D.size:
@@ -143,11 +144,35 @@ def transpose_jacobian_torque(J, wrench, v, K_v, tau_g, Ydot_r, D, tau):
             for j in range(n):
                 Jv += J[i, j] * v[j]
             w[i] += D[i] * (Ydot_r[i] - Jv)
+    finite = True
     for j in range(n):
         total = 0.0
         for i in range(n):
             total += J[i, j] * w[i]
         tau[j] = total - K_v[j] * v[j] - tau_g[j]
+        finite = finite and math.isfinite(tau[j])
+    return finite
+
+
+@_jit
+def end_effector_kinematics(M, J_V_WE, v, X, J_aug, Xdot):
+    """The FKM's X = [p; n; s; a] from X_WE as a 3x4 [R | p] (eq. 7), the rows
+    [J_v; J_ω] of J_aug from Drake's spatial-velocity Jacobian [J_ω; J_v], and
+    Ẋ = J_e q̇."""
+    for i in range(3):
+        X[i] = M[i, 3]
+        for col in range(3):
+            X[3 + 3 * col + i] = M[i, col]
+    n = v.size
+    for j in range(n):
+        for i in range(3):
+            J_aug[i, j] = J_V_WE[3 + i, j]
+            J_aug[3 + i, j] = J_V_WE[i, j]
+    for i in range(6):
+        total = 0.0
+        for j in range(n):
+            total += J_aug[i, j] * v[j]
+        Xdot[i] = total
 
 
 @_jit
@@ -164,7 +189,11 @@ def wrist_wrench(R_WB, R_BS, f_S, tau_S, p_SE_B, p_EC_B, weight, F_e):
     """The wrist sensor's F_e about E in W from the weld's reaction (arm on tool, at S,
     in S) and the tool's weight at its centre of mass C: SpatialForce.Rotate by R_WS =
     R_WB R_BS, Shift from S to E (τ_E = τ_S − p_SE × f), plus m g shifted from C to E
-    (wrist_force_sensor.WristForceSensor)."""
+    (wrist_force_sensor.WristForceSensor). A zero reaction force (the plant has not
+    stepped yet) reads zero, not −m g."""
+    if f_S[0] == 0.0 and f_S[1] == 0.0 and f_S[2] == 0.0:
+        F_e[:] = 0.0
+        return
     R = np.empty((3, 3))
     for i in range(3):
         for j in range(3):

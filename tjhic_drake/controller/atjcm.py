@@ -194,17 +194,21 @@ class AugmentedTransposeJacobianController(LeafSystem):
         task damping D, Jᵀ D (Ẏ_r − J q̇) on top (kernels.transpose_jacobian_torque).
         ``posed_context``: a Context of the controller's model already at q (the FKM's,
         whose position kinematics g(q) then reuses); default: pose the ATJCM's own."""
+        return self._torque(y_err, J_aug, q, v, Ydot_r, posed_context)[0]
+
+    def _torque(self, y_err, J_aug, q, v, Ydot_r, posed_context) -> tuple:
+        """(τ, whether every entry is finite)."""
         if posed_context is None:
             posed_context = self._plant_context
             self._plant.SetPositions(posed_context, q)
         tau_g = self._plant.CalcGravityGeneralizedForces(posed_context)
         tau = np.empty(self._n)
         damped = Ydot_r is not None and self._D is not None
-        kernels.transpose_jacobian_torque(
+        finite = kernels.transpose_jacobian_torque(
             J_aug, self._potential.gradient(y_err), v, self._K_v, tau_g,
             Ydot_r if damped else self._no_damping, self._D if damped else self._no_damping,
             tau)
-        return tau
+        return tau, finite
 
     def _compute(self, context, discrete_state, X_r: "np.ndarray | None",
                  Xdot_r: "np.ndarray | None") -> EventStatus:
@@ -220,8 +224,8 @@ class AugmentedTransposeJacobianController(LeafSystem):
         # Context as the ATJCM's own (the same masses, make_tjhic_controller).
         shared = (kin.model_context if kin.model_source is not None
                   and kin.model_source is self._model_source else None)
-        tau = self.torque(y_err, kin.J_aug, kin.q, kin.v, Ydot_r, shared)
-        if not np.isfinite(tau).all():
+        tau, finite = self._torque(y_err, kin.J_aug, kin.q, kin.v, Ydot_r, shared)
+        if not finite:
             # Never command a non-finite torque: stop the run, saying where it came from.
             return EventStatus.ReachedTermination(self, (
                 f"ATJCM: non-finite torque command at t = {context.get_time():.3f} s "

@@ -11,6 +11,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
 
+from tjhic_drake import kernels
 from tjhic_drake.controller.additional_tasks import AdditionalTask
 from tjhic_drake.models import find_frame
 from tjhic_drake.task_space import TASK_DIM
@@ -153,17 +154,13 @@ class ForwardKinematicsModule(LeafSystem):
         plant, ctx = self._plant, self._plant_context
         plant.SetPositionsAndVelocities(ctx, x)
         M = self._frame.CalcPoseInWorld(ctx).GetAsMatrix34()          # eq. (7)
-        kin.X[:3] = M[:, 3]
-        kin.X[3:] = M[:, :3].T.reshape(9)                             # columns n, s, a
         J_V_WE = plant.CalcJacobianSpatialVelocity(
             ctx, JacobianWrtVariable.kV, self._frame, self._origin, self._world,
             self._world)                                              # (6, n) [ω; v]
-        J = kin.J_aug
-        J[0:3] = J_V_WE[3:6]                                          # J_v_WE
-        J[3:6] = J_V_WE[0:3]                                          # J_ω_WE
+        # X = [p; n; s; a], J_e = [J_v_WE; J_ω_WE], Ẋ = J_e q̇ (kernels).
+        kernels.end_effector_kinematics(M, J_V_WE, v, kin.X, kin.J_aug, kin.Xdot)
         for i, evaluator in enumerate(self._evaluators):              # eq. (8)
-            kin.z[i], J[TASK_DIM + i] = evaluator.calc(plant, ctx, q)
-        np.dot(J[:TASK_DIM], v, out=kin.Xdot)
+            kin.z[i], kin.J_aug[TASK_DIM + i] = evaluator.calc(plant, ctx, q)
         kin.model_context, kin.model_source = ctx, self._model_source
 
     def _kin(self, context) -> Kinematics:

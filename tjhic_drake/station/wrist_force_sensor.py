@@ -118,7 +118,6 @@ class WristForceSensor(LeafSystem):
         self._F_e = np.empty(TASK_DIM)
         self._joint_index = int(sensor_joint.index())
         self._tool_index = int(tool.index())
-        self._zero = np.zeros(TASK_DIM)
 
         self._reactions = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()]))
@@ -129,14 +128,10 @@ class WristForceSensor(LeafSystem):
             {self._reactions.ticket(), self._poses.ticket()})
 
     def _calc_F_e(self, context, output) -> None:
+        # Before the plant's first step its sampled reaction outputs are zero: the
+        # kernel then reports no force rather than −m g.
         F_S_S = self._reactions.Eval(context)[self._joint_index]  # arm on tool, at S, in S
-        f_S = F_S_S.translational()
-        if not f_S.any():
-            # The plant has not stepped yet (its sampled reaction outputs are zero until
-            # the first step): report no force rather than −m g.
-            output.SetFromVector(self._zero)
-            return
         R_WB = self._poses.Eval(context)[self._tool_index].rotation().matrix()
-        kernels.wrist_wrench(R_WB, self._R_BS, f_S, F_S_S.rotational(), self._p_SE_B,
-                             self._p_EC_B, self._weight_W, self._F_e)
+        kernels.wrist_wrench(R_WB, self._R_BS, F_S_S.translational(), F_S_S.rotational(),
+                             self._p_SE_B, self._p_EC_B, self._weight_W, self._F_e)
         output.SetFromVector(self._F_e)
