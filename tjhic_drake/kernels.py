@@ -132,6 +132,14 @@ def task_error(X_r, z_d, X, z, y_err):
 
 
 @_jit
+def saturating_spring(K_p, half_sigma, y_err, out):
+    """The paper's ∇U, eq. (14): out = K_p ⊙ tanh(σ ⊙ ỹ / 2) (potentials.PaperPotential)."""
+    for i in range(y_err.size):
+        out[i] = K_p[i] * math.tanh(half_sigma[i] * y_err[i])
+    return out
+
+
+@_jit
 def transpose_jacobian_torque(J, wrench, v, K_v, tau_g, Ydot_r, D, tau):
     """τ = Jᵀ (∇U + D (Ẏ_r − J q̇)) − K_v q̇ − τ_g (eq. 12, with the optional task
     damping; D empty: none), τ_g Drake's gravity generalized force (g(q) = −τ_g).

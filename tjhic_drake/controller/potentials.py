@@ -15,6 +15,8 @@ import typing
 
 import numpy as np
 
+from tjhic_drake import kernels
+
 
 class PotentialFunction(typing.Protocol):
     """What the ATJCM needs of a potential: U(ỹ) and ∇U(ỹ)."""
@@ -49,7 +51,10 @@ class PaperPotential:
         return float(self._scale @ log_cosh)
 
     def gradient(self, y_err: np.ndarray) -> np.ndarray:
-        return self.K_p * np.tanh(self._half_sigma * y_err)     # eq. (14)
+        # eq. (14), compiled: it runs every control tick
+        return kernels.saturating_spring(self.K_p, self._half_sigma,
+                                         np.asarray(y_err, dtype=float),
+                                         np.empty(self.K_p.size))
 
 
 class QuadraticPotential:
