@@ -12,6 +12,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -31,14 +32,18 @@ def start_run(out: Path, text: str, preexec_fn=None) -> subprocess.Popen:
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=preexec_fn)
 
 
-def wait_until_simulating(process: subprocess.Popen, out: Path, timeout=120.0) -> None:
-    """Until the diagrams are written (they are, just before time advances), plus 1 s."""
-    deadline = time.monotonic() + timeout
-    while not (out / "controller.dot").exists():
-        assert process.poll() is None, process.communicate()
-        assert time.monotonic() < deadline, "the run never started"
-        time.sleep(0.05)
-    time.sleep(1.0)
+def wait_until_simulating(process: subprocess.Popen, timeout=180.0) -> None:
+    """Until the run prints its first progress line ("t = ..."): simulated time has then
+    advanced (the first run of a fresh clone also compiles the kernels at t = 0)."""
+    killer = threading.Timer(timeout, process.kill)      # never hang the suite
+    killer.start()
+    try:
+        for line in process.stdout:
+            if line.lstrip().startswith("t ="):
+                return
+        pytest.fail(f"the run ended before it advanced: {process.communicate()}")
+    finally:
+        killer.cancel()
 
 
 def strict_json(path: Path) -> dict:
@@ -84,7 +89,7 @@ def used_folder(tmp_path) -> Path:
 def test_sigterm_stops_the_run_and_keeps_everything(used_folder):
     out = used_folder
     process = start_run(out, "{simulation_duration: 60}")
-    wait_until_simulating(process, out)
+    wait_until_simulating(process)
     process.send_signal(signal.SIGTERM)
     stdout, stderr = process.communicate(timeout=300)
     assert process.returncode == 1, stderr
@@ -108,7 +113,7 @@ def test_signals_while_writing_do_not_interrupt_it(tmp_path):
     exits: the writing goes on, every file is complete, and the exit status is 1."""
     out = tmp_path / "run"
     process = start_run(out, "{simulation_duration: 60}")
-    wait_until_simulating(process, out)
+    wait_until_simulating(process)
     process.send_signal(signal.SIGINT)
     sent = 1
     while process.poll() is None:
