@@ -115,9 +115,9 @@ def try_fault(case: str, out: Path) -> tuple:
                                stderr=subprocess.PIPE, text=True,
                                preexec_fn=limit_files if case == "full disk" else None)
     if case != "full disk":
-        while not (out / "controller.dot").exists() and process.poll() is None:
-            time.sleep(0.05)
-        time.sleep(3.0)
+        for line in process.stdout:          # until the run has advanced: its progress
+            if line.lstrip().startswith("t ="):
+                break
         process.send_signal(signal.SIGTERM if case == "SIGTERM" else signal.SIGINT)
         while case == "second signals while writing" and process.poll() is None:
             time.sleep(0.02)
