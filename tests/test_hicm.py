@@ -307,3 +307,28 @@ def test_orientation_is_composed_while_R_d_turns():
     np.testing.assert_allclose(R_r, rotation_exp(delta) @ R_d_at(t), atol=1e-9)
     assert np.linalg.norm(rotation_log(R_int @ R_r.T)) < 1e-6
     assert np.linalg.norm(delta) > 2e-4          # the deviation is not negligible
+
+
+@pytest.mark.parametrize("scale", [0.0, 1e-6, 1e-3, 0.5, 2.5])
+def test_left_jacobian_is_the_derivative_of_exp(scale):
+    """d/dt exp([w + t ẇ]×) at t = 0 equals [J_l(w) ẇ]× exp([w]×): against a central
+    difference of Drake's AngleAxis (h = 1e-6, to 1e-8), across and inside the series
+    branch (|w| < 1e-4)."""
+    from pydrake.common.eigen_geometry import AngleAxis
+
+    from tjhic_drake.controller.hicm import left_jacobian
+
+    def exp(v):
+        angle = np.linalg.norm(v)
+        return np.eye(3) if angle == 0 else RotationMatrix(
+            AngleAxis(angle, v / angle)).matrix()
+
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        w, w_dot = scale * rng.normal(size=3), rng.normal(size=3)
+        h = 1e-6
+        derivative = (exp(w + h * w_dot) - exp(w - h * w_dot)) / (2 * h)
+        omega = left_jacobian(w) @ w_dot
+        skew = np.array(((0, -omega[2], omega[1]), (omega[2], 0, -omega[0]),
+                         (-omega[1], omega[0], 0)))
+        np.testing.assert_allclose(derivative, skew @ exp(w), atol=1e-8)

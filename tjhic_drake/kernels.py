@@ -20,8 +20,10 @@ _jit = numba.njit(cache=True, nogil=True)
 
 
 @_jit
-def _skew_series_into(x, y, z, a, b, M):
-    """M = I + a [w]× + b [w]×² for w = (x, y, z) (task_space.skew_series)."""
+def _skew_series(w, a, b):
+    """I + a [w]× + b [w]×² for a 3-vector w ([w]×² = w wᵀ − |w|² I)."""
+    x, y, z = w[0], w[1], w[2]
+    M = np.empty((3, 3))
     M[0, 0] = 1.0 - b * (y * y + z * z)
     M[0, 1] = b * x * y - a * z
     M[0, 2] = b * x * z + a * y
@@ -31,6 +33,30 @@ def _skew_series_into(x, y, z, a, b, M):
     M[2, 0] = b * x * z - a * y
     M[2, 1] = b * y * z + a * x
     M[2, 2] = 1.0 - b * (x * x + y * y)
+    return M
+
+
+@_jit
+def rotation_exp(w):
+    """exp([w]×) = I + (sin θ / θ) [w]× + ((1 − cos θ) / θ²) [w]×², θ = |w| (Rodrigues;
+    series below θ = 1e-4)."""
+    t2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
+    if t2 < 1e-8:
+        return _skew_series(w, 1.0 - t2 / 6.0 + t2 * t2 / 120.0,
+                            0.5 - t2 / 24.0 + t2 * t2 / 720.0)
+    t = math.sqrt(t2)
+    return _skew_series(w, math.sin(t) / t, (1.0 - math.cos(t)) / t2)
+
+
+@_jit
+def left_jacobian(w):
+    """SO(3)'s left Jacobian J_l(w): d/dt exp([w]×) = [J_l(w) ẇ]× exp([w]×), i.e.
+    J_l = I + (1 − cos θ)/θ² [w]× + (θ − sin θ)/θ³ [w]×², θ = |w| (series below 1e-4)."""
+    t2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
+    if t2 < 1e-8:
+        return _skew_series(w, 0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0)
+    t = math.sqrt(t2)
+    return _skew_series(w, (1.0 - math.cos(t)) / t2, (t - math.sin(t)) / (t2 * t))
 
 
 @_jit
@@ -40,22 +66,9 @@ def compose_reference(delta, delta_dot, x_d, xdot_d, X_r, Xdot_r):
         p_r = p_d + Δ_p,   R_r = exp([Δ_o]×) R_d,   ṗ_r = ṗ_d + Δ̇_p,
         ω_r = J_l(Δ_o) Δ̇_o + exp([Δ_o]×) ω_d
 
-    (exp by Rodrigues, J_l SO(3)'s left Jacobian; series below |Δ_o| = 1e-4, as
-    task_space.rotation_exp and hicm.left_jacobian). Writes X_r (12) and Xdot_r (6)."""
-    x, y, z = delta[3], delta[4], delta[5]
-    t2 = x * x + y * y + z * z
-    if t2 < 1e-8:
-        a, b = 1.0 - t2 / 6.0 + t2 * t2 / 120.0, 0.5 - t2 / 24.0 + t2 * t2 / 720.0
-        c, d = 0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0
-    else:
-        t = math.sqrt(t2)
-        sin, cos = math.sin(t), math.cos(t)
-        a, b = sin / t, (1.0 - cos) / t2
-        c, d = (1.0 - cos) / t2, (t - sin) / (t2 * t)
-    E = np.empty((3, 3))
-    J = np.empty((3, 3))
-    _skew_series_into(x, y, z, a, b, E)
-    _skew_series_into(x, y, z, c, d, J)
+    (rotation_exp, left_jacobian). Writes X_r (12) and Xdot_r (6)."""
+    E = rotation_exp(delta[3:6])
+    J = left_jacobian(delta[3:6])
     for i in range(3):
         X_r[i] = x_d[i] + delta[i]
         Xdot_r[i] = xdot_d[i] + delta_dot[i]

@@ -24,7 +24,6 @@ order, and vanishes again at θ = π: a controller driven by it has no restoring
 error stays small.
 """
 
-import math
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
@@ -70,24 +69,9 @@ def orientation_error(x_d: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 
 def rotation_exp(w: np.ndarray) -> np.ndarray:
-    """exp([w]×) = I + (sin θ / θ) [w]× + ((1 − cos θ) / θ²) [w]×², θ = |w| (Rodrigues;
-    series below θ = 1e-4), in scalar arithmetic: it runs twice per control tick, and on
-    3-vectors scalar code is three times faster than numpy or Drake's AngleAxis."""
-    x, y, z = float(w[0]), float(w[1]), float(w[2])
-    t2 = x * x + y * y + z * z
-    if t2 < 1e-8:
-        a, b = 1.0 - t2 / 6.0 + t2 * t2 / 120.0, 0.5 - t2 / 24.0 + t2 * t2 / 720.0
-    else:
-        t = math.sqrt(t2)
-        a, b = math.sin(t) / t, (1.0 - math.cos(t)) / t2
-    return skew_series(x, y, z, a, b)
-
-
-def skew_series(x: float, y: float, z: float, a: float, b: float) -> np.ndarray:
-    """I + a [w]× + b [w]×² for w = (x, y, z), as a 3x3 array ([w]×² = w wᵀ − |w|² I)."""
-    return np.array(((1.0 - b * (y * y + z * z), b * x * y - a * z, b * x * z + a * y),
-                     (b * x * y + a * z, 1.0 - b * (x * x + z * z), b * y * z - a * x),
-                     (b * x * z - a * y, b * y * z + a * x, 1.0 - b * (x * x + y * y))))
+    """exp([w]×): the rotation by angle |w| about w / |w| (Rodrigues, compiled:
+    tjhic_drake.kernels.rotation_exp, which the HICM's tick uses too)."""
+    return kernels.rotation_exp(np.asarray(w, dtype=float))
 
 
 def rotation_log(R: np.ndarray) -> np.ndarray:

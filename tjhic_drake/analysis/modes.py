@@ -235,6 +235,7 @@ class ClosedLoop:
         self._sizes = [self._simulator.get_context().get_discrete_state(i).size()
                        for i in range(self._simulator.get_context()
                                       .num_discrete_state_groups())]
+        self.derived = np.zeros(0, dtype=int)    # (set_state, while classifying)
         self.states = self._classify_states()
         self.active = np.array([s.index for s in self.states if s.role == "active"])
         self.held = np.array([s.index for s in self.states if s.role == "held"], dtype=int)
@@ -261,7 +262,7 @@ class ClosedLoop:
             if size:
                 context.get_mutable_discrete_state(i).SetFromVector(x[start:start + size])
             start += size
-        if getattr(self, "derived", np.zeros(0)).size:
+        if self.derived.size:
             self._hicm.refresh_reference(self._hicm.GetMyMutableContextFromRoot(context))
 
     def force(self, context) -> float:

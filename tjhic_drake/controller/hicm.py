@@ -4,7 +4,6 @@ Frames: W world, E end-effector. Task-space order and the 12-vector pose: task_s
 """
 
 import dataclasses as dc
-import math
 import typing
 
 import numpy as np
@@ -18,7 +17,6 @@ from tjhic_drake.task_space import (
     pose_parts,
     rotation_exp,
     rotation_log,
-    skew_series,
 )
 from tjhic_drake import kernels
 from tjhic_drake.validation import require_nonnegative, require_vector
@@ -248,17 +246,9 @@ class HybridImpedanceModule(LeafSystem):
 
 
 def left_jacobian(phi: np.ndarray) -> np.ndarray:
-    """J_l(φ) of SO(3): d/dt exp([φ]×) = [J_l(φ) φ̇]× exp([φ]×), i.e.
-    J_l = I + (1 − cos θ)/θ² [φ]× + (θ − sin θ)/θ³ [φ]×², θ = |φ| (series below 1e-4);
-    scalar arithmetic, as rotation_exp."""
-    x, y, z = float(phi[0]), float(phi[1]), float(phi[2])
-    t2 = x * x + y * y + z * z
-    if t2 < 1e-8:
-        a, b = 0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0
-    else:
-        t = math.sqrt(t2)
-        a, b = (1.0 - math.cos(t)) / t2, (t - math.sin(t)) / (t2 * t)
-    return skew_series(x, y, z, a, b)
+    """J_l(φ) of SO(3): d/dt exp([φ]×) = [J_l(φ) φ̇]× exp([φ]×) (compiled:
+    tjhic_drake.kernels.left_jacobian, which the HICM's tick uses too)."""
+    return kernels.left_jacobian(np.asarray(phi, dtype=float))
 
 
 class _Mode:

@@ -74,11 +74,6 @@ def write_atomically(path: "str | Path", write: typing.Callable[[Path], None]) -
     return path
 
 
-def write_text_atomically(path: "str | Path", text: str) -> Path:
-    """write_atomically for a text file (UTF-8)."""
-    return write_atomically(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
-
-
 class OutputWriter:
     """Writes the files of one run into ``folder``, keeping a record: ``written`` (paths
     relative to the folder) and ``failed`` (relative path → why). A failing file does
