@@ -10,7 +10,7 @@ configs.
 
 import pytest
 
-from tjhic_drake.controller import make_arm_model
+from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.run.checks import check_scenario_against_arm
 from tjhic_drake.run.cli import DIAGRAMS_DIR
@@ -137,8 +137,7 @@ def test_defaults_and_shipped_scenarios_are_valid():
 
 
 def _arm(scenario):
-    return make_arm_model(scenario.directives, scenario.station.end_effector_frame,
-                          scenario.controller.controller_model)
+    return scenario_arm_model(scenario)
 
 
 ARM_CASES = [

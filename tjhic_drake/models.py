@@ -1,10 +1,12 @@
 """The project's model files, and lookups in a plant by scoped name ("model::name").
 
 Everything loads offline from ``models/`` through ``models/package.xml``, so URLs
-``package://tjhic_drake/...`` resolve with no network. Shared by the station (the
+``package://tjhic_drake/...`` resolve with no network; so do
+``package://example-robot-data/...`` once that package (the ``arms`` extra) is installed. Shared by the station (the
 simulated hardware) and the controller's own model of the arm.
 """
 
+import importlib.metadata
 from pathlib import Path
 
 from pydrake.multibody.parsing import ModelDirectives, Parser, ProcessModelDirectives
@@ -17,10 +19,25 @@ from tjhic_drake.errors import ConfigurationError, config_error
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 
 
+def example_robot_data_dir() -> "Path | None":
+    """The root of example-robot-data's files (``package://example-robot-data``; the
+    ``arms`` extra), or None when it is not installed."""
+    try:
+        distribution = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    root = Path(distribution.locate_file("cmeel.prefix/share/example-robot-data"))
+    return root if root.is_dir() else None
+
+
 def make_parser(plant: MultibodyPlant) -> Parser:
-    """A Parser whose package map knows ``package://tjhic_drake``."""
+    """A Parser whose package map knows ``package://tjhic_drake`` and, when installed,
+    ``package://example-robot-data``."""
     parser = Parser(plant)
     parser.package_map().AddPackageXml(str(MODELS_DIR / "package.xml"))
+    root = example_robot_data_dir()
+    if root is not None:
+        parser.package_map().Add("example-robot-data", str(root))
     return parser
 
 

@@ -15,7 +15,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, Frame, SpatialInertia
 from pydrake.systems.framework import Context
 
-from tjhic_drake.models import find_frame, make_parser, process_directives
+from tjhic_drake.arms import ArmConfig, add_scene
+from tjhic_drake.models import find_frame, make_parser
 from tjhic_drake.validation import require_positive
 
 
@@ -41,7 +42,7 @@ class ArmModel:
     """What the controller knows of the arm.
 
     Attributes:
-        plant: a finalized, continuous MultibodyPlant of the scene's directives (geometry
+        plant: a finalized, continuous MultibodyPlant of the scene (geometry
             ignored); its n velocities are the controlled joints, in actuator order.
         context: a Context of ``plant`` holding the model's mass parameters.
         end_effector_frame: the frame E the task is defined at.
@@ -59,12 +60,15 @@ class ArmModel:
 
 
 def make_arm_model(directives: list, end_effector_frame: str,
-                   config: ControllerModelConfig) -> ArmModel:
-    """The controller's model of the arm and its tool from ``directives``, with the
-    masses of ``config``. A directive Drake cannot process, or a frame the model does
-    not have, is a ConfigurationError naming the scenario field."""
+                   config: ControllerModelConfig, arm: "ArmConfig | None" = None,
+                   robot_model: str = "") -> ArmModel:
+    """The controller's model of the arm and its tool from ``directives`` (and the arm
+    ``arm``, named ``robot_model``, when the directives do not hold it:
+    tjhic_drake.arms.add_scene), with the masses of ``config``. A directive Drake cannot
+    process, or a frame the model does not have, is a ConfigurationError naming the
+    scenario field."""
     plant = MultibodyPlant(time_step=0.0)
-    process_directives(directives, plant, make_parser(plant))
+    add_scene(plant, make_parser(plant), directives, arm, robot_model)
     plant.Finalize()
     context = plant.CreateDefaultContext()
     if config.mass_scale != 1.0:
@@ -77,3 +81,10 @@ def make_arm_model(directives: list, end_effector_frame: str,
                               for index in plant.GetJointActuatorIndices()])
     frame = find_frame(plant, end_effector_frame, "station.end_effector_frame")
     return ArmModel(plant, context, frame, effort_limits)
+
+
+def scenario_arm_model(scenario) -> ArmModel:
+    """The controller's model of the arm of ``scenario`` (a validated Scenario)."""
+    return make_arm_model(scenario.directives, scenario.station.end_effector_frame,
+                          scenario.controller.controller_model, scenario.arm,
+                          scenario.station.robot_model)

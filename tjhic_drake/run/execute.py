@@ -33,7 +33,7 @@ import numpy as np
 from pydrake.math import RotationMatrix
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from tjhic_drake.controller import make_arm_model, make_tjhic_controller
+from tjhic_drake.controller import make_tjhic_controller, scenario_arm_model
 from tjhic_drake.errors import ConfigurationError, TjhicDrakeError, config_error, shorten
 from tjhic_drake.models import find_body
 from tjhic_drake.run.checks import check_scenario_against_arm
@@ -91,8 +91,7 @@ def add_closed_loop(builder: DiagramBuilder, scenario,
     the station and the controller (by default TJ-HIC) to ``builder`` and closes the loop
     through their ports: state and wrench to the controller, actuation back. This alone,
     with no instruments, is what the benchmark's variant C and the modal analysis use."""
-    arm = make_arm_model(scenario.directives, scenario.station.end_effector_frame,
-                         scenario.controller.controller_model)
+    arm = scenario_arm_model(scenario)
     R_WC = task_frame(scenario, arm)
     check_scenario_against_arm(scenario, arm, R_WC)
     station = builder.AddSystem(make_station(scenario))

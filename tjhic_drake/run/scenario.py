@@ -24,6 +24,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load, yaml_load_typed
 from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
+from tjhic_drake.arms import ArmConfig
 from tjhic_drake.controller import ControllerConfig
 from tjhic_drake.controller.ctgm import TaskConfig
 from tjhic_drake.errors import ConfigurationError, config_error, shorten
@@ -97,9 +98,13 @@ class Scenario:
         plant_config: Drake's MultibodyPlantConfig: time step (s), contact model
             ("hydroelastic" for this project), discrete contact approximation ("sap",
             "similar" or "lagged").
-        directives: Drake model directives composing the scene: the arm, its tool, the
-            table, and the welds between them. URLs ``package://tjhic_drake/...`` resolve to
-            the project's ``models/`` folder.
+        arm: the arm, when it is not in ``directives``: a shipped arm (``rediestro``,
+            ``panda``, ``ur5``) or any model file, its mount, locked joints and effort
+            limits (tjhic_drake.arms.ArmConfig; docs/own_arm.md). Null: the directives
+            hold the arm.
+        directives: Drake model directives composing the scene: the table, and, when
+            ``arm`` is null, the arm, its tool and the welds between them. URLs
+            ``package://tjhic_drake/...`` resolve to the project's ``models/`` folder.
         station: which model instance, bodies and frames play which role.
         initial_position: rad, the arm's joint positions at t = 0, in joint order (empty:
             the model's defaults, all zero).
@@ -116,6 +121,7 @@ class Scenario:
     simulation_duration: float = 1.0
     desired_force: float = -20.0
     plant_config: MultibodyPlantConfig = dc.field(default_factory=_default_plant_config)
+    arm: typing.Optional[ArmConfig] = None
     directives: typing.List[ModelDirective] = dc.field(default_factory=list)
     station: StationConfig = dc.field(default_factory=StationConfig)
     initial_position: typing.List[float] = dc.field(default_factory=list)
@@ -149,6 +155,14 @@ class Scenario:
         if not self.directives:
             raise config_error("directives", [], "must compose a scene (the arm, its "
                                "tool and the table); see models/surface_cleaning.dmd.yaml")
+        if self.arm is not None:
+            self.arm.validate("arm")
+            if self.station.robot_model == "rediestro" != self.arm.model:
+                raise config_error(
+                    "station.robot_model", self.station.robot_model,
+                    f"names REDIESTRO, but arm.model is {self.arm.model!r}: give the "
+                    "arm's model instance its own name (its ports are named after it), "
+                    "e.g. station: {robot_model: panda}")
         self.station.validate("station")
         require_vector("initial_position", self.initial_position,
                        what="joint angles in rad (empty: the model's defaults)")

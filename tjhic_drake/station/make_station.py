@@ -50,7 +50,8 @@ from pydrake.systems.primitives import (
 from pydrake.common import RandomDistribution
 
 from tjhic_drake.errors import config_error
-from tjhic_drake.models import find_body, find_frame, make_parser, process_directives
+from tjhic_drake.arms import add_scene
+from tjhic_drake.models import find_body, find_frame, make_parser
 from tjhic_drake.station.contact_model import apply_surface_config
 from tjhic_drake.station.joint_friction import JointFriction
 from tjhic_drake.station.station_config import StationConfig
@@ -141,7 +142,7 @@ def make_station(scenario) -> Diagram:
     table_model = config.table_body.rpartition("::")[0]
     directives = placed_table_directives(scenario.directives, table_model,
                                          scenario.surface, parser.package_map())
-    process_directives(directives, plant, parser)
+    add_scene(plant, parser, directives, scenario.arm, config.robot_model)
     pad_body = find_body(plant, config.pad_body, "station.pad_body")
     table_body = find_body(plant, config.table_body, "station.table_body")
     largest_force = scenario.task.max_force_between(0.0, np.inf, scenario.desired_force)

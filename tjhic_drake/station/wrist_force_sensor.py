@@ -116,7 +116,10 @@ class WristForceSensor(LeafSystem):
         weight = tool.get_mass(context) * plant.gravity_field().gravity_vector()
         self._weight_W = weight if compensate_weight else np.zeros(3)
         self._F_e = np.empty(TASK_DIM)
-        self._joint_index = int(sensor_joint.index())
+        # The reaction forces are listed by joint ordinal, which is the JointIndex only
+        # while no joint has been removed (a locked joint is removed and welded:
+        # tjhic_drake.arms.scene); pydrake does not bind Joint::ordinal().
+        self._joint_index = list(plant.GetJointIndices()).index(sensor_joint.index())
         self._tool_index = int(tool.index())
 
         self._reactions = self.DeclareAbstractInputPort(

@@ -1,0 +1,112 @@
+"""tjhic_drake/arms/model_file.py: a published model made usable by Drake, in a cache.
+
+The converted mesh is read back by Drake (not by the converter) and compared with the
+STL read here with numpy; the rewritten file is compared with its source element by
+element."""
+
+import struct
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from pydrake.geometry import ReadObjToTriangleSurfaceMesh
+from pydrake.multibody.parsing import PackageMap
+
+from tjhic_drake.arms.model_file import cache_dir, locate, prepared_model
+from tjhic_drake.errors import ConfigurationError
+from tjhic_drake.models import MODELS_DIR, example_robot_data_dir
+
+UR5 = "package://example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
+XARM = "package://example-robot-data/robots/xarm_description/urdf/xarm7.urdf"
+
+
+@pytest.fixture
+def packages():
+    package_map = PackageMap.MakeEmpty()
+    package_map.AddPackageXml(str(MODELS_DIR / "package.xml"))
+    package_map.Add("example-robot-data", str(example_robot_data_dir()))
+    return package_map
+
+
+@pytest.fixture(autouse=True)
+def own_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("TJHIC_DRAKE_CACHE", str(tmp_path / "cache"))
+
+
+def stl_triangles(path) -> np.ndarray:
+    """(N, 3, 3) vertices of a binary STL: 80-byte header, count, 50 bytes a triangle."""
+    data = path.read_bytes()
+    (count,) = struct.unpack_from("<I", data, 80)
+    records = np.frombuffer(data, dtype=np.dtype([("normal", "<f4", 3),
+                                                  ("v", "<f4", (3, 3)),
+                                                  ("attr", "<u2")]),
+                            count=count, offset=84)
+    return records["v"].astype(float)
+
+
+def area(triangles: np.ndarray) -> float:
+    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    return float(0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum())
+
+
+def test_stl_meshes_become_obj_with_the_same_surface(packages, tmp_path):
+    """The xArm7's STL meshes: each OBJ, read by Drake, has the STL's area and bounding
+    box (to float32 precision); the collision elements are gone, the visuals stay, and
+    the world link the URDF welds itself to is dropped."""
+    source = locate(XARM, packages, "arm.model")
+    prepared = prepared_model(source, packages, False, [], "arm.model")
+    assert prepared.is_relative_to(tmp_path / "cache")
+    original, rewritten = ET.parse(source).getroot(), ET.parse(prepared).getroot()
+    assert len(original.findall(".//collision")) > 0
+    assert rewritten.findall(".//collision") == []
+    assert len(rewritten.findall(".//visual")) == len(original.findall(".//visual"))
+    assert "world" not in [link.get("name") for link in rewritten.iter("link")]
+    assert all(j.find("parent").get("link") != "world" for j in rewritten.findall("joint"))
+    checked = 0
+    for before, after in zip(original.findall(".//visual//mesh"),
+                             rewritten.findall(".//visual//mesh")):
+        stl = locate(before.get("filename"), packages, "mesh")
+        obj = after.get("filename")
+        assert obj.startswith("file://") and obj.endswith(".obj")
+        mesh = ReadObjToTriangleSurfaceMesh(obj[len("file://"):])
+        vertices = np.array([mesh.vertex(i) for i in range(mesh.num_vertices())])
+        triangles = stl_triangles(stl)
+        assert mesh.total_area() == pytest.approx(area(triangles), rel=1e-5)
+        np.testing.assert_allclose(vertices.min(axis=0), triangles.reshape(-1, 3).min(axis=0),
+                                   atol=1e-6)
+        np.testing.assert_allclose(vertices.max(axis=0), triangles.reshape(-1, 3).max(axis=0),
+                                   atol=1e-6)
+        checked += 1
+    assert checked >= 7
+
+
+def test_the_cache_is_keyed_by_what_the_file_was_made_from(packages, tmp_path):
+    """Asking again returns the same file without rewriting it; another source text, or
+    keeping the collision geometry, is another entry."""
+    source = locate(UR5, packages, "arm.model")
+    first = prepared_model(source, packages, False, [], "arm.model")
+    stamp = first.stat().st_mtime_ns
+    assert prepared_model(source, packages, False, [], "arm.model") == first
+    assert first.stat().st_mtime_ns == stamp
+    kept = prepared_model(source, packages, True, [], "arm.model")
+    assert kept != first and ET.parse(kept).getroot().findall(".//collision")
+    edited = tmp_path / "ur5_edited.urdf"
+    edited.write_text(source.read_text().replace('effort="28.0"', 'effort="27.0"'))
+    assert prepared_model(edited, packages, False, [], "arm.model") != first
+    assert cache_dir() == tmp_path / "cache"
+
+
+def test_package_and_file_errors_name_the_field(packages, tmp_path):
+    with pytest.raises(ConfigurationError, match="arm.model.*no such file"):
+        locate(str(tmp_path / "none.urdf"), packages, "arm.model")
+    with pytest.raises(ConfigurationError, match="package 'nowhere' is not installed"):
+        locate("package://nowhere/arm.urdf", packages, "arm.model")
+    other = tmp_path / "other.urdf"
+    other.write_text("<model/>")
+    with pytest.raises(ConfigurationError, match="neither a URDF <robot> nor an <sdf>"):
+        prepared_model(other, packages, False, [], "arm.model")
+    missing_mesh = tmp_path / "missing_mesh.urdf"
+    missing_mesh.write_text('<robot name="r"><link name="a"><visual><geometry>'
+                            '<mesh filename="gone.stl"/></geometry></visual></link></robot>')
+    with pytest.raises(ConfigurationError, match="its mesh 'gone.stl' does not exist"):
+        prepared_model(missing_mesh, packages, False, [], "arm.model")

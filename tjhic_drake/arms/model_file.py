@@ -1,0 +1,229 @@
+"""An arm's model file, made usable by Drake: located, and rewritten into a cache.
+
+Published arm models need three changes before Drake's hydroelastic station can use them:
+
+* **STL meshes.** Drake's parser builds convex hulls only of .obj, .vtk and .gltf meshes
+  ("MakeConvexHull only applies to .obj, .vtk, and .gltf meshes"), and Meshcat shows no
+  STL. Each STL mesh is converted to OBJ with trimesh.
+* **Collision geometry.** The arm's own collision elements are dropped (unless
+  ``arm.keep_collision``): the task's only contact is the pad's with the surface, and the
+  published collision meshes carry no hydroelastic properties.
+* **Mimic joints.** A ``<mimic>`` coupling that involves a locked joint (the Panda's
+  second finger mimics the first) is dropped: a locked joint is welded, and Drake removes
+  no joint that a constraint couples.
+* **Tags Drake ignores.** ``<safety_controller>`` (the Panda's; Drake warns of each
+  and ignores it) is dropped.
+* **A world link.** A URDF whose root is a link named ``world`` (the UR and xArm files)
+  is already welded to the world; that link and its joints are dropped, so that the
+  station welds the base at ``arm.base_pose``.
+
+The rewritten file, and the converted meshes, go to a cache outside the repository
+(``$TJHIC_DRAKE_CACHE``, else ``$XDG_CACHE_HOME/tjhic_drake``, else
+``~/.cache/tjhic_drake``), named by the SHA-256 of what they were made from, so a model
+is converted once and an edited source file gets a new entry. Files are written whole
+(a temporary file, then os.replace). Every mesh reference in the rewritten file is an
+absolute ``file://`` URL. MJCF files are used as they are.
+"""
+
+import hashlib
+import os
+import re
+import tempfile
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from pydrake.multibody.parsing import PackageMap
+
+from tjhic_drake.errors import ConfigurationError
+
+#: The version of the rewrite below; part of every cache key.
+REWRITE_VERSION = "2"
+#: Namespaces kept with their prefixes when an SDF file is rewritten.
+ET.register_namespace("drake", "http://drake.mit.edu")
+
+
+def cache_dir() -> Path:
+    """The folder of converted models (module docstring)."""
+    if os.environ.get("TJHIC_DRAKE_CACHE"):
+        return Path(os.environ["TJHIC_DRAKE_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "tjhic_drake"
+
+
+def locate(model: str, package_map: PackageMap, field: str) -> Path:
+    """The file ``model`` names (a ``package://`` URL or a path); ConfigurationError
+    ``field`` if it does not exist, saying how to get it."""
+    if model.startswith("package://"):
+        package = model[len("package://"):].split("/", 1)[0]
+        if not package_map.Contains(package):
+            fix = ('install the "arms" extra: pip install -e ".[arms]"'
+                   if package == "example-robot-data" else
+                   "the known packages are " + ", ".join(sorted(package_map.GetPackageNames())))
+            raise ConfigurationError(field, f"{field} = '{model}': the package '{package}' "
+                                     f"is not installed; {fix}")
+        path = Path(package_map.ResolveUrl(model))
+    elif model.startswith("file://"):
+        path = Path(model[len("file://"):])
+    else:
+        path = Path(model).expanduser().resolve()
+    if not path.is_file():
+        raise ConfigurationError(field, f"{field} = '{model}': no such file ({path}); give "
+                                 "the path of a URDF, SDF or MJCF file")
+    return path
+
+
+def prepared_model(source: Path, package_map: PackageMap, keep_collision: bool,
+                   locked_joints: list, field: str) -> Path:
+    """The file Drake should parse for ``source`` (module docstring): ``source`` itself
+    for MJCF, else its rewritten copy in the cache."""
+    if source.suffix.lower() == ".xml":
+        return source
+    text = source.read_bytes()
+    key = hashlib.sha256(b"\0".join([REWRITE_VERSION.encode(), str(source).encode(),
+                                     b"k" if keep_collision else b"d",
+                                     " ".join(sorted(locked_joints)).encode(),
+                                     text])).hexdigest()
+    target = cache_dir() / "models" / key[:16] / source.name
+    if target.is_file():
+        return target
+    try:
+        root = parse_xml(text)
+    except ET.ParseError as e:
+        raise ConfigurationError(field, f"{field} = '{source}': is not valid XML ({e}); "
+                                 "give a URDF, SDF or MJCF file") from None
+    if root.tag not in ("robot", "sdf"):
+        raise ConfigurationError(field, f"{field} = '{source}': its root element is "
+                                 f"<{root.tag}>, neither a URDF <robot> nor an <sdf>")
+    if not keep_collision:
+        _drop_all(root, "collision")
+    if root.tag == "robot":
+        _drop_world_link(root)
+        _drop_mimics_of(root, set(locked_joints))
+        _drop_all(root, "safety_controller")
+    for element in root.iter():
+        if element.tag in ("mesh", "uri") or element.tag.endswith("}uri"):
+            _point_at_usable_mesh(element, source, package_map, field)
+    _write_whole(target, ET.tostring(root, encoding="unicode"))
+    return target
+
+
+def parse_xml(text: bytes) -> ET.Element:
+    """The root of a model file. Drake's SDF files may use the ``drake:`` prefix without
+    declaring it (Drake's parser allows that; ElementTree does not), so it is declared
+    here when missing."""
+    if b"drake:" in text and b"xmlns:drake" not in text:
+        text = re.sub(rb"<(sdf|robot)(\s|>)", rb'<\1 xmlns:drake="http://drake.mit.edu"\2',
+                      text, count=1)
+    return ET.fromstring(text)
+
+
+def _drop_all(root: ET.Element, tag: str) -> None:
+    for parent in root.iter():
+        for child in [c for c in parent if c.tag == tag]:
+            parent.remove(child)
+
+
+def _drop_mimics_of(robot: ET.Element, locked: set) -> None:
+    """The ``<mimic>`` of every URDF joint that is locked or mimics a locked one."""
+    for joint in robot.iter("joint"):
+        mimic = joint.find("mimic")
+        if mimic is not None and (joint.get("name") in locked
+                                  or mimic.get("joint") in locked):
+            joint.remove(mimic)
+
+
+def _drop_world_link(robot: ET.Element) -> None:
+    """A URDF's ``world`` link and the joints from it (module docstring)."""
+    for child in list(robot):
+        if child.tag == "link" and child.get("name") == "world":
+            robot.remove(child)
+        elif child.tag == "joint":
+            parent = child.find("parent")
+            if parent is not None and parent.get("link") == "world":
+                robot.remove(child)
+
+
+def _point_at_usable_mesh(element: ET.Element, source: Path, package_map: PackageMap,
+                          field: str) -> None:
+    """Rewrites one mesh reference (URDF ``<mesh filename>``, SDF ``<uri>``) as an
+    absolute file:// URL, converted to OBJ if it is an STL."""
+    reference = element.get("filename") if element.tag == "mesh" else (element.text or "")
+    reference = reference.strip()
+    if not reference or reference.startswith("model://"):
+        return
+    if reference.startswith("package://"):
+        try:
+            path = Path(package_map.ResolveUrl(reference))
+        except RuntimeError:
+            raise ConfigurationError(field, f"{field} = '{source}': its mesh '{reference}' "
+                                     "is in a package Drake does not know") from None
+    elif reference.startswith("file://"):
+        path = Path(reference[len("file://"):])
+    else:
+        path = (source.parent / reference).resolve()
+    if not path.is_file():
+        raise ConfigurationError(field, f"{field} = '{source}': its mesh '{reference}' "
+                                 f"does not exist ({path})")
+    if path.suffix.lower() == ".stl":
+        path = _obj_of_stl(path, field)
+    url = f"file://{path}"
+    if element.tag == "mesh":
+        element.set("filename", url)
+    else:
+        element.text = url
+
+
+def _obj_of_stl(stl: Path, field: str) -> Path:
+    """The OBJ conversion of ``stl`` (trimesh), cached by the STL's hash."""
+    data = stl.read_bytes()
+    target = cache_dir() / "meshes" / f"{hashlib.sha256(data).hexdigest()[:16]}.obj"
+    if target.is_file():
+        return target
+    try:
+        import trimesh
+    except ImportError:
+        raise ConfigurationError(field, f"{field}: the model has STL meshes, which need "
+                                 'trimesh to convert: pip install -e ".[arms]"') from None
+    mesh = trimesh.load(str(stl), file_type="stl", force="mesh")
+    _write_whole(target, mesh.export(file_type="obj", include_normals=True))
+    return target
+
+
+def _write_whole(target: Path, text: str) -> None:
+    """``text`` into ``target``, whole or not at all."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.")
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(temporary, target)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def effort_limits_in_file(source: Path) -> dict:
+    """{joint name: effort limit} as the model file gives them (URDF ``<limit effort>``,
+    SDF ``<axis><limit><effort>``); limits that are missing, zero or negative are left
+    out."""
+    try:
+        root = parse_xml(source.read_bytes())
+    except (ET.ParseError, OSError):
+        return {}
+    limits = {}
+    for joint in root.iter("joint"):
+        name = joint.get("name")
+        value = None
+        urdf_limit = joint.find("limit")
+        if urdf_limit is not None:
+            value = urdf_limit.get("effort")
+        sdf_effort = joint.find("axis/limit/effort")
+        if sdf_effort is not None:
+            value = sdf_effort.text
+        try:
+            effort = float(value)
+        except (TypeError, ValueError):
+            continue
+        if name and effort > 0 and effort != float("inf"):
+            limits[name] = effort
+    return limits
