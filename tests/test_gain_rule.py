@@ -55,7 +55,8 @@ def test_rediestro_s_task_damping_is_the_rule_s(arm):
     from tjhic_drake.run.cli import DIAGRAMS_DIR
     from tjhic_drake.run.scenario import load_scenario
 
-    scenario = load_scenario(DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml")
+    scenario = load_scenario(DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml",
+                             "simulation_surface_cleaning")
     contact = load_scenario(DIAGRAMS_DIR / "experiment_force_regulation.scenario.yaml")
     atjcm = scenario.controller.atjcm
     sigma = np.array(atjcm.sigma)

@@ -46,6 +46,31 @@ def make_argument_parser(script: str, description: str,
     return parser
 
 
+def scenario_tool_parser(description: str) -> argparse.ArgumentParser:
+    """The arguments of the tools that read a scenario without running it
+    (scripts/derive_gains.py, scripts/find_start_posture.py): the scenario file, its
+    name, overrides, and --debug."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("scenario_file", type=Path, help="YAML file of named scenarios")
+    parser.add_argument("--scenario_name", default=None,
+                        help="which scenario of the file (needed only when it holds "
+                             "several)")
+    parser.add_argument("--scenario_text", default="{}",
+                        help="YAML overriding fields of the scenario")
+    parser.add_argument("--debug", action="store_true",
+                        help="show Python tracebacks of errors")
+    return parser
+
+
+def floats(text: str) -> list:
+    """An argparse type: comma-separated numbers, e.g. ``1e5,1e5,27000``."""
+    try:
+        return [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not comma-separated numbers, "
+                                         "e.g. 0.5,0,0.15") from None
+
+
 def run_main(main: typing.Callable[[argparse.Namespace], int],
              parser: argparse.ArgumentParser,
              argv: typing.Optional[typing.Sequence[str]] = None) -> typing.NoReturn:

@@ -1,0 +1,88 @@
+"""Finds a start posture for a scenario's arm: the pad facing straight down (its z axis,
+the outward normal of its face, along −z of the world) with the centre of its face at a
+given point, as close as the arm allows to a nominal posture. Prints it as YAML for
+``initial_position``, with σ_min of the augmented Jacobian there, the distance of each
+joint from its limits and the additional tasks' values there (the targets that hold
+them where they start).
+
+    python3 scripts/find_start_posture.py diagrams/simulation_surface_cleaning.scenario.yaml \\
+        --scenario_name panda --point 0.5,0,0.15 [--nominal q1,...,qn] [--yaw_deg Y]
+
+Drake's InverseKinematics (a position and an orientation constraint, a quadratic cost to
+the nominal posture, joint limits), solved by Drake's default solver for it.
+"""
+
+import sys
+
+import numpy as np
+from pydrake.math import RotationMatrix
+from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.solvers import Solve
+
+from tjhic_drake.controller import scenario_arm_model
+from tjhic_drake.controller.fkm import ForwardKinematicsModule
+from tjhic_drake.errors import config_error
+from tjhic_drake.run.cli import floats, run_main, scenario_tool_parser
+from tjhic_drake.run.scenario import load_scenario
+
+
+def make_parser():
+    parser = scenario_tool_parser(__doc__.splitlines()[0])
+    parser.add_argument("--point", type=floats, required=True,
+                        help="m, x,y,z in W of the centre of the pad's face")
+    parser.add_argument("--nominal", type=floats, default=None,
+                        help="rad, the posture to stay close to (default: the scenario's "
+                             "initial_position, else zeros)")
+    parser.add_argument("--yaw_deg", type=float, default=None,
+                        help="the pad's yaw about the world's z (default: free)")
+    return parser
+
+
+def main(args) -> int:
+    scenario = load_scenario(args.scenario_file, args.scenario_name, args.scenario_text)
+    arm = scenario_arm_model(scenario)
+    plant, n = arm.plant, arm.num_joints
+    nominal = np.array(args.nominal or scenario.initial_position or np.zeros(n))
+    if nominal.shape != (n,):
+        raise config_error("--nominal", nominal.tolist(), f"must have {n} entries, one "
+                           "per joint")
+    if len(args.point) != 3:
+        raise config_error("--point", args.point, "must be x,y,z in m")
+    ik = InverseKinematics(plant)
+    E = arm.end_effector_frame
+    point = np.asarray(args.point, dtype=float)
+    ik.AddPositionConstraint(E, [0, 0, 0], plant.world_frame(), point, point)
+    if args.yaw_deg is None:
+        ik.AddAngleBetweenVectorsConstraint(E, [0, 0, 1], plant.world_frame(), [0, 0, -1],
+                                            0.0, 1e-6)
+    else:
+        R_WE = RotationMatrix.MakeZRotation(np.radians(args.yaw_deg)) \
+            @ RotationMatrix.MakeXRotation(np.pi)
+        ik.AddOrientationConstraint(E, RotationMatrix(), plant.world_frame(), R_WE, 1e-6)
+    q = ik.q()
+    ik.prog().AddQuadraticErrorCost(np.eye(n), nominal, q)
+    ik.prog().SetInitialGuess(q, nominal)
+    result = Solve(ik.prog())
+    if not result.is_success():
+        print(f"error: no posture reaches {point.tolist()} with the pad down "
+              f"({result.get_solver_id().name()}: {result.get_solution_result()})",
+              file=sys.stderr)
+        return 1
+    q0 = result.GetSolution(q)
+    fkm = ForwardKinematicsModule(plant, E, scenario.controller.additional_tasks)
+    context = fkm.CreateDefaultContext()
+    fkm.GetInputPort("state").FixValue(context, np.concatenate((q0, np.zeros(n))))
+    sigma = fkm.GetOutputPort("sigma_min").Eval(context)[0]
+    z = fkm.GetOutputPort("z").Eval(context)
+    margin = np.minimum(q0 - plant.GetPositionLowerLimits(),
+                        plant.GetPositionUpperLimits() - q0)
+    print(f"# sigma_min of the augmented Jacobian: {sigma:.4f}")
+    print(f"# distance to the joint limits, rad: {np.round(margin, 3).tolist()}")
+    if z.size:
+        print(f"# the additional tasks there (their targets): {np.round(z, 6).tolist()}")
+    print(f"initial_position: [{', '.join(f'{x:.12f}' for x in q0)}]")
+    return 0
+
+
+if __name__ == "__main__":
+    run_main(main, make_parser())
