@@ -1,6 +1,7 @@
 """The gain rule (controller/gain_rule.py) against MultibodyPlant calls made here."""
 
 import numpy as np
+import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from conftest import six_joint_arm
@@ -67,3 +68,35 @@ def test_rediestro_s_task_damping_is_the_rule_s(arm):
                              0.5 * np.array(atjcm.K_p) * sigma, sigma, zeta, (2,), 1e5,
                              joint_damping=atjcm.K_v)
     np.testing.assert_allclose(atjcm.task_damping, dut.task_damping, atol=0.5)
+
+
+def test_the_cap_and_the_derived_joint_damping():
+    """A target stiffness faster than the loop samples is capped at Λ_ii (0.7 / T)²
+    (less the contact on a force axis), the others kept; ω_i T reported with the
+    contact; K_v, when not given, is 2 · 0.02 · √(K_q,jj M_jj) with K_q = Jᵀ diag(K_t) J
+    (Λ, J and M from the plant here)."""
+    plant, tool = six_joint_arm()
+    arm = ArmModel(plant, plant.CreateDefaultContext(), tool, np.full(6, 100.0))
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, Q)
+    J_V = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, tool,
+                                            np.zeros(3), plant.world_frame(),
+                                            plant.world_frame())
+    J = np.vstack((J_V[3:], J_V[:3]))
+    M = plant.CalcMassMatrix(context)
+    Lambda = np.diag(np.linalg.inv(J @ np.linalg.solve(M, J.T)))
+    T, K_c = 0.001, 2e4
+    ceiling = Lambda * (0.7 / T) ** 2
+    ceiling[2] -= K_c
+    target = np.array([0.5, 0.5, 2.0, 0.5, 0.5, 2.0]) * ceiling  # axes 2, 5 too fast
+    dut = derive_atjcm_gains(arm, Q, [], target, np.full(6, 20.0), 0.2, (2,), K_c,
+                             control_period=T)
+    np.testing.assert_array_equal(dut.capped, [False, False, True, False, False, True])
+    np.testing.assert_allclose(dut.stiffness, np.minimum(target, ceiling), rtol=1e-9)
+    np.testing.assert_allclose(dut.omega_T[[2, 5]], 0.7, rtol=1e-9)
+    np.testing.assert_allclose(0.5 * np.array(dut.atjcm.K_p) * 20.0, dut.stiffness,
+                               rtol=1e-12)
+    K_q = np.diag(J.T @ np.diag(dut.stiffness) @ J)
+    np.testing.assert_allclose(dut.atjcm.K_v, 2 * 0.02 * np.sqrt(K_q * np.diag(M)),
+                               rtol=1e-9)
+    assert dut.sigma_min == pytest.approx(np.linalg.svd(J, compute_uv=False)[-1])
