@@ -41,3 +41,82 @@ experiment_surface_cleaning:
   - {kind: force, name: fig8_force, ylim: [-25, 0], title: "Fig. 8 Force tracking for the surface-cleaning task"}
   - {kind: position_error, name: fig9_position_error, ylim: [-0.02, 0.02], title: "Fig. 9 Position errors during the surface-cleaning task"}
   - {kind: posture, name: fig10_q2, ylim: [-1.0e-3, 1.0e-3], title: "Fig. 10 Joint profile (q2) with posture control"}
+
+# The same experiment on a Franka Emika Panda and a Universal Robots UR5
+# (example-robot-data, the "arms" extra; docs/own_arm.md): the same path and force
+# profile, the pad starting 0.05 m above the point (0.5, 0, 0) of a table under the arm
+# (scripts/find_start_posture.py --point 0.5,0,0.05), gains by the gain rule at that
+# posture (scripts/derive_gains.py, the command in its docstring).
+panda:
+  simulation_duration: 150.0
+  desired_force: -20.0
+  arm:
+    model: panda                # mounted at panda_hand_tcp, fingers locked
+  station:
+    robot_model: panda
+  directives: &table_under_the_arm
+  - add_model:
+      name: table
+      file: package://tjhic_drake/table/table_plane.sdf
+  - add_weld:
+      parent: world
+      child: table::table_top
+      X_PC:
+        translation: [0.5, 0.0, 0.0]
+  initial_position: [0.0, 0.197927580979, 0.0, -2.400922254245, 0.0, 2.598842801722,
+                     0.785]
+  surface:
+    stiffness: 10000.0
+  task: &slide_along_y
+    waypoints:
+    - time: 0.0
+    - time: 20.0
+    - {time: 50.0, offset: [0.0, 0.15, 0.0]}
+    - {time: 110.0, offset: [0.0, -0.15, 0.0]}
+    - {time: 140.0, offset: [0.0, 0.0, 0.0]}
+    force_ramp_time: 1.0
+    selection:
+    - start_time: 0.0
+      S: [1, 1, 0, 1, 1, 1]
+  controller:
+    control_period: 0.001
+    hicm: &table_1_near
+      force_travel_limit: 0.1  # m: X_d is 0.05 m above the table
+    atjcm:                      # the rule: yaw capped at 3.9 kN·m/rad
+      potential: paper
+      K_p: [4000.0, 4000.0, 4000.0, 900.0, 900.0, 129.46, 400.0]
+      sigma: [50.0, 50.0, 50.0, 60.0, 60.0, 60.0, 100.0]
+      K_v: [7.97, 13.2, 10.41, 11.71, 0.71, 2.14, 0.22]
+      task_damping: [270.16, 221.63, 1590.4, 25.64, 33.76, 1.66, 10.67]
+    # Joint 3 held where it starts: the elbow's swivel (diagrams/
+    # simulation_surface_cleaning.scenario.yaml [panda] says why).
+    additional_tasks:
+    - !PostureTask {joint: 3, target: 0.0}
+  figures: &arm_figures
+  - {kind: force, name: force, ylim: [-25, 0], title: "Force tracking while sliding"}
+  - {kind: position_error, name: position_error, ylim: [-0.02, 0.02], title: "Position errors while sliding"}
+
+ur5:
+  simulation_duration: 150.0
+  desired_force: -20.0
+  arm:
+    model: ur5                  # mounted at tool0, the ISO flange
+  station:
+    robot_model: ur5
+  directives: *table_under_the_arm
+  initial_position: [-0.220072107092, -1.278334340768, 2.087261453879, -2.379713968424,
+                     -1.570796352546, 0.0]
+  surface:
+    stiffness: 10000.0
+  task: *slide_along_y
+  controller:
+    control_period: 0.001
+    hicm: *table_1_near
+    atjcm:                      # the rule: yaw capped at 9.0 kN·m/rad
+      potential: paper
+      K_p: [4000.0, 4000.0, 4000.0, 900.0, 900.0, 300.18]
+      sigma: [50.0, 50.0, 50.0, 60.0, 60.0, 60.0]
+      K_v: [8.21, 12.87, 9.56, 3.49, 3.51, 0.51]
+      task_damping: [266.61, 209.54, 1499.04, 29.93, 30.98, 3.86]
+    additional_tasks: []
+  figures: *arm_figures

@@ -52,3 +52,93 @@ simulation_surface_cleaning:
   - {kind: force, name: fig2_force, ylim: [-25, 0], title: "Fig. 2 Force trajectories with posture control as the additional task"}
   - {kind: position_error, name: fig3_position_error, ylim: [-2.0e-4, 2.0e-4], title: "Fig. 3 Position errors (X and Y directions) with posture control"}
   - {kind: posture, name: fig4_q2, ylim: [-1.0e-3, 1.0e-3], title: "Fig. 4 Joint angle (q2) profile with posture control"}
+
+# The same task on a Franka Emika Panda (example-robot-data's panda.urdf: the "arms"
+# extra, pip install -e ".[arms]"); docs/own_arm.md. The arm stands on the table's
+# plane; the pad, mounted at the hand's tool centre point, starts 0.15 m above the point
+# (0.5, 0, 0) (scripts/find_start_posture.py --point 0.5,0,0.15); 30 s.
+panda:
+  simulation_duration: 30.0
+  desired_force: -20.0
+  arm:
+    model: panda                # mounted at panda_hand_tcp, fingers locked
+  station:
+    robot_model: panda
+  directives: &table_under_the_arm
+  - add_model:
+      name: table
+      file: package://tjhic_drake/table/table_plane.sdf
+  - add_weld:
+      parent: world
+      child: table::table_top
+      X_PC:
+        translation: [0.5, 0.0, 0.0]
+  initial_position: [0.0, -0.008946830895, 0.0, -2.353458794663, 0.0, 2.344501931300,
+                     0.785]
+  surface:
+    stiffness: 10000.0
+  task: &hold_and_press
+    waypoints:
+    - time: 0.0
+    force_ramp_time: 1.0
+    selection:
+    - start_time: 0.0
+      S: [1, 1, 0, 1, 1, 1]
+  controller:
+    control_period: 0.001
+    hicm: &table_1
+      M_position: [477, 477, 477, 477, 477, 477]
+      B_position: [1100, 1100, 1100, 1100, 1100, 1100]
+      K_position: [1100, 1100, 1100, 1100, 1100, 1100]
+      M_force: [5, 5, 5, 5, 5, 5]
+      B_force: [450, 450, 450, 450, 450, 450]
+      force_travel_limit: 0.2   # m: X_d is 0.15 m above the table
+    # The gain rule at the start posture (tjhic_drake/controller/gain_rule.py; the
+    # command in scripts/derive_gains.py's docstring): REDIESTRO's small-error stiffness
+    # (100 kN/m, 27 kN·m/rad, 20 kN·m/rad) and σ, capped at ω T = 0.7 where the Panda
+    # is light (the pad's yaw: 3.9 kN·m/rad; the posture task: 18.4 kN·m/rad); ζ 0.5 on
+    # the force axis up to 100 kN/m, 0.15 elsewhere; joint damping ζ_q = 0.02.
+    atjcm:
+      potential: paper
+      K_p: [4000.0, 4000.0, 4000.0, 900.0, 900.0, 129.46, 367.29]
+      sigma: [50.0, 50.0, 50.0, 60.0, 60.0, 60.0, 100.0]
+      K_v: [7.67, 12.73, 9.67, 11.4, 0.97, 2.14, 0.22]
+      task_damping: [293.4, 213.36, 1378.69, 26.07, 38.02, 1.66, 7.87]
+    # The additional task: joint 3, the upper arm's rotation, held where it starts.
+    # On the Panda it is the elbow's swivel about the shoulder-wrist line (the arm's
+    # self-motion at this posture), so holding it keeps the elbow up, over the base,
+    # with the augmented Jacobian well conditioned (σ_min 0.20 at the start).
+    additional_tasks:
+    - !PostureTask {joint: 3, target: 0.0}
+  figures: &arm_figures
+  - {kind: force, name: force, ylim: [-25, 0], title: "Force"}
+  - {kind: position_error, name: position_error, ylim: [-5.0e-4, 5.0e-4], title: "Position errors (X and Y directions)"}
+
+# The same task on a Universal Robots UR5 (example-robot-data's ur5_robot.urdf): six
+# joints, so no additional task (r = 0: the augmented Jacobian is J_e).
+ur5:
+  simulation_duration: 30.0
+  desired_force: -20.0
+  arm:
+    model: ur5                  # mounted at tool0, the ISO flange
+  station:
+    robot_model: ur5
+  directives: *table_under_the_arm
+  initial_position: [-0.220071567032, -1.441351297336, 1.971371436162, -2.100805403330,
+                     -1.570797976154, 0.0]
+  surface:
+    stiffness: 10000.0
+  task: *hold_and_press
+  controller:
+    control_period: 0.001
+    hicm: *table_1
+    # The gain rule as for the Panda (--stiffness 1e5,1e5,1e5,27000,27000,27000 --sigma
+    # 50,50,50,60,60,60): the pad's yaw capped at 9.0 kN·m/rad.
+    atjcm:
+      potential: paper
+      K_p: [4000.0, 4000.0, 4000.0, 900.0, 900.0, 300.18]
+      sigma: [50.0, 50.0, 50.0, 60.0, 60.0, 60.0]
+      K_v: [7.95, 13.35, 9.44, 3.49, 3.51, 0.51]
+      task_damping: [288.88, 202.8, 1213.24, 29.67, 32.57, 3.86]
+    additional_tasks: []
+  figures: *arm_figures
