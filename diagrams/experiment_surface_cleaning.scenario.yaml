@@ -92,6 +92,8 @@ panda:
     # simulation_surface_cleaning.scenario.yaml [panda] says why).
     additional_tasks:
     - !PostureTask {joint: 3, target: 0.0}
+  visualization: &light_recording
+    publish_period: 0.0625      # 16 frames/s: the Panda's meshes are heavy (28.5 MB at 32)
   figures: &arm_figures
   - {kind: force, name: force, ylim: [-25, 0], title: "Force tracking while sliding"}
   - {kind: position_error, name: position_error, ylim: [-0.02, 0.02], title: "Position errors while sliding"}
@@ -109,6 +111,7 @@ ur5:
   surface:
     stiffness: 10000.0
   task: *slide_along_y
+  visualization: *light_recording
   controller:
     control_period: 0.001
     hicm: *table_1_near

@@ -1,9 +1,11 @@
-"""Regenerates docs/reproduction.md: the paper's three runs, ours beside them.
+"""Regenerates docs/reproduction.md: the paper's three runs, ours beside them, and the
+paper's surface-cleaning task on the Panda and the UR5 (docs/own_arm.md).
 
-X (simulation 150 s, experiment 1 80 s,
-experiment 2 150 s; a few minutes), copies their figures to docs/reproduction/, and
-writes the report from their metrics.json against the targets. With ``--reuse`` it
-takes the runs already in out/<script>/ instead of running them again.
+Runs the paper's three scenarios (simulation 150 s, experiment 1 80 s, experiment 2
+150 s) and the arms' four (30 s and 150 s each on the Panda and the UR5), a quarter of an
+hour in all, copies their figures to docs/reproduction/, and writes the report from their
+metrics.json against the targets. With ``--reuse`` it takes the runs already in
+out/<script>/ (out/<script>_<arm>/) instead of running them again.
 
     python3 scripts/make_reproduction_report.py [--reuse]
 """
@@ -69,6 +71,29 @@ RUNS = {
         "figures": {"fig8_force": "Fig. 8", "fig9_position_error": "Fig. 9",
                     "fig10_q2": "Fig. 10"},
     },
+}
+
+# The surface-cleaning task on the other shipped arms: (script, scenario name) →
+# targets (issue "bring your own arm"), with the figures to show.
+ARM_RUNS = {
+    (script, arm): {
+        "title": f"{arm_title}: {what}",
+        "targets": targets,
+        "figures": {"force": "force", "position_error": "x, y position errors"},
+    }
+    for arm, arm_title in (("panda", "Franka Panda (7 joints, q3 held)"),
+                           ("ur5", "UR5 (6 joints, r = 0)"))
+    for script, what, targets in (
+        ("simulation_surface_cleaning", "the simulation's task, 30 s", [
+            ("force_error_steady_max_N", "<=", 0.05, "steady-state force error"),
+            ("position_error_max_m", "<=", 5e-4, "x, y position error"),
+            ("torque_saturated_fraction", "<=", 0.0, "saturated fraction of the ticks"),
+        ]),
+        ("experiment_surface_cleaning", "the sliding experiment, 150 s", [
+            ("force_error_moving_rms_N", "<=", 0.5, "force error while sliding (RMS)"),
+            ("position_error_max_m", "<=", 0.02, "position error"),
+            ("torque_saturated_fraction", "<=", 0.0, "saturated fraction of the ticks"),
+        ]))
 }
 
 # Variations run (shortened) to measure the causes the notes name: name →
@@ -139,14 +164,9 @@ NOTES = {
 
 # Why the metrics moved since the previous report (written by hand with each change).
 CHANGE_CAUSES = """\
-Since the previous report: the default discrete contact approximation changed from
-SAP to `similar` (with SAP the normal force chatters while sliding on stiff surfaces;
-docs/robustness.md), which also smooths the force in steady state; the steady-state
-window of the force metrics now starts at least 1 s after settling; the speed-ups of
-the modules left every control law as it was, but the CTGM's samples are now aligned
-with the plant's step (before, the HICM used the desired values of one tick earlier),
-and the table's contact is a plane instead of a box (same force law). No target that
-was met is now missed."""
+Since the previous report: the sections of the Panda and the UR5 were added (the arm
+is now a scenario field, docs/own_arm.md). REDIESTRO's three runs were run again and
+no metric moved by more than 1 % but their wall times (the machine's load)."""
 
 
 def changes_section(changes) -> str:
@@ -197,16 +217,21 @@ def bound_text(comparison, bound) -> str:
         f"{comparison} {bound:g}"
 
 
-def section(name: str, spec: dict, metrics: dict, ablations: dict) -> str:
-    lines = [f"## {spec['title']}", "", f"`python3 diagrams/{name}.py`", "",
-             f"**The paper:** {spec['paper']}", "",
-             "| target | bound | ours | met |", "|---|---|---|---|"]
+def target_rows(spec: dict, metrics: dict) -> list:
+    lines = ["| target | bound | ours | met |", "|---|---|---|---|"]
     for metric, comparison, bound, meaning in spec["targets"]:
         ok = check(metrics.get(metric), comparison, bound)
         lines.append(f"| {meaning} (`{metric}`) | {bound_text(comparison, bound)} | "
                      f"{fmt(metrics.get(metric))} | {'yes' if ok else '**no**'} |")
+    return lines
+
+
+def section(name: str, spec: dict, metrics: dict, ablations: dict) -> str:
+    lines = [f"## {spec['title']}", "", f"`python3 diagrams/{name}.py`", "",
+             f"**The paper:** {spec['paper']}", "", *target_rows(spec, metrics)]
     lines += ["", "All metrics of the run:", "", "| metric | value |", "|---|---|"]
-    lines += [f"| {key} | {fmt(value)} |" for key, value in metrics.items()]
+    lines += [f"| {key} | {fmt(value)} |" for key, value in metrics.items()
+              if not isinstance(value, (list, dict))]      # not the lists of files
     lines.append("")
     for figure, caption in spec["figures"].items():
         lines += [f"**{caption}** (ours):", "",
@@ -214,6 +239,38 @@ def section(name: str, spec: dict, metrics: dict, ablations: dict) -> str:
     lines += ["**Differences and their causes:**", "",
               NOTES[name].format(run=metrics, **ablations)]
     return "\n".join(lines)
+
+
+def arm_section(script: str, arm: str, spec: dict, metrics: dict) -> str:
+    """A section of the task on another arm: its targets, its metrics, its figures."""
+    lines = [f"## {spec['title']}", "",
+             f"`python3 diagrams/{script}.py --scenario_name {arm}`", "",
+             *target_rows(spec, metrics), "",
+             "| metric | value |", "|---|---|"]
+    lines += [f"| {key} | {fmt(metrics.get(key))} | " for key in (
+        "status", "contact_time_s", "force_settle_time_s", "force_error_steady_max_N",
+        "force_error_moving_rms_N", "position_error_max_m", "orientation_error_max_rad",
+        "posture_error_max_rad", "sigma_min_min", "torque_saturated_fraction",
+        "realtime_factor")]
+    lines.append("")
+    for figure, caption in spec["figures"].items():
+        lines += [f"![{arm} {caption}](reproduction/{arm}_{script}_{figure}.png)", ""]
+    return "\n".join(lines)
+
+
+def run_or_reuse(script: str, name: str, out: Path, reuse: bool) -> dict:
+    """The metrics of scenario ``name`` of ``script``'s file, run into ``out`` (unless
+    ``reuse`` and a run is there), its figures redrawn from its log with the scenario
+    file's specs (so --reuse picks up changes to the figures without simulating)."""
+    if not (reuse and (out / "metrics.json").exists()):
+        print(f"running {script} [{name}] ...", flush=True)
+        scenario = load_scenario(DIAGRAMS_DIR / f"{script}.scenario.yaml", name)
+        out.mkdir(parents=True, exist_ok=True)
+        execute_run(scenario, out, progress=True, stream=sys.stdout)
+    shown = load_scenario(DIAGRAMS_DIR / f"{script}.scenario.yaml", name)
+    log, _ = load_log(out / "log.npz")
+    write_figures(log, shown.figures, RotationMatrix(), shown.task.force_direction, out)
+    return json.loads((out / "metrics.json").read_text())
 
 
 def main() -> int:
@@ -237,20 +294,10 @@ def main() -> int:
     sections, summary, changes = [], [], []
     for name, spec in RUNS.items():
         out = ROOT / "out" / name
-        if not (args.reuse and (out / "metrics.json").exists()):
-            print(f"running {name} ...", flush=True)
-            scenario = load_scenario(DIAGRAMS_DIR / f"{name}.scenario.yaml", name)
-            out.mkdir(parents=True, exist_ok=True)
-            execute_run(scenario, out, progress=True, stream=sys.stdout)
-        metrics = json.loads((out / "metrics.json").read_text())
+        metrics = run_or_reuse(name, name, out, args.reuse)
         previous_file = FIGURES / f"metrics_{name}.json"
         if previous_file.exists():
             changes.append((spec["title"], json.loads(previous_file.read_text()), metrics))
-        # Redraw from the run's log with the scenario file's figure specs (so --reuse
-        # picks up changes to the figures without simulating again).
-        shown = load_scenario(DIAGRAMS_DIR / f"{name}.scenario.yaml", name)
-        log, _ = load_log(out / "log.npz")
-        write_figures(log, shown.figures, RotationMatrix(), shown.task.force_direction, out)
         for figure in spec["figures"]:
             shutil.copy(out / "figures" / f"{figure}.png", FIGURES / f"{figure}.png")
         (FIGURES / f"metrics_{name}.json").write_text(json.dumps(metrics, indent=2) + "\n")
@@ -258,11 +305,22 @@ def main() -> int:
         summary.append(f"| {spec['title']} | {met} of {len(spec['targets'])} | "
                        f"{fmt(metrics['realtime_factor'])} |")
         sections.append(section(name, spec, metrics, ablations))
+    for (script, arm), spec in ARM_RUNS.items():
+        out = ROOT / "out" / f"{script}_{arm}"
+        metrics = run_or_reuse(script, arm, out, args.reuse)
+        for figure in spec["figures"]:
+            shutil.copy(out / "figures" / f"{figure}.png",
+                        FIGURES / f"{arm}_{script}_{figure}.png")
+        met = sum(check(metrics.get(m), c, b) for m, c, b, _ in spec["targets"])
+        summary.append(f"| {spec['title']} | {met} of {len(spec['targets'])} | "
+                       f"{fmt(metrics['realtime_factor'])} |")
+        sections.append(arm_section(script, arm, spec, metrics))
     text = "\n".join([
         "# Reproducing Shah and Patel (CCA 2005)",
         "",
-        "Generated by `python3 scripts/make_reproduction_report.py` from the three runs'",
-        "`metrics.json`; figures are from the same runs. Metric definitions:",
+        "Generated by `python3 scripts/make_reproduction_report.py` from the runs'",
+        "`metrics.json` (the paper's three on REDIESTRO, then the task on the Panda and",
+        "the UR5: docs/own_arm.md); figures are from the same runs. Metric definitions:",
         "`tjhic_drake/run/metrics.py`. Force metrics use the true contact force",
         "(Drake's ContactResults); the sensor's reading is in `sensor_force_error_*`.",
         "",
