@@ -144,7 +144,8 @@ def test_script_bad_input():
         [str(ROOT)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
     for extra, words in ((["--at", "-1"], ["t_equilibrium", "-1"]),
                          (["--figure", "/tmp/x.png"], ["--figure", "needs --sweep"])):
-        result = subprocess.run([sys.executable, script, scenario, *extra],
+        result = subprocess.run([sys.executable, script, scenario, "--scenario_name",
+                                 MAIN, *extra],
                                 capture_output=True, text=True, timeout=120, env=env)
         assert result.returncode == 2, result.stderr
         first = result.stderr.splitlines()[0]

@@ -145,9 +145,10 @@ def test_a_file_of_several_scenarios_needs_a_name_and_lists_them(capsys, tmp_pat
     assert_one_line(code, err, "'third'", "first", "second")
     # a single scenario needs no name
     single = tmp_path / "one.yaml"
-    single.write_text(MAIN_FILE.read_text())
+    one = MAIN_FILE.with_name("experiment_force_regulation.scenario.yaml")
+    single.write_text(one.read_text())
     assert load_scenario(single).simulation_duration == \
-        load_scenario(MAIN_FILE, MAIN).simulation_duration
+        load_scenario(one, "experiment_force_regulation").simulation_duration
 
 
 def test_physical_limits_are_refused_at_load(capsys, tmp_path):
