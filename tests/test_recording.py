@@ -60,3 +60,25 @@ def test_recording_plays_the_run_in_a_browser(recording):
     # The arm really moves in the recording (it descended about 5 cm to the table).
     motion = report["animation_motion"]["/drake/visualizer/eraser_pad/pad"]
     assert 0.02 < motion["translation_m"] < 0.10, motion
+
+
+@pytest.mark.parametrize("arm", ["panda", "ur5"])
+def test_another_arm_s_recording_shows_its_visual_meshes(arm, tmp_path):
+    """The shipped Panda's and UR5's recordings (1 s, the pad still in the air) load
+    in the browser with every link of the published model drawn from its visual mesh
+    (.dae), none missing, no console error."""
+    scenario = load_scenario(DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml",
+                             arm, "{simulation_duration: 1.0}")
+    metrics = execute_run(scenario, tmp_path, progress=False, stream=io.StringIO())
+    assert metrics["status"] == "completed"
+    plant = make_station(scenario).GetSubsystemByName("plant")
+    robot = plant.GetModelInstanceByName(arm)
+    links = [plant.get_body(b).name() for b in plant.GetBodyIndices(robot)
+             if plant.GetVisualGeometriesForBody(plant.get_body(b))]
+    assert len(links) >= 7
+    expected = [f"/drake/visualizer/{arm}/{link}" for link in links]
+    report = inspect_meshcat_recording(tmp_path / "recording.html", expected, timeout_s=90)
+    assert report["scene_loaded"], report
+    assert report["console_errors"] == [], report["console_errors"]
+    missing = [path for path, found in report["found_paths"].items() if not found]
+    assert missing == [], missing

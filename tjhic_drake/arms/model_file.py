@@ -28,13 +28,13 @@ absolute ``file://`` URL. MJCF files are used as they are.
 import hashlib
 import os
 import re
-import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from pydrake.multibody.parsing import PackageMap
 
 from tjhic_drake.errors import ConfigurationError
+from tjhic_drake.run.output_folder import write_atomically
 
 #: The version of the rewrite below; part of every cache key.
 REWRITE_VERSION = "2"
@@ -103,7 +103,9 @@ def prepared_model(source: Path, package_map: PackageMap, keep_collision: bool,
     for element in root.iter():
         if element.tag in ("mesh", "uri") or element.tag.endswith("}uri"):
             _point_at_usable_mesh(element, source, package_map, field)
-    _write_whole(target, ET.tostring(root, encoding="unicode"))
+    target.parent.mkdir(parents=True, exist_ok=True)
+    text = ET.tostring(root, encoding="unicode")
+    write_atomically(target, lambda f: f.write_text(text, encoding="utf-8"))
     return target
 
 
@@ -185,21 +187,10 @@ def _obj_of_stl(stl: Path, field: str) -> Path:
         raise ConfigurationError(field, f"{field}: the model has STL meshes, which need "
                                  'trimesh to convert: pip install -e ".[arms]"') from None
     mesh = trimesh.load(str(stl), file_type="stl", force="mesh")
-    _write_whole(target, mesh.export(file_type="obj", include_normals=True))
-    return target
-
-
-def _write_whole(target: Path, text: str) -> None:
-    """``text`` into ``target``, whole or not at all."""
     target.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(temporary, target)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    obj = mesh.export(file_type="obj", include_normals=True)
+    write_atomically(target, lambda f: f.write_text(obj, encoding="utf-8"))
+    return target
 
 
 def effort_limits_in_file(source: Path) -> dict:
