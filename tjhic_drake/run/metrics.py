@@ -24,6 +24,13 @@ Definitions (all errors in the paper's convention):
 * ``orientation_error_max_rad`` — max over the run and the three components, in C, of
   the equivalent angle-axis error e_o(R_d, R).
 * ``posture_error_max_rad`` — max |z − z_d| of the additional tasks.
+* ``force_settle_after_contact_s`` — force_settle_time_s − contact_time_s.
+* ``force_error_static_max_N`` — max |f − F_d| from 1 s after settling until the desired
+  pose starts to move (or the end): the held force before any sliding (the steady
+  window above runs on into a slide). None if it never settled or that window is empty.
+* ``end_effector_z_min_m`` — the lowest height of E in W over the run;
+  ``lateral_travel_max_m`` — the farthest E went from its start in W's x-y plane (the
+  robustness campaign's edge case: does the pad stay near the table once it slides off).
 
 The force metrics use the true contact force, not the sensor, so a noisy or biased
 sensor is judged by what the arm really did to the surface; ``sensor_force_error_*``
@@ -88,7 +95,9 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
             "force_error_steady_rms_N", "force_error_moving_rms_N",
             "sensor_force_error_steady_max_N", "sensor_force_error_steady_rms_N",
             "position_error_max_m", "tracking_error_max_m", "orientation_error_max_rad",
-            "posture_error_max_rad", "sigma_min_min", "torque_saturated_fraction")
+            "posture_error_max_rad", "sigma_min_min", "torque_saturated_fraction",
+            "force_settle_after_contact_s", "force_error_static_max_N",
+            "end_effector_z_min_m", "lateral_travel_max_m")
     metrics.update({key: None for key in keys})
     if t.size == 0:
         return metrics
@@ -121,6 +130,13 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
                 metrics["sensor_force_error_steady_max_N"] = float(np.max(np.abs(sensor)))
                 metrics["sensor_force_error_steady_rms_N"] = float(
                     np.sqrt(np.mean(sensor**2)))
+                metrics["force_settle_after_contact_s"] = t_settle - t_contact
+                moves = np.flatnonzero(np.linalg.norm(log["Xdot_d"][:, :3], axis=1) > 1e-6)
+                end = t[moves[0]] if moves.size else t[-1] + 1.0
+                static = (t >= t_settle + 1.0) & (t < end)
+                if static.any():
+                    metrics["force_error_static_max_N"] = float(
+                        np.max(np.abs((f - F_d)[static])))
         moving = touching & (np.linalg.norm(log["Xdot_d"][:, :3], axis=1) > 1e-6)
         if moving.any():
             metrics["force_error_moving_rms_N"] = float(
@@ -135,6 +151,10 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
     if log["z"].shape[1]:
         metrics["posture_error_max_rad"] = float(np.max(np.abs(log["z"] - log["z_d"])))
     metrics["sigma_min_min"] = float(np.min(log["sigma_min"]))
+    p = log["X"][:, :3]
+    metrics["end_effector_z_min_m"] = float(np.min(p[:, 2]))
+    metrics["lateral_travel_max_m"] = float(np.max(np.linalg.norm(p[:, :2] - p[0, :2],
+                                                                  axis=1)))
     saturated = np.any(np.abs(log["tau_command"] - log["tau_applied"]) > 1e-9, axis=1)
     metrics["torque_saturated_fraction"] = float(np.mean(saturated))
     return metrics

@@ -1,0 +1,99 @@
+"""Runs a study: every point of a study file, on all local cores or a Dask cluster.
+
+    python3 scripts/study.py STUDY.yaml --out DIR [--workers N] [--scheduler ADDRESS]
+        [--retry_failed] [--quiet]
+    python3 scripts/study.py --summary DIR [--worst N]
+
+Each point runs in DIR/runs/<point id>/ with the usual outputs (the recording only if the
+study asks for it); DIR/results.csv and DIR/results.parquet get its row as it finishes;
+DIR/figures/ the metrics the study names over its swept fields; DIR/study.json the
+runner's own figures (parallel efficiency, overhead per point, memory). Running the same
+command again runs only the points with no row; Ctrl-C stops it, keeping every finished
+row. By default a Dask LocalCluster of one worker process per core; --scheduler
+tcp://host:8786 uses an existing cluster (docs/studies.md: on Slurm with dask-jobqueue).
+
+A bad study file is one line naming the field, exit 2, before anything runs. Exit 0 when
+every point completed (and passed, if the study has criteria), 1 otherwise, 130 if
+stopped.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+from tjhic_drake.errors import ConfigurationError
+from tjhic_drake.run.cli import run_main
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("study_file", type=Path, nargs="?", help="the study's YAML file")
+    parser.add_argument("--out", type=Path, help="the study's folder")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="local worker processes (default: one per core)")
+    parser.add_argument("--scheduler", default=None,
+                        help="address of an existing Dask scheduler, e.g. tcp://host:8786")
+    parser.add_argument("--retry_failed", action="store_true",
+                        help="run again the points whose row is 'failed'")
+    parser.add_argument("--summary", type=Path, default=None, metavar="DIR",
+                        help="print the table's counts and worst points, run nothing")
+    parser.add_argument("--worst", type=int, default=3,
+                        help="with --summary: how many worst points per metric")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--debug", action="store_true",
+                        help="show Python tracebacks of errors")
+    return parser
+
+
+def main(args) -> int:
+    from tjhic_drake.studies.summary import print_summary
+
+    if args.summary is not None:
+        return print_summary(args.summary, args.worst)
+    if args.study_file is None or args.out is None:
+        raise ConfigurationError("study_file", "study_file and --out: give both (or "
+                                 "--summary DIR)")
+    if args.workers is not None and args.workers < 1:
+        raise ConfigurationError("--workers", f"--workers = {args.workers}: must be >= 1")
+    from distributed import Client
+
+    from tjhic_drake.studies.figures import draw_study_figures
+    from tjhic_drake.studies.results_table import ResultsTable
+    from tjhic_drake.studies.runner import make_local_cluster, run_study
+    from tjhic_drake.studies.study_config import load_study
+
+    study = load_study(args.study_file)           # every point checked before any runs
+    print(f"{args.study_file}: {len(study.points)} points; writing to {args.out}/",
+          flush=True)
+    cluster = None
+    try:
+        if args.scheduler:
+            client = Client(args.scheduler, timeout="20s")
+        else:
+            cluster = make_local_cluster(args.workers)
+            client = Client(cluster)
+        outcome = run_study(study, args.out, client, progress=not args.quiet,
+                            retry_failed=args.retry_failed)
+    finally:
+        if cluster is not None:
+            client.close()
+            cluster.close()
+    table = ResultsTable(args.out)
+    figures = draw_study_figures(table.frame(), study.swept, study.metrics, args.out)
+    stats = outcome.stats
+    print(f"ran {outcome.ran}, skipped {outcome.skipped} already finished"
+          + (", stopped before the end (run the same command to resume)"
+             if outcome.stopped else ""))
+    if stats["parallel_efficiency"] is not None:
+        print(f"study wall {stats['study_wall_s']:.1f} s for {stats['sum_point_wall_s']:.1f} s "
+              f"of points on {stats['workers']} workers: parallel efficiency "
+              f"{stats['parallel_efficiency']:.2f}; overhead per point (median) "
+              f"{stats['overhead_per_point_median_s']:.3f} s")
+    if figures:
+        print(f"figures: {', '.join(str(f) for f in figures)}")
+    code = print_summary(args.out, worst=0)
+    return 130 if outcome.stopped else code
+
+
+if __name__ == "__main__":
+    run_main(main, make_parser())

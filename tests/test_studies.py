@@ -1,0 +1,237 @@
+"""The study runner (tjhic_drake/studies, scripts/study.py): a study file expanded into
+points, run on a Dask LocalCluster of 2 processes, its table against each run's own
+metrics.json, resumed after a stop, a point that kills its worker, a bad field."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from distributed import Client
+
+from tjhic_drake.errors import ConfigurationError
+from tjhic_drake.run.scenario import load_scenario
+from tjhic_drake.studies.results_table import ResultsTable
+from tjhic_drake.studies.runner import make_local_cluster, run_study
+from tjhic_drake.studies.study_config import load_study, passes
+
+ROOT = Path(__file__).resolve().parents[1]
+STUDY_SCRIPT = ROOT / "scripts" / "study.py"
+# The main scenario, its pad 5 cm above the table (contact near 1.4 s), 2.5 s.
+BASE = f"""\
+base:
+  scenario_file: {ROOT / "diagrams" / "simulation_surface_cleaning.scenario.yaml"}
+  scenario_name: simulation_surface_cleaning
+  overrides:
+    initial_position: [0.031236702609, 0.0, -0.032745219817, -0.037371016528,
+                       -0.122912115915, 0.136337851652, 0.015794759354]
+    simulation_duration: 2.5
+    task: {{force_ramp_time: 1.0}}
+    controller: {{hicm: {{force_travel_limit: 0.1}}}}
+"""
+FOUR = BASE + """\
+grid:
+  desired_force: [-10.0, -20.0]
+  surface.stiffness: [5000.0, 20000.0]
+metrics: [contact_time_s, force_error_moving_rms_N]
+pass_if:
+  status: completed
+  contact_time_s: {max: 2.0}
+"""
+
+
+def study_file(tmp_path, text, name="study.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_a_grid_is_the_product_of_its_fields(tmp_path):
+    """Four points, each the base with its two values set, ids distinct and the same
+    when the file is read again; a scale multiplies the base's list; random samples
+    repeat with their seed and stay within their bounds."""
+    study = load_study(study_file(tmp_path, FOUR))
+    assert len(study.points) == 4 and study.swept == ["desired_force", "surface.stiffness"]
+    seen = set()
+    for point in study.points:
+        scenario = load_scenario(scenario_text=point.scenario_yaml)
+        assert scenario.desired_force == point.fields["desired_force"]
+        assert scenario.surface.stiffness == point.fields["surface.stiffness"]
+        assert scenario.simulation_duration == 2.5 and not scenario.visualization.enabled
+        seen.add((point.fields["desired_force"], point.fields["surface.stiffness"]))
+    assert seen == {(-10.0, 5000.0), (-10.0, 20000.0), (-20.0, 5000.0), (-20.0, 20000.0)}
+    assert len({p.id for p in study.points}) == 4
+    assert [p.id for p in load_study(study_file(tmp_path, FOUR, "again.yaml")).points] \
+        == [p.id for p in study.points]
+    base_K_p = load_scenario(scenario_text=study.points[0].scenario_yaml).controller.atjcm.K_p
+    scaled = load_study(study_file(tmp_path, BASE + (
+        "grid:\n  controller.atjcm.K_p: {scale: [0.5, 2.0]}\n"), "scaled.yaml"))
+    for point in scaled.points:
+        K_p = load_scenario(scenario_text=point.scenario_yaml).controller.atjcm.K_p
+        np.testing.assert_allclose(K_p, np.array(base_K_p) *
+                                   point.fields["controller.atjcm.K_p.scale"])
+    random = BASE + ("random: {samples: 5, seed: %d, fields: {surface.stiffness: "
+                     "{log_uniform: [1000.0, 100000.0]}, desired_force: {uniform: "
+                     "[-40.0, -5.0]}}}\n")
+    a, b, c = (load_study(study_file(tmp_path, random % seed, f"r{i}.yaml"))
+               for i, seed in enumerate((7, 7, 8)))
+    values = [p.fields for p in a.points]
+    assert values == [p.fields for p in b.points] != [p.fields for p in c.points]
+    assert all(1000 <= v["surface.stiffness"] <= 1e5 and -40 <= v["desired_force"] <= -5
+               for v in values)
+
+
+@pytest.mark.parametrize("text,words", [
+    (BASE + "grid: {surface.stifness: [1.0]}\n",
+     ["grid.surface.stifness", "'stifness' is not a field of surface", "stiffness"]),
+    (BASE + "grids: {desired_force: [-10.0]}\n", ["grids", "not a study field"]),
+    (BASE + "grid: {desired_force: [5.0]}\n", ["desired_force", "must be negative"]),
+    (BASE + "random: {samples: 2, fields: {desired_force: {gauss: [0, 1]}}}\n",
+     ["random.fields.desired_force", "uniform"]),
+    (BASE + "grid: {visualization.enabled: {scale: [2.0]}}\n",
+     ["grid.visualization.enabled.scale", "number"]),
+    (BASE + "points: [{name: a, pass_if: strict}]\n", ["points[0].pass_if", "strict"]),
+    ("grid: {desired_force: [-10.0]}\n", ["base", "scenario_file"]),
+])
+def test_a_bad_study_is_one_line_naming_the_field(tmp_path, text, words):
+    with pytest.raises(ConfigurationError) as error:
+        load_study(study_file(tmp_path, text))
+    message = str(error.value)
+    assert "\n" not in message
+    for word in words:
+        assert word in message, (word, message)
+
+
+def test_the_script_refuses_a_bad_field_before_anything_runs(tmp_path):
+    path = study_file(tmp_path, BASE + "grid: {surface.stifness: [1.0]}\n")
+    done = subprocess.run([sys.executable, str(STUDY_SCRIPT), str(path), "--out",
+                           str(tmp_path / "out")], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: grid.surface.stifness")
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = make_local_cluster(2)
+    with Client(cluster) as client:
+        yield client
+    cluster.close()
+
+
+def test_four_points_on_two_processes(tmp_path, client):
+    """Every point has its folder and its row; the row's metrics are its metrics.json's,
+    its verdict the criteria's on them; the figures are drawn; the runner's figures
+    are in study.json."""
+    from tjhic_drake.studies.figures import draw_study_figures
+
+    study = load_study(study_file(tmp_path, FOUR))
+    outcome = run_study(study, tmp_path / "out", client, progress=False)
+    assert (outcome.ran, outcome.skipped, outcome.stopped) == (4, 0, False)
+    frame = pd.read_parquet(tmp_path / "out" / "results.parquet")
+    assert len(frame) == 4 and set(frame["id"]) == {p.id for p in study.points}
+    assert len(pd.read_csv(tmp_path / "out" / "results.csv")) == 4
+    for _, row in frame.iterrows():
+        metrics = json.loads((tmp_path / "out" / "runs" / row["id"] /
+                              "metrics.json").read_text())
+        assert row["status"] == metrics["status"] == "completed"
+        for key in ("contact_time_s", "force_error_moving_rms_N", "sigma_min_min",
+                    "position_error_max_m"):
+            assert (row[key] == metrics[key]) or (pd.isna(row[key]) and metrics[key] is None)
+        ok, _ = passes(metrics, study.points[0].pass_if)
+        assert row["passed"] == ok
+        assert 0 < row["cpu_s"] and 0 < row["wall_s"]
+    stats = json.loads((tmp_path / "out" / "study.json").read_text())
+    assert stats["workers"] == 2 and stats["ran"] == 4
+    assert stats["sum_point_wall_s"] == pytest.approx(frame["wall_s"].sum())
+    figures = draw_study_figures(frame, study.swept, study.metrics, tmp_path / "out")
+    assert [f.name for f in figures] == ["contact_time_s.png", "force_error_moving_rms_N.png"]
+    assert all(f.stat().st_size > 0 for f in figures)
+
+
+def test_a_point_that_kills_its_worker_is_a_failed_row(tmp_path, client):
+    """A worker process killed (SIGKILL, as the OS does on out-of-memory) while it runs a
+    point: that point's row is failed with the reason, the others complete, and the
+    cluster goes on (its nanny restarts the worker)."""
+    study = load_study(study_file(tmp_path, BASE + """\
+points:
+- {name: long, overrides: {simulation_duration: 30.0}}
+- {name: short_a}
+- {name: short_b, overrides: {desired_force: -10.0}}
+"""))
+    futures = {}
+
+    def on_submit(point_id, future):
+        futures[point_id] = future
+
+    long_id = study.points[0].id
+
+    def kill_the_long_point_s_worker():
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            future = futures.get(long_id)
+            if future is not None:
+                where = [w for w, keys in client.processing().items() if future.key in keys]
+                if where:
+                    time.sleep(1.0)           # well into the run
+                    try:
+                        client.run(lambda: os.kill(os.getpid(), signal.SIGKILL),
+                                   workers=where)
+                    except Exception:  # noqa: BLE001 -- the worker died mid-call
+                        pass
+                    return
+            time.sleep(0.05)
+
+    killer = threading.Thread(target=kill_the_long_point_s_worker)
+    killer.start()
+    outcome = run_study(study, tmp_path / "out", client, progress=False,
+                        on_submit=on_submit)
+    killer.join()
+    rows = {r["label"]: r for r in ResultsTable(tmp_path / "out").rows}
+    assert outcome.ran == 3
+    assert rows["long"]["status"] == "failed"
+    assert "worker process died" in rows["long"]["reason"]
+    assert rows["short_a"]["status"] == rows["short_b"]["status"] == "completed"
+
+
+def test_a_stopped_study_resumes_where_it_stopped(tmp_path):
+    """SIGINT while the study runs: exit 130, every finished point has its row (and only
+    those); the same command again runs only the rest and leaves the finished runs as
+    they were."""
+    path = study_file(tmp_path, FOUR)
+    out = tmp_path / "out"
+    command = [sys.executable, str(STUDY_SCRIPT), str(path), "--out", str(out),
+               "--workers", "2", "--quiet"]
+    first = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True)
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline and first.poll() is None:
+        if (out / "results.csv").exists():
+            break
+        time.sleep(0.1)
+    first.send_signal(signal.SIGINT)
+    stdout, stderr = first.communicate(timeout=120)
+    assert first.returncode == 130, stderr[-2000:]
+    finished = pd.read_csv(out / "results.csv", dtype={"id": str})
+    assert 1 <= len(finished) < 4
+    assert set(finished["status"]) == {"completed"}
+    stamps = {i: (out / "runs" / i / "metrics.json").stat().st_mtime_ns
+              for i in finished["id"]}
+    second = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    table = pd.read_csv(out / "results.csv")
+    assert len(table) == 4
+    # Exit 0 only if every point passed its criteria (the -10 N points touch down later
+    # than pass_if's 2 s, so this study has failures).
+    assert second.returncode == (0 if table["passed"].all() else 1), second.stderr[-2000:]
+    assert f"ran {4 - len(finished)}, skipped {len(finished)}" in second.stdout
+    assert all((out / "runs" / i / "metrics.json").stat().st_mtime_ns == stamp
+               for i, stamp in stamps.items())

@@ -1,0 +1,188 @@
+"""Runs a study's points on a Dask cluster: each point in ``DIR/runs/<point id>/``, its
+row in the results table as soon as it finishes.
+
+* **The cluster.** By default a Dask ``LocalCluster`` of one single-threaded worker
+  process per core (nothing to start by hand); given a scheduler's address
+  (``tcp://host:8786``), the workers of an existing cluster, a dask-jobqueue one on
+  Slurm included (docs/studies.md). The scheduler of a LocalCluster is told not to
+  retry a point whose worker died (``distributed.scheduler.allowed-failures: 0``), so
+  a point that crashes its worker, or exhausts its memory, is a ``failed`` row at once;
+  set the same on an external scheduler.
+* **What crosses.** A worker receives the point's id, its resolved scenario as YAML text,
+  its folder and its time limit (tjhic_drake.studies.run_point); it returns a row.
+* **Resuming.** A point whose id already has a row in the table is not run again.
+* **Stopping.** Ctrl-C (or SIGTERM) stops the study: no new point starts, those running
+  are cancelled (their rows are not written, so they run again on resume) and the table
+  keeps every finished row.
+* **Flow.** At most one point per worker thread is in flight, so a point starts as soon
+  as a worker is free and the runner holds O(workers) futures, not O(points).
+
+Figures it measures about itself, in ``DIR/study.json``: its wall time (from the first
+point's submission, after the workers are up and have imported the package), the sum of
+the points' wall times, the parallel efficiency (their ratio: at best the number of
+workers), the
+scheduling and collection time per point (the time from submitting a point to holding
+its row, less the point's own wall time; median), and the runner's memory (RSS) after
+10 points and at the end.
+"""
+
+import dataclasses as dc
+import logging
+import json
+import os
+import statistics
+import time
+import typing
+from pathlib import Path
+
+import dask
+from distributed import Client, LocalCluster, as_completed
+from distributed.client import FutureCancelledError
+from tqdm import tqdm
+
+from tjhic_drake.run.output_folder import write_atomically
+from tjhic_drake.run.simulate import StopSignals
+from tjhic_drake.studies.results_table import ResultsTable
+from tjhic_drake.studies.run_point import run_point
+from tjhic_drake.studies.study_config import Study, passes
+
+RUNS_DIR = "runs"
+STUDY_STATS = "study.json"
+
+
+@dc.dataclass
+class StudyOutcome:
+    """What a call of run_study did."""
+
+    ran: int                # points run now
+    skipped: int            # points that already had a row
+    stopped: bool           # stopped by a signal before the end
+    stats: dict             # the figures of the module docstring
+
+
+def make_local_cluster(workers: "int | None" = None) -> LocalCluster:
+    """A LocalCluster of ``workers`` single-threaded processes (default: one per core)
+    whose scheduler does not retry a point that killed its worker."""
+    dask.config.set({"distributed.scheduler.allowed-failures": 0})
+    return LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                        processes=True, dashboard_address=None,
+                        silence_logs=logging.ERROR)
+
+
+def _warm_up() -> int:
+    """Run on each worker before the clock starts: imports the package (pydrake and
+    the compiled kernels), which a worker otherwise pays in its first point."""
+    import tjhic_drake.run.execute  # noqa: F401
+    return os.getpid()
+
+
+def run_study(study: Study, out_dir: Path, client: Client,
+              progress: bool = True, retry_failed: bool = False,
+              on_submit: typing.Callable[[str, object], None] = None) -> StudyOutcome:
+    """Runs every point of ``study`` that has no row yet (module docstring).
+
+    ``retry_failed`` runs again the points whose row is ``failed``. ``on_submit(id,
+    future)`` is called as each point is submitted (the tests use it to find a point's
+    worker)."""
+    out_dir = Path(out_dir)
+    (out_dir / RUNS_DIR).mkdir(parents=True, exist_ok=True)
+    write_atomically(out_dir / "study.yaml", lambda f: f.write_text(study.text))
+    table = ResultsTable(out_dir)
+    done = table.finished_ids if not retry_failed else {
+        r["id"] for r in table.rows if r["status"] != "failed"}
+    todo = [p for p in study.points if p.id not in done]
+    by_id = {p.id: p for p in study.points}
+    client.run(_warm_up)
+    slots = max(1, sum(client.nthreads().values()))
+    import psutil
+    me = psutil.Process()
+    start = time.perf_counter()
+    submitted, overheads, rss_after_10 = {}, [], None
+    counts = {"done": 0, "failed": 0}
+    bar = tqdm(total=len(study.points), initial=len(study.points) - len(todo),
+               disable=not progress, unit="point", dynamic_ncols=True)
+    pending = iter(todo)
+    stopped = False
+
+    def submit_next(queue) -> bool:
+        point = next(pending, None)
+        if point is None:
+            return False
+        future = client.submit(run_point, point.id, point.scenario_yaml,
+                               str(out_dir / RUNS_DIR / point.id), study.time_limit,
+                               key=f"point-{point.id}", pure=False)
+        submitted[future.key] = (point, time.perf_counter())
+        if on_submit is not None:
+            on_submit(point.id, future)
+        queue.add(future)
+        return True
+
+    with StopSignals() as stop:
+        queue = as_completed([], with_results=False)
+        for _ in range(slots):
+            if not submit_next(queue):
+                break
+        while not queue.is_empty():
+            if stop.received:
+                stopped = True
+                break
+            batch = queue.next_batch(block=False)
+            if not batch:
+                time.sleep(0.05)
+                continue
+            for future in batch:
+                point, submitted_at = submitted.pop(future.key)
+                row = _collect(future, point)
+                if row is None:           # cancelled by a stop: runs again on resume
+                    continue
+                if row["wall_s"] > 0:     # not a point whose worker died
+                    overheads.append(time.perf_counter() - submitted_at - row["wall_s"])
+                ok, failed = passes(row, point.pass_if)
+                row = {"id": point.id, "label": point.label, **point.fields,
+                       **row, "passed": ok if point.pass_if else None,
+                       "failed": failed}
+                table.add(row)
+                counts["failed" if row["status"] == "failed" else "done"] += 1
+                if counts["done"] + counts["failed"] == 10:
+                    rss_after_10 = me.memory_info().rss
+                del future
+                if not stop.received:
+                    submit_next(queue)
+                bar.update(1)
+                bar.set_postfix(done=counts["done"], failed=counts["failed"],
+                                running=len(submitted))
+        if stopped:
+            for key in list(submitted):
+                client.cancel(key)
+    bar.close()
+    wall = time.perf_counter() - start
+    point_walls = [r["wall_s"] for r in table.rows if r["id"] in by_id]
+    ran = counts["done"] + counts["failed"]
+    stats = {
+        "points": len(study.points), "ran": ran,
+        "skipped": len(study.points) - len(todo), "stopped": stopped,
+        "workers": slots, "study_wall_s": wall,
+        "sum_point_wall_s": sum(point_walls[-ran:]) if ran else 0.0,
+        "parallel_efficiency": (sum(point_walls[-ran:]) / wall) if ran and wall else None,
+        "overhead_per_point_median_s": statistics.median(overheads) if overheads else None,
+        "runner_rss_after_10_points_MB": rss_after_10 / 1e6 if rss_after_10 else None,
+        "runner_rss_end_MB": me.memory_info().rss / 1e6,
+    }
+    write_atomically(out_dir / STUDY_STATS,
+                     lambda f: f.write_text(json.dumps(stats, indent=2) + "\n"))
+    return StudyOutcome(ran, len(study.points) - len(todo), stopped, stats)
+
+
+def _collect(future, point) -> "dict | None":
+    """The row of a finished future; a failed row when its worker died or it raised;
+    None when it was cancelled."""
+    try:
+        return future.result()
+    except FutureCancelledError:
+        return None
+    except Exception as e:  # noqa: BLE001 -- KilledWorker, a lost connection, ...
+        name = type(e).__name__
+        why = ("its worker process died while running it (a crash, or out of memory)"
+               if name == "KilledWorker" else f"{name}: {e}")
+        return {"id": point.id, "status": "failed", "reason": why, "wall_s": 0.0,
+                "cpu_s": 0.0}

@@ -1,0 +1,411 @@
+"""A study, described as data: a base scenario and the points to run from it.
+
+A study file (``*.study.yaml``) holds::
+
+    base:                          # the scenario every point starts from
+      scenario_file: diagrams/simulation_surface_cleaning.scenario.yaml
+      scenario_name: simulation_surface_cleaning
+      overrides: {simulation_duration: 5.0}
+    grid:                          # the product of value lists, by dotted field path
+      desired_force: [-10.0, -20.0]
+      surface.stiffness: [5000.0, 20000.0]
+      controller.atjcm.K_p: {scale: [0.5, 1.0, 2.0]}   # factors on the base's value
+    points:                        # explicit points, each with a name
+    - {name: heavy_model, overrides: {controller: {controller_model: {mass_scale: 1.2}}}}
+    random:                        # samples from named distributions
+      samples: 20
+      seed: 1
+      fields:
+        surface.stiffness: {log_uniform: [1000.0, 100000.0]}
+        desired_force: {uniform: [-40.0, -5.0]}
+    metrics: [force_error_steady_max_N, position_error_max_m]   # drawn and summarized
+    pass_if:                       # criteria on metrics.json, for every point
+      status: completed
+      force_error_steady_rms_N: {max: 1.0}
+    criteria:                      # named sets of criteria: a point's pass_if may name one
+      soft: {status: completed, force_error_moving_rms_N: {max: 2.0}}
+    time_limit: 300                # s of wall time per point
+    record: false                  # the Meshcat recording (off unless asked for)
+
+Only ``base`` is required. The points are the grid's product, then the listed points,
+then the random samples (any of them, together); with none of them the study is the
+base alone. A listed point's ``pass_if`` (criteria, or the name of a set in
+``criteria``) replaces the study's for the metrics it names. A scenario file path is relative to the study file's folder, or
+else to the working folder.
+
+Every point is resolved here, in the calling process, into the whole scenario as YAML
+text (Drake's yaml_dump_typed), validated like any scenario; that text is what a worker
+receives, and its SHA-256 is the point's id. A field path that is not a scenario field,
+a value of the wrong kind, or an invalid scenario is a ConfigurationError naming the
+study's field, before anything runs.
+"""
+
+import dataclasses as dc
+import hashlib
+import itertools
+import json
+import typing
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.yaml import yaml_dump_typed
+
+from tjhic_drake.errors import ConfigurationError, config_error
+from tjhic_drake.run.scenario import (
+    Scenario,
+    apply_overrides,
+    load_scenario,
+    parse_scenario_yaml,
+    read_scenario_file,
+)
+
+#: The study file's top-level keys.
+STUDY_KEYS = ("base", "grid", "points", "random", "metrics", "pass_if", "criteria",
+              "time_limit", "record")
+#: Distributions a random field may be drawn from, and how many parameters each takes.
+DISTRIBUTIONS = {"uniform": 2, "log_uniform": 2, "normal": 2, "choice": None}
+#: Criteria a metric may be held to.
+COMPARISONS = ("max", "min", "equals")
+
+
+@dc.dataclass
+class Point:
+    """One run of a study.
+
+    Attributes:
+        id: 12 hex digits of the SHA-256 of ``scenario_yaml``.
+        label: the point's name (listed points) or its field values, for people.
+        fields: the point's own values, by column name (a field path; ``<path>.scale``
+            for a factor; ``name`` for a listed point).
+        scenario_yaml: the whole resolved scenario, as yaml_dump_typed writes it.
+        pass_if: the criteria it is judged by.
+    """
+
+    id: str
+    label: str
+    fields: dict
+    scenario_yaml: str
+    pass_if: dict
+
+
+@dc.dataclass
+class Study:
+    """A study file, read and expanded (module docstring)."""
+
+    path: Path
+    points: typing.List[Point]
+    swept: typing.List[str]           # the grid's columns, in order (for the figures)
+    metrics: typing.List[str]
+    time_limit: float
+    record: bool
+    text: str                         # the study file as written
+
+
+def load_study(path: "str | Path") -> Study:
+    """Reads, validates and expands a study file (module docstring)."""
+    path = Path(path)
+    text = read_scenario_file(path, "study file")
+    data = parse_scenario_yaml(text, f"study file {path}")
+    unknown = sorted(set(data) - set(STUDY_KEYS))
+    if unknown:
+        raise ConfigurationError(unknown[0], f"{unknown[0]} (study file {path}): is not a "
+                                 f"study field; they are {', '.join(STUDY_KEYS)}")
+    base = _base_scenario(data.get("base"), path, bool(data.get("record", False)))
+    time_limit = data.get("time_limit", 600.0)
+    if not isinstance(time_limit, (int, float)) or isinstance(time_limit, bool) \
+            or not time_limit > 0:
+        raise config_error("time_limit", time_limit, "must be a positive number of "
+                           "seconds (the wall time a point may take)")
+    metrics = data.get("metrics", []) or []
+    if not isinstance(metrics, list) or not all(isinstance(m, str) for m in metrics):
+        raise config_error("metrics", metrics, "must be a list of metric names (the keys "
+                           "of a run's metrics.json, e.g. force_error_steady_max_N)")
+    pass_if = _criteria(data.get("pass_if", {}) or {}, "pass_if")
+    sets = data.get("criteria", {}) or {}
+    if not isinstance(sets, dict):
+        raise config_error("criteria", sets, "must map names to sets of criteria")
+    sets = {name: _criteria(rules, f"criteria.{name}") for name, rules in sets.items()}
+    points, swept = [], []
+    if data.get("grid"):
+        grid_points, swept = _grid(data["grid"], base)
+        points += grid_points
+    for i, entry in enumerate(data.get("points", []) or []):
+        points.append(_listed(entry, i, sets))
+    if data.get("random"):
+        points += _random(data["random"], base)
+    if not any(data.get(key) for key in ("grid", "points", "random")):
+        points.append(("base", {}, {}, {}))
+    resolved, seen = [], {}
+    for label, fields, overrides, criteria in points:
+        where = _where(label, fields)
+        scenario = _apply(base, overrides, where)
+        scenario_yaml = yaml_dump_typed(scenario)
+        point_id = hashlib.sha256(scenario_yaml.encode()).hexdigest()[:12]
+        if point_id in seen:
+            raise ConfigurationError(where, f"{where}: resolves to the same scenario as "
+                                     f"{seen[point_id]}; every point must differ")
+        seen[point_id] = where
+        resolved.append(Point(point_id, label or ", ".join(
+            f"{k}={v}" for k, v in fields.items()), fields, scenario_yaml,
+            {**pass_if, **criteria}))
+    return Study(path, resolved, swept, metrics, float(time_limit),
+                 bool(data.get("record", False)), text)
+
+
+def _base_scenario(base, path: Path, record: bool):
+    if not isinstance(base, dict) or "scenario_file" not in base:
+        raise config_error("base", base, "must give the base scenario: {scenario_file: "
+                           "FILE, scenario_name: NAME, overrides: {...}}")
+    unknown = sorted(set(base) - {"scenario_file", "scenario_name", "overrides"})
+    if unknown:
+        raise config_error(f"base.{unknown[0]}", base[unknown[0]], "is not a field of "
+                           "base (scenario_file, scenario_name, overrides)")
+    file = Path(str(base["scenario_file"]))
+    if not file.is_absolute() and (path.parent / file).exists():
+        file = path.parent / file
+    overrides = base.get("overrides", {}) or {}
+    if not isinstance(overrides, dict):
+        raise config_error("base.overrides", overrides, "must be a mapping of scenario "
+                           "fields")
+    scenario = load_scenario(file, base.get("scenario_name"), json.dumps(overrides))
+    return apply_overrides(scenario, json.dumps({"visualization": {
+        "enabled": record, "record": record}}))
+
+
+def _grid(grid, base) -> tuple[list, list]:
+    if not isinstance(grid, dict):
+        raise config_error("grid", grid, "must map field paths to lists of values, e.g. "
+                           "{surface.stiffness: [5000.0, 20000.0]}")
+    axes, columns = [], []
+    for path, values in grid.items():
+        field = f"grid.{path}"
+        _check_path(path, field)
+        if isinstance(values, dict) and set(values) == {"scale"}:
+            factors = values["scale"]
+            if not _is_number_list(factors) or not factors:
+                raise config_error(f"{field}.scale", factors, "must be a list of numbers "
+                                   "(factors on the base scenario's value)")
+            current = _get(base, path)
+            axes.append([(f"{path}.scale", f, _set({}, path, _scaled(current, f, field)))
+                         for f in factors])
+            columns.append(f"{path}.scale")
+        elif isinstance(values, list) and values:
+            axes.append([(path, v, _set({}, path, v)) for v in values])
+            columns.append(path)
+        else:
+            raise config_error(field, values, "must be a non-empty list of values, or "
+                               "{scale: [factors]}")
+    points = []
+    for combination in itertools.product(*axes):
+        fields, overrides = {}, {}
+        for column, value, override in combination:
+            fields[column] = value
+            overrides = _merge(overrides, override)
+        points.append((None, fields, overrides, {}))
+    return points, columns
+
+
+def _listed(entry, i: int, sets: dict):
+    field = f"points[{i}]"
+    if not isinstance(entry, dict) or not isinstance(entry.get("name"), str):
+        raise config_error(field, entry, "must be {name: NAME, overrides: {...}, pass_if: "
+                           "{...}} (name required)")
+    unknown = sorted(set(entry) - {"name", "overrides", "pass_if", "what"})
+    if unknown:
+        raise config_error(f"{field}.{unknown[0]}", entry[unknown[0]], "is not a field of "
+                           "a point (name, what, overrides, pass_if)")
+    overrides = entry.get("overrides", {}) or {}
+    if not isinstance(overrides, dict):
+        raise config_error(f"{field}.overrides", overrides, "must be a mapping of "
+                           "scenario fields")
+    criteria = entry.get("pass_if", {}) or {}
+    if isinstance(criteria, str):
+        if criteria not in sets:
+            raise config_error(f"{field}.pass_if", criteria, "names no set of criteria; "
+                               f"the study's criteria are {', '.join(sets) or 'none'}")
+        criteria = sets[criteria]
+    criteria = _criteria(criteria, f"{field}.pass_if")
+    return entry["name"], {"name": entry["name"], "what": entry.get("what", "")}, \
+        overrides, criteria
+
+
+def _random(spec, base) -> list:
+    if not isinstance(spec, dict) or set(spec) - {"samples", "seed", "fields"}:
+        raise config_error("random", spec, "must be {samples: N, seed: S, fields: "
+                           "{path: {uniform: [low, high]}, ...}}")
+    samples, seed = spec.get("samples"), spec.get("seed", 0)
+    if not isinstance(samples, int) or isinstance(samples, bool) or samples < 1:
+        raise config_error("random.samples", samples, "must be a whole number >= 1")
+    if not isinstance(seed, int) or isinstance(seed, bool):
+        raise config_error("random.seed", seed, "must be a whole number")
+    fields = spec.get("fields") or {}
+    if not isinstance(fields, dict) or not fields:
+        raise config_error("random.fields", fields, "must map field paths to "
+                           "distributions, e.g. {desired_force: {uniform: [-40, -5]}}")
+    for path, distribution in fields.items():
+        field = f"random.fields.{path}"
+        _check_path(path, field)
+        if not isinstance(distribution, dict) or len(distribution) != 1 \
+                or next(iter(distribution)) not in DISTRIBUTIONS:
+            raise config_error(field, distribution, "must be one of {uniform: [low, "
+                               "high]}, {log_uniform: [low, high]}, {normal: [mean, "
+                               "std]}, {choice: [values]}")
+        kind, parameters = next(iter(distribution.items()))
+        count = DISTRIBUTIONS[kind]
+        if not isinstance(parameters, list) or not parameters or (
+                count is not None and (len(parameters) != count
+                                       or not _is_number_list(parameters))):
+            raise config_error(f"{field}.{kind}", parameters,
+                               "must be a list of values" if count is None else
+                               f"must be {count} numbers")
+        if kind == "log_uniform" and min(parameters) <= 0:
+            raise config_error(f"{field}.{kind}", parameters, "must be positive")
+    rng = np.random.default_rng(seed)
+    points = []
+    for _ in range(samples):
+        values, overrides = {}, {}
+        for path, distribution in fields.items():
+            kind, p = next(iter(distribution.items()))
+            if kind == "uniform":
+                value = float(rng.uniform(p[0], p[1]))
+            elif kind == "log_uniform":
+                value = float(np.exp(rng.uniform(np.log(p[0]), np.log(p[1]))))
+            elif kind == "normal":
+                value = float(rng.normal(p[0], p[1]))
+            else:
+                value = p[int(rng.integers(len(p)))]
+            values[path] = value
+            overrides = _merge(overrides, _set({}, path, value))
+        points.append((None, values, overrides, {}))
+    return points
+
+
+def _criteria(criteria, field: str) -> dict:
+    """{metric: {max|min|equals: value}} (or ``status: completed``), checked."""
+    if not isinstance(criteria, dict):
+        raise config_error(field, criteria, "must map metric names to {max: value}, "
+                           "{min: value} or {equals: value}")
+    checked = {}
+    for metric, rule in criteria.items():
+        if metric == "status" and not isinstance(rule, dict):
+            rule = {"equals": rule}
+        if not isinstance(rule, dict) or len(rule) != 1 or \
+                next(iter(rule)) not in COMPARISONS:
+            raise config_error(f"{field}.{metric}", rule, "must be {max: value}, {min: "
+                               "value} or {equals: value}")
+        checked[metric] = rule
+    return checked
+
+
+def passes(row: dict, criteria: dict) -> tuple[bool, list]:
+    """(whether ``row`` meets every criterion, the names of those it fails). A metric
+    the run did not produce (None, or missing) fails its criterion."""
+    failed = []
+    for metric, rule in criteria.items():
+        (comparison, bound), = rule.items()
+        value = row.get(metric)
+        if value is None or (isinstance(value, float) and np.isnan(value)):
+            ok = False
+        elif comparison == "max":
+            ok = value <= bound
+        elif comparison == "min":
+            ok = value >= bound
+        else:
+            ok = value == bound
+        if not ok:
+            failed.append(metric)
+    return not failed, failed
+
+
+def _where(label, fields) -> str:
+    if label:
+        return f"points[{label}]"
+    return "point {" + ", ".join(f"{k}: {v}" for k, v in fields.items()) + "}"
+
+
+def _apply(base, overrides: dict, where: str):
+    if not overrides:
+        return base
+    try:
+        return apply_overrides(base, json.dumps(overrides))
+    except ConfigurationError as e:
+        raise ConfigurationError(e.field, f"{where}: {e}") from None
+
+
+def _check_path(path: str, field: str) -> None:
+    """The dotted ``path`` must name a field of Scenario (through nested dataclasses and
+    Drake's schema classes); the error lists the fields there are."""
+    node = Scenario
+    walked = []
+    for key in path.split("."):
+        names = _field_names(node)
+        if names is None:
+            return                      # below a list or a mapping: Drake checks it
+        if key not in names:
+            where = ".".join(walked) or "the scenario"
+            raise ConfigurationError(field, f"{field}: '{key}' is not a field of {where}; "
+                                     f"its fields are {', '.join(sorted(names))}")
+        walked.append(key)
+        node = names[key]
+
+
+def _field_names(node) -> "dict | None":
+    """{name: type} of a dataclass or a Drake schema class, None for anything else."""
+    if dc.is_dataclass(node):
+        hints = typing.get_type_hints(node)
+        return {f.name: _unwrap(hints.get(f.name)) for f in dc.fields(node)}
+    fields = getattr(node, "__fields__", None)
+    if fields:
+        return {f.name: _unwrap(f.type) for f in fields}
+    return None
+
+
+def _unwrap(kind):
+    """The type inside Optional[...]; None for lists and other containers."""
+    args = typing.get_args(kind)
+    if typing.get_origin(kind) is typing.Union:
+        inner = [a for a in args if a is not type(None)]
+        return inner[0] if len(inner) == 1 else None
+    return None if typing.get_origin(kind) is not None else kind
+
+
+def _get(scenario, path: str):
+    node = scenario
+    for key in path.split("."):
+        node = getattr(node, key)
+    return node
+
+
+def _scaled(value, factor: float, field: str):
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value) * factor
+    if _is_number_list(value):
+        return [float(v) * factor for v in value]
+    raise config_error(f"{field}.scale", factor, "needs a number or a list of numbers "
+                       f"in the base scenario, which has {value!r} there")
+
+
+def _is_number_list(value) -> bool:
+    return isinstance(value, list) and all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+
+
+def _set(tree: dict, path: str, value) -> dict:
+    """``tree`` with ``value`` at the dotted ``path`` (nested mappings)."""
+    keys = path.split(".")
+    node = tree
+    for key in keys[:-1]:
+        node = node.setdefault(key, {})
+    node[keys[-1]] = value
+    return tree
+
+
+def _merge(a: dict, b: dict) -> dict:
+    """``a`` and ``b`` merged, nested mappings key by key."""
+    merged = dict(a)
+    for key, value in b.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = _merge(merged[key], value)
+        else:
+            merged[key] = value
+    return merged
