@@ -39,10 +39,32 @@ def make_parser() -> argparse.ArgumentParser:
                         help="print the table's counts and worst points, run nothing")
     parser.add_argument("--worst", type=int, default=3,
                         help="with --summary: how many worst points per metric")
+    parser.add_argument("--doc", type=Path, default=None, metavar="FILE",
+                        help="after the run, write the table between the markers "
+                             "<!-- STUDY: begin --> and <!-- STUDY: end --> of this "
+                             "Markdown file (STUDY: the study file's name without "
+                             ".study.yaml) and copy the figures next to it")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--debug", action="store_true",
                         help="show Python tracebacks of errors")
     return parser
+
+
+def write_doc(doc: Path, study, frame, figures) -> None:
+    """--doc: the table and the figures (docs/studies/<study>/) into ``doc``."""
+    import shutil
+
+    from tjhic_drake.studies.summary import markdown_table, write_into_doc
+
+    name = study.path.name.removesuffix(".study.yaml")
+    folder = doc.parent / "studies" / name
+    folder.mkdir(parents=True, exist_ok=True)
+    lines = [markdown_table(frame, study.swept, study.metrics), ""]
+    for figure in figures:
+        shutil.copy(figure, folder / figure.name)
+        lines += [f"![{figure.stem}](studies/{name}/{figure.name})", ""]
+    write_into_doc(doc, name, "\n".join(lines).rstrip())
+    print(f"wrote {doc}")
 
 
 def main(args) -> int:
@@ -91,6 +113,8 @@ def main(args) -> int:
               f"{stats['overhead_per_point_median_s']:.3f} s")
     if figures:
         print(f"figures: {', '.join(str(f) for f in figures)}")
+    if args.doc is not None:
+        write_doc(args.doc, study, table.frame(), figures)
     code = print_summary(args.out, worst=0)
     return 130 if outcome.stopped else code
 

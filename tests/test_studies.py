@@ -235,3 +235,24 @@ def test_a_stopped_study_resumes_where_it_stopped(tmp_path):
     assert f"ran {4 - len(finished)}, skipped {len(finished)}" in second.stdout
     assert all((out / "runs" / i / "metrics.json").stat().st_mtime_ns == stamp
                for i, stamp in stamps.items())
+
+
+def test_a_noisy_point_repeats_whatever_ran_before_it_in_the_process(tmp_path):
+    """A worker runs many points: the sensor's noise of a scenario is the same on the
+    second run in one process as on the first (run_simulation seeds every run's random
+    state), so a point's row depends on its scenario alone."""
+    import io
+
+    from tjhic_drake.run.execute import execute_run
+    from tjhic_drake.run.signal_log import load_log
+
+    text = ("{simulation_duration: 0.3, visualization: {enabled: false}, station: "
+            "{force_sensor: {noise_std: [0.2, 0.2, 0.2, 0.002, 0.002, 0.002]}}}")
+    readings = []
+    for i in range(2):
+        scenario = load_scenario(ROOT / "diagrams" / "simulation_surface_cleaning.scenario.yaml",
+                                 "simulation_surface_cleaning", text)
+        execute_run(scenario, tmp_path / str(i), progress=False, stream=io.StringIO())
+        readings.append(load_log(tmp_path / str(i) / "log.npz")[0]["F_e"])
+    assert np.std(readings[0][:, 2]) > 0.1                      # it is noisy
+    np.testing.assert_array_equal(readings[0], readings[1])

@@ -14,6 +14,7 @@ import sys
 import time
 import typing
 
+from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram
 
@@ -38,6 +39,9 @@ class RunStatus:
     def realtime_factor(self) -> float:
         return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else 0.0
 
+
+#: The seed of every run's random state (run_simulation).
+RANDOM_SEED = 0
 
 #: The signals that stop a run cleanly: Ctrl-C, ``kill`` (SIGTERM), a closed terminal.
 STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP")
@@ -122,6 +126,12 @@ def run_simulation(
     initialize = simulator is None
     if initialize:
         simulator = Simulator(diagram)
+        # Every run starts from the same random state, so a sensor's noise (Drake's
+        # RandomSource, seeded by a per-process counter otherwise) repeats whatever ran
+        # before in the process: a study's worker runs many points. For the systems
+        # without random elements this is their default state, as before.
+        diagram.SetRandomContext(simulator.get_mutable_context(),
+                                 RandomGenerator(RANDOM_SEED))
     wall_start = time.perf_counter()
     status, reason = "completed", ""
     with contextlib.nullcontext(stop) if stop is not None else StopSignals() as stop:

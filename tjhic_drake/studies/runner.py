@@ -62,11 +62,13 @@ class StudyOutcome:
 
 def make_local_cluster(workers: "int | None" = None) -> LocalCluster:
     """A LocalCluster of ``workers`` single-threaded processes (default: one per core)
-    whose scheduler does not retry a point that killed its worker."""
+    whose scheduler does not retry a point that killed its worker. Its processes log
+    only critical errors: a point's own errors are in its row, and a worker's heartbeat
+    that races the cluster's shutdown is not one."""
     dask.config.set({"distributed.scheduler.allowed-failures": 0})
     return LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                         processes=True, dashboard_address=None,
-                        silence_logs=logging.ERROR)
+                        silence_logs=logging.CRITICAL)
 
 
 def _warm_up() -> int:

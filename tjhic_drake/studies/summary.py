@@ -61,3 +61,42 @@ def _study_metrics(folder: Path) -> list:
         return []
     data = yaml.safe_load(path.read_text()) or {}
     return list(data.get("metrics", []) or [])
+
+
+def markdown_table(frame: pd.DataFrame, fields: list, metrics: list) -> str:
+    """The table as Markdown: the point's fields, its status, the metrics, the verdict."""
+    columns = [c for c in fields if c in frame] + ["status"] + \
+        [m for m in metrics if m in frame]
+    lines = ["| " + " | ".join(columns + ["result"]) + " |",
+             "|" + "---|" * (len(columns) + 1)]
+    for _, row in frame.sort_values([c for c in fields if c in frame] or ["id"]).iterrows():
+        cells = [_cell(row[c]) for c in columns]
+        failed = row.get("failed")
+        failed = json.loads(failed) if isinstance(failed, str) else (failed or [])
+        verdict = ("—" if pd.isna(row.get("passed")) else
+                   "pass" if row["passed"] else "**fail** (" + ", ".join(failed) + ")")
+        lines.append("| " + " | ".join(cells + [verdict]) + " |")
+    return "\n".join(lines)
+
+
+def _cell(value) -> str:
+    if value is None or (isinstance(value, float) and value != value):
+        return "—"
+    if isinstance(value, float):
+        return f"{value:.3g}"
+    return str(value)
+
+
+def write_into_doc(doc: Path, marker: str, text: str) -> None:
+    """Replaces what is between ``<!-- marker: begin -->`` and ``<!-- marker: end -->``
+    in ``doc`` (appends the pair if missing), written whole."""
+    from tjhic_drake.run.output_folder import write_atomically
+
+    document = doc.read_text() if doc.exists() else ""
+    begin, end = f"<!-- {marker}: begin -->", f"<!-- {marker}: end -->"
+    if begin in document:
+        before, rest = document.split(begin, 1)
+        document = before + begin + "\n" + text + "\n" + end + rest.split(end, 1)[1]
+    else:
+        document += f"\n{begin}\n{text}\n{end}\n"
+    write_atomically(doc, lambda f: f.write_text(document))

@@ -1,0 +1,106 @@
+"""Measures the study runner against its targets, with the runner's own figures
+(DIR/study.json), on a LocalCluster:
+
+* parallel efficiency: (sum of the points' wall times) / (the study's wall time) for
+  16 points of 5 s on 2 workers (target >= 1.7);
+* scheduling and collection per point, median (target <= 0.3 s);
+* the runner's memory over 200 short points: RSS at the end less RSS after the first 10
+  (target <= 200 MB).
+
+    python3 scripts/benchmark_study.py [--workers 2] [--points 16] [--short 200]
+        [--json FILE] [--out DIR]
+
+The points are the robustness campaign's window (the pad 5 cm above the table, touch
+down, press), 5 s each; the short ones 0.1 s each (building the run dominates them).
+"""
+
+import argparse
+import json
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from distributed import Client
+
+from tjhic_drake.studies.runner import make_local_cluster, run_study
+from tjhic_drake.studies.study_config import load_study
+
+ROOT = Path(__file__).resolve().parent.parent
+BASE = f"""\
+base:
+  scenario_file: {ROOT / "diagrams" / "simulation_surface_cleaning.scenario.yaml"}
+  scenario_name: simulation_surface_cleaning
+  overrides:
+    initial_position: [0.031236702609, 0.0, -0.032745219817, -0.037371016528,
+                       -0.122912115915, 0.136337851652, 0.015794759354]
+    simulation_duration: {{duration}}
+    task: {{{{force_ramp_time: 1.0}}}}
+    controller: {{{{hicm: {{{{force_travel_limit: 0.1}}}}}}}}
+"""
+
+
+def study_text(duration: float, points: int) -> str:
+    """``points`` points: desired forces evenly from -5 to -40 N."""
+    forces = [round(-5.0 - 35.0 * i / max(points - 1, 1), 6) for i in range(points)]
+    return BASE.format(duration=duration) + f"grid:\n  desired_force: {forces}\n"
+
+
+def run(text: str, folder: Path, client) -> dict:
+    path = folder / "study.yaml"
+    path.write_text(text)
+    study = load_study(path)
+    cpu = time.process_time()
+    outcome = run_study(study, folder / "out", client, progress=False)
+    stats = dict(outcome.stats)
+    stats["runner_cpu_s"] = time.process_time() - cpu
+    return stats
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--points", type=int, default=16)
+    parser.add_argument("--short", type=int, default=200)
+    parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--out", type=Path, default=None)
+    args = parser.parse_args()
+    folder = args.out or Path(tempfile.mkdtemp(prefix="benchmark_study_"))
+    start = time.perf_counter()
+    cluster = make_local_cluster(args.workers)
+    with Client(cluster) as client:
+        cluster_up = time.perf_counter() - start
+        (folder / "long").mkdir(parents=True, exist_ok=True)
+        (folder / "short").mkdir(parents=True, exist_ok=True)
+        long = run(study_text(5.0, args.points), folder / "long", client)
+        short = run(study_text(0.1, args.short), folder / "short", client)
+    cluster.close()
+    figures = {
+        "workers": args.workers, "cluster_start_s": cluster_up,
+        "points": args.points, "point_duration_sim_s": 5.0,
+        "study_wall_s": long["study_wall_s"], "sum_point_wall_s": long["sum_point_wall_s"],
+        "parallel_efficiency": long["parallel_efficiency"],
+        "overhead_per_point_median_s": long["overhead_per_point_median_s"],
+        "runner_cpu_s": long["runner_cpu_s"],
+        "short_points": args.short,
+        "short_study_wall_s": short["study_wall_s"],
+        "short_overhead_per_point_median_s": short["overhead_per_point_median_s"],
+        "runner_rss_after_10_points_MB": short["runner_rss_after_10_points_MB"],
+        "runner_rss_end_MB": short["runner_rss_end_MB"],
+        "runner_rss_growth_MB": short["runner_rss_end_MB"]
+        - short["runner_rss_after_10_points_MB"],
+        "runner_peak_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3,
+    }
+    print(json.dumps(figures, indent=2))
+    print(f"parallel efficiency {figures['parallel_efficiency']:.2f} (target >= 1.7); "
+          f"overhead per point {figures['overhead_per_point_median_s']:.3f} s median "
+          f"(target <= 0.3); runner memory +{figures['runner_rss_growth_MB']:.1f} MB over "
+          f"{args.short} points after the first 10 (target <= 200)")
+    if args.json:
+        args.json.write_text(json.dumps(figures, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
