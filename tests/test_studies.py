@@ -128,7 +128,7 @@ def client():
     cluster.close()
 
 
-def test_four_points_on_two_processes(tmp_path, client):
+def test_four_points_on_two_processes(tmp_path, client, capsys):
     """Every point has its folder and its row; the row's metrics are its metrics.json's,
     its verdict the criteria's on them; the figures are drawn; the runner's figures
     are in study.json."""
@@ -156,6 +156,18 @@ def test_four_points_on_two_processes(tmp_path, client):
     figures = draw_study_figures(frame, study.swept, study.metrics, tmp_path / "out")
     assert [f.name for f in figures] == ["contact_time_s.png", "force_error_moving_rms_N.png"]
     assert all(f.stat().st_size > 0 for f in figures)
+    # --summary: the counts, each failing point, and the worst by each named metric.
+    from tjhic_drake.studies.summary import print_summary
+
+    capsys.readouterr()
+    code = print_summary(tmp_path / "out", worst=2)
+    text = capsys.readouterr().out
+    assert code == (0 if frame["passed"].all() else 1)
+    assert "4 points: 4 completed, 0 aborted, 0 failed" in text
+    assert f"criteria: {int(frame['passed'].sum())} passed" in text
+    assert text.count("  fail  ") == int((~frame["passed"].astype(bool)).sum())
+    worst = frame.sort_values("contact_time_s", ascending=False)["id"].iloc[0]
+    assert text.split("worst contact_time_s:")[1].splitlines()[1].split()[1] == worst
 
 
 def test_a_point_that_kills_its_worker_is_a_failed_row(tmp_path, client):
@@ -167,6 +179,7 @@ points:
 - {name: long, overrides: {simulation_duration: 30.0}}
 - {name: short_a}
 - {name: short_b, overrides: {desired_force: -10.0}}
+- {name: unreachable, overrides: {task: {waypoints: [{time: 0.0}, {time: 1.0, offset: [2.0, 0.0, 0.0]}]}}}
 """))
     futures = {}
 
@@ -197,10 +210,36 @@ points:
                         on_submit=on_submit)
     killer.join()
     rows = {r["label"]: r for r in ResultsTable(tmp_path / "out").rows}
-    assert outcome.ran == 3
+    assert outcome.ran == 4
     assert rows["long"]["status"] == "failed"
     assert "worker process died" in rows["long"]["reason"]
     assert rows["short_a"]["status"] == rows["short_b"]["status"] == "completed"
+    # A point whose run raises (here the model's reach check) is failed with the reason.
+    assert rows["unreachable"]["status"] == "failed"
+    assert "beyond the arm's reach" in rows["unreachable"]["reason"]
+
+
+def test_a_point_past_its_time_limit_stops_cleanly_and_keeps_its_outputs(tmp_path,
+                                                                          client, capsys):
+    """time_limit: the run stops at its next check, aborted with the reason, its folder
+    written; the summary counts it and exits 1."""
+    from tjhic_drake.studies.summary import print_summary
+
+    study = load_study(study_file(tmp_path, BASE + """\
+time_limit: 1.0
+points:
+- {name: long, overrides: {simulation_duration: 60.0}}
+"""))
+    run_study(study, tmp_path / "out", client, progress=False)
+    (row,) = ResultsTable(tmp_path / "out").rows
+    assert row["status"] == "aborted" and "time limit" in row["reason"]
+    assert 1.0 <= row["wall_s"] < 30.0
+    assert 0 < row["sim_time_s"] < 60.0
+    metrics = json.loads((tmp_path / "out" / "runs" / row["id"] / "metrics.json").read_text())
+    assert metrics["status"] == "aborted" and metrics["sim_time_s"] == row["sim_time_s"]
+    capsys.readouterr()
+    assert print_summary(tmp_path / "out") == 1
+    assert "1 points: 0 completed, 1 aborted, 0 failed" in capsys.readouterr().out
 
 
 def test_a_stopped_study_resumes_where_it_stopped(tmp_path):
