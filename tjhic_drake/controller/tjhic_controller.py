@@ -55,7 +55,16 @@ from tjhic_drake.controller.atjcm import AtjcmConfig, AugmentedTransposeJacobian
 from tjhic_drake.controller.ctgm import CartesianTrajectoryGenerator, TaskConfig
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.controller.hicm import HicmConfig, HybridImpedanceModule
-from tjhic_drake.validation import require_positive
+from tjhic_drake.baselines.baseline_config import (
+    CartesianImpedanceConfig,
+    OperationalSpaceConfig,
+    RaibertCraigConfig,
+)
+from tjhic_drake.errors import config_error
+from tjhic_drake.validation import require_one_of, require_positive
+
+#: The controllers a scenario may put in the slot (ControllerConfig.kind).
+KINDS = ("tjhic", "raibert_craig", "osc", "impedance")
 
 
 @dc.dataclass
@@ -63,6 +72,10 @@ class ControllerConfig:
     """The TJ-HIC controller (scenario field ``controller``).
 
     Attributes:
+        kind: which controller fills the slot: ``tjhic`` (the paper's, the default),
+            or a baseline (tjhic_drake/baselines; docs/comparison.md):
+            ``raibert_craig``, ``osc``, ``impedance``, each configured by its own
+            section below (its defaults when absent).
         control_period: s, period T of the sampled controller (CTGM, HICM and ATJCM
             updates); a whole multiple of the plant's time step.
         hicm: desired impedance (Table 1).
@@ -70,8 +83,11 @@ class ControllerConfig:
         additional_tasks: the r = n − 6 secondary tasks (default: the paper's posture task
             q2 = 0).
         controller_model: how the controller's model of the arm differs from the truth.
+        raibert_craig, osc, impedance: the baselines' sections (only the one of
+            ``kind`` may be given).
     """
 
+    kind: str = "tjhic"
     control_period: float = 0.001
     hicm: HicmConfig = dc.field(default_factory=HicmConfig)
     atjcm: AtjcmConfig = dc.field(default_factory=AtjcmConfig)
@@ -79,9 +95,22 @@ class ControllerConfig:
         default_factory=lambda: [PostureTask(joint=2, target=0.0)])
     controller_model: ControllerModelConfig = dc.field(
         default_factory=ControllerModelConfig)
+    raibert_craig: typing.Optional[RaibertCraigConfig] = None
+    osc: typing.Optional[OperationalSpaceConfig] = None
+    impedance: typing.Optional[CartesianImpedanceConfig] = None
 
     def validate(self, field: str) -> None:
         """Checks every field but the multiple of the plant step (Scenario.validate)."""
+        require_one_of(f"{field}.kind", self.kind, KINDS)
+        for kind in KINDS[1:]:
+            section = getattr(self, kind)
+            if section is None:
+                continue
+            if kind != self.kind:
+                raise config_error(f"{field}.{kind}", "(a section)", (
+                    f"configures the '{kind}' controller, but {field}.kind is "
+                    f"'{self.kind}': set {field}.kind: {kind}, or remove the section"))
+            section.validate(f"{field}.{kind}")
         require_positive(f"{field}.control_period", self.control_period, "s", 0.001)
         self.hicm.validate(f"{field}.hicm")
         self.atjcm.validate(f"{field}.atjcm")

@@ -17,7 +17,8 @@ whole or not at all, in this order (metrics.json last, marking a complete folder
     figures/*.png        the paper's figures redrawn from this run (figures)
     metrics.json         the run's figures of merit (metrics), and which files were written
 
-The controller is TJ-HIC unless another factory is given (``make_controller``; the
+The controller is the one ``controller.kind`` names (TJ-HIC by default, or a baseline:
+make_scenario_controller) unless another factory is given (``make_controller``; the
 gravity compensation of diagrams/hold_home.py is one).
 """
 
@@ -77,6 +78,16 @@ class StationAndController:
     R_WC: RotationMatrix
 
 
+def make_scenario_controller(arm, config, task, desired_force, R_WC) -> Diagram:
+    """The controller the scenario's ``controller.kind`` names: TJ-HIC
+    (make_tjhic_controller) or a baseline (tjhic_drake.baselines), with the same ports."""
+    if config.kind == "tjhic":
+        return make_tjhic_controller(arm, config, task, desired_force, R_WC)
+    from tjhic_drake.baselines.make_baseline_controller import make_baseline_controller
+
+    return make_baseline_controller(arm, config, task, desired_force, R_WC)
+
+
 #: make_controller(arm, scenario.controller, scenario.task, desired_force, R_WC) → a
 #: Diagram with inputs ``estimated_state`` (and optionally ``measured_wrench``), output
 #: ``actuation``, and any of the diagnostic outputs that SIGNALS logs (make_tjhic_controller;
@@ -85,7 +96,7 @@ ControllerFactory = typing.Callable[..., Diagram]
 
 
 def add_closed_loop(builder: DiagramBuilder, scenario,
-                    make_controller: ControllerFactory = make_tjhic_controller
+                    make_controller: ControllerFactory = make_scenario_controller
                     ) -> StationAndController:
     """Checks ``scenario`` (validated; see load_scenario) against the arm's model, adds
     the station and the controller (by default TJ-HIC) to ``builder`` and closes the loop
@@ -108,7 +119,7 @@ def add_closed_loop(builder: DiagramBuilder, scenario,
     return StationAndController(station, controller, R_WC)
 
 
-def build_run(scenario, make_controller: ControllerFactory = make_tjhic_controller,
+def build_run(scenario, make_controller: ControllerFactory = make_scenario_controller,
               out_dir: "Path | None" = None) -> TjhicRun:
     """The run diagram of ``scenario`` (validated; see load_scenario): the closed loop
     (add_closed_loop), then the loggers, the watchdog and (if enabled) Meshcat. An error
@@ -262,7 +273,7 @@ def _size(n: float) -> str:
 
 
 def execute_run(scenario, out_dir: Path, progress: bool = True, stream=sys.stdout,
-                make_controller: ControllerFactory = make_tjhic_controller,
+                make_controller: ControllerFactory = make_scenario_controller,
                 stop: "StopSignals | None" = None) -> dict:
     """Builds and runs ``scenario``, writes the output folder, returns the metrics.
 
@@ -336,7 +347,7 @@ def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
 
 def run_script(script: str, description: str, scenario_name: "str | None" = None,
                argv: typing.Optional[typing.Sequence[str]] = None,
-               make_controller: ControllerFactory = make_tjhic_controller) -> None:
+               make_controller: ControllerFactory = make_scenario_controller) -> None:
     """The whole of a diagram script: arguments (``argv``, default the command line),
     scenario, run, outputs, exit status (0 completed with every file written, 1 aborted
     or a file not written, 2 bad input). ``scenario_name`` is the scenario read from the
