@@ -32,7 +32,8 @@ def synthetic_log():
             "F_d": F_d, "X": X, "X_d": X.copy(), "Xdot_d": Xdot_d,
             "S": np.tile([1, 1, 0, 1, 1, 1], (n, 1)), "z": np.zeros((n, 1)),
             "z_d": np.zeros((n, 1)), "sigma_min": np.full((n, 1), 0.2),
-            "tau_command": np.zeros((n, 7)), "tau_applied": np.zeros((n, 7))}
+            "tau_command": np.zeros((n, 7)),
+            "tau_applied": np.outer(np.sin(t), [0.0, -3.5, 1.0, 0, 0, 0, 0])}
 
 
 def test_the_held_force_and_the_end_effector_s_extent():
@@ -51,3 +52,4 @@ def test_the_held_force_and_the_end_effector_s_extent():
     assert metrics["lateral_travel_max_m"] == pytest.approx(0.1 * (10.0 - 0.001 - T_SLIDE) / 4,
                                                             rel=1e-6)
     assert metrics["force_error_moving_rms_N"] == pytest.approx(0.3 / np.sqrt(2), rel=0.02)
+    assert metrics["torque_peak_Nm"] == pytest.approx(3.5)

@@ -2,7 +2,7 @@
 RaibertCraigConfig): resolved-rate inverse kinematics on the position axes, a PI force
 loop on the force axes, a joint PD with gravity compensation underneath.
 
-    v_cmd = Ω (Ẋ_d + K_ik e) + Ω̄ B_d⁻¹ ((F_d − F_e) + k_i ∫(F_d − F_e) dt)
+    v_cmd = Ω (Ẋ_d + K_ik e) + Ω̄ B_d⁻¹ ((F_d − F_e) + k_i ∫(F_d − F_e) dt)   (∫ in contact)
     q̇_cmd = J⁺ v_cmd + (I − J⁺ J_e) J_cᵀ k_n (z_d − z),   J⁺ = J_eᵀ (J_e J_eᵀ + λ² I)⁻¹
     q_cmd ← q_cmd + T q̇_cmd                                  (q_cmd(0) = q(0))
     τ     = K_q (q_cmd − q) + D_q (q̇_cmd − q̇) + g(q)
@@ -10,13 +10,16 @@ loop on the force axes, a joint PD with gravity compensation underneath.
 (notation: tjhic_drake/baselines/task_space_controller.py). The force loop is the
 HICM's force axis as an admittance: in free space the pad moves at F_d / B_d, on a
 surface of stiffness K_c the force converges at K_c / B_d, with the same B_d. The joint
-PD is K_q,j = M_jj ω_q², D_q,j = 2 ζ_q ω_q M_jj at the start posture. The damped
+PD is K_q,j = M_jj ω_q², D_q,j = 2 ζ_q ω_q M_jj at the start posture. The integral
+runs only in contact (|F_e| above 0.5 N along a force axis): in free space it would wind
+up and speed the approach. The damped
 pseudo-inverse is the classical scheme's answer to singularities: near one, J⁺ stays
 bounded at the price of tracking.
 """
 
 import numpy as np
 
+from tjhic_drake.baselines.operational_space import CONTACT_FORCE
 from tjhic_drake.baselines.task_space_controller import TaskSpaceController
 from tjhic_drake.task_space import TASK_DIM
 
@@ -52,7 +55,8 @@ class RaibertCraigController(TaskSpaceController):
         Omega = self.in_world(plan.S)
         Omega_bar = np.eye(TASK_DIM) - Omega
         force_error = Omega_bar @ (plan.F_d - plan.F_e)
-        integral = states["force_integral"] + force_error * self._T
+        touching = np.abs(Omega_bar @ plan.F_e) > CONTACT_FORCE
+        integral = states["force_integral"] + np.where(touching, force_error, 0.0) * self._T
         admittance = self.in_world(1.0 / self._B_d)
         v_cmd = Omega @ (plan.Xdot_d + self.in_world(np.asarray(c.ik_gain))
                          @ self.pose_error(plan.X_d, s.X)) \

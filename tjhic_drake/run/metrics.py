@@ -28,6 +28,7 @@ Definitions (all errors in the paper's convention):
 * ``force_error_static_max_N`` — max |f − F_d| from 1 s after settling until the desired
   pose starts to move (or the end): the held force before any sliding (the steady
   window above runs on into a slide). None if it never settled or that window is empty.
+* ``torque_peak_Nm`` — the largest |τ| any joint was given (applied, after saturation).
 * ``end_effector_z_min_m`` — the lowest height of E in W over the run;
   ``lateral_travel_max_m`` — the farthest E went from its start in W's x-y plane (the
   robustness campaign's edge case: does the pad stay near the table once it slides off).
@@ -97,7 +98,7 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
             "position_error_max_m", "tracking_error_max_m", "orientation_error_max_rad",
             "posture_error_max_rad", "sigma_min_min", "torque_saturated_fraction",
             "force_settle_after_contact_s", "force_error_static_max_N",
-            "end_effector_z_min_m", "lateral_travel_max_m")
+            "end_effector_z_min_m", "lateral_travel_max_m", "torque_peak_Nm")
     metrics.update({key: None for key in keys})
     if t.size == 0:
         return metrics
@@ -157,6 +158,7 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
                                                                   axis=1)))
     saturated = np.any(np.abs(log["tau_command"] - log["tau_applied"]) > 1e-9, axis=1)
     metrics["torque_saturated_fraction"] = float(np.mean(saturated))
+    metrics["torque_peak_Nm"] = float(np.max(np.abs(log["tau_applied"])))
     return metrics
 
 

@@ -67,7 +67,7 @@ def make_local_cluster(workers: "int | None" = None) -> LocalCluster:
     that races the cluster's shutdown is not one."""
     dask.config.set({"distributed.scheduler.allowed-failures": 0})
     return LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                        processes=True, dashboard_address=None,
+                        processes=True, dashboard_address=":0",
                         silence_logs=logging.CRITICAL)
 
 

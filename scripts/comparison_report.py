@@ -1,0 +1,138 @@
+"""docs/comparison.md from the comparison's table (scripts/compare_controllers.py):
+the tables, the figures, and a paragraph per claim of the paper whose numbers and
+verdict come from the runs by the rules stated in it."""
+
+from pathlib import Path
+
+from tjhic_drake.run.output_folder import write_atomically
+
+TUNING = """\
+## How each kind was tuned
+
+The same rule tunes every kind from the same numbers, and by default those numbers
+are TJ-HIC's own in the same scenario (`tjhic_drake/baselines/baseline_config.py`,
+`resolve_targets`). So a case with other TJ-HIC gains (the experiments' soft ones)
+retunes every kind alike. Per axis of the task frame:
+
+| | position axes (S = 1) | force axes (S = 0) | additional task (q2) |
+|---|---|---|---|
+| TJ-HIC | inner loop: spring K_t = K_p σ / 2, damper d (the gain rule), joint damping K_v; outer loop: Table 1's impedance | HICM: M_d, B_d (Table 1), force error integrated into X_r | augmented Jacobian, the same spring and damper |
+| impedance | the same K_t and d, the same K_v, tracking X_d itself | F_d fed forward, damper B_d (Table 1's), no force measured | the same spring and damper in the dynamically consistent null space |
+| OSC | K_p = K_t / Λ_ii and K_d = d / Λ_ii at the start: TJ-HIC's bandwidth and damping ratio, decoupled through Λ | F_d + 0.5 (F_d − F_e) + 2 ∫(F_d − F_e) in contact, damper B_d | as impedance |
+| Raibert-Craig | resolved rate Ẋ_d + 20 e through J⁺ (λ = 0.01), joint PD at ω_q = 120 rad/s, ζ 1 | admittance (F_d − F_e) / B_d with an integral (2 /s, in contact): the HICM's force bandwidth | J_cᵀ 10 (z_d − z) in the null space of J⁺ |
+
+The same tuning effort went into each: none was tuned per case. The textbook damping
+ratio of 0.7 on every axis was tried first for the impedance and the OSC. On
+REDIESTRO's light wrist it makes d T / M_jj approach 1, and the sampled damper went
+unstable before contact. The gain rule's damping, which TJ-HIC uses (ζ 0.15 on the
+orientation axes), is what all of them now use. Resolved-rate control cannot reach
+TJ-HIC's inner-loop bandwidth through a joint PD at 1 kHz (ω_q T ≤ 0.12 keeps the joint
+servo well damped), so its position loop is slower (20 /s).
+"""
+
+
+READING = """\
+## Reading the numbers
+
+* **TJ-HIC's position error is mostly designed compliance.** TJ-HIC's inner loop tracks
+  X_r, not X_d. X_r is X_d passed through Table 1's impedance (M_d 477 kg, B_d
+  1100 N·s/m, K_d 1100 N/m on the position axes). The friction on the sliding pad, about
+  8 N, displaces it by 8 / 1100 = 7 mm, and a fast move lags behind it (ω = 1.5 rad/s).
+  So its x, y error against X_d is 7.5 mm in the faults' slide, where the baselines,
+  which track X_d stiffly, show 0.1-1 mm. The column "tracking error" is TJ-HIC's inner
+  loop alone (X_r − X), the same job the baselines do against X_d. Which is better
+  depends on the task: the paper wants a compliant reference; a user who wants X_d held
+  stiffly should set K_position higher.
+* **Force errors** are against the true contact force (the sensor's bias and noise are
+  what the controllers see). A run that never settled within ±5 % has no steady-state
+  figure; look at its error while sliding.
+* **Peak torques** of 27-33 N·m are the arm's own gravity (REDIESTRO at its start).
+  Larger values are a controller working hard.
+"""
+
+
+def fmt(value, scale=1.0) -> str:
+    if value is None or (isinstance(value, float) and value != value):
+        return "—"
+    if isinstance(value, str):
+        return value
+    return f"{value * scale:.3g}"
+
+
+def status(row: dict) -> str:
+    return "completed" if row.get("status") == "completed" else \
+        f"**{row.get('status')}**: {row.get('reason', '')}"
+
+
+def case_table(rows: dict, kinds, names) -> list:
+    lines = ["| kind | status | force error, steady RMS (N) | force error sliding, RMS (N) "
+             "| max x, y error (mm) | max tracking error, X_r − X (mm) | max posture error "
+             "(mrad) | peak joint torque (N·m) | min σ_min |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for kind in kinds:
+        r = rows[kind]
+        lines.append(f"| {names[kind]} | {status(r)} | {fmt(r.get('force_error_steady_rms_N'))} | "
+                     f"{fmt(r.get('force_error_moving_rms_N'))} | "
+                     f"{fmt(r.get('position_error_max_m'), 1e3)} | "
+                     f"{fmt(r.get('tracking_error_max_m'), 1e3)} | "
+                     f"{fmt(r.get('posture_error_max_rad'), 1e3)} | "
+                     f"{fmt(r.get('torque_peak_Nm'))} | {fmt(r.get('sigma_min_min'))} |")
+    return lines
+
+
+def fault_table(table: dict, faults: dict, kinds, names, metric: str, scale=1.0) -> list:
+    lines = ["| family | case | " + " | ".join(names[k] for k in kinds) + " |",
+             "|---|---|" + "---|" * len(kinds)]
+    for family, cases in faults.items():
+        for case in cases:
+            cells = []
+            for kind in kinds:
+                r = table[case][kind]
+                cells.append(fmt(r.get(metric), scale) if r.get("status") == "completed"
+                             else f"aborted ({fmt(r.get(metric), scale)})")
+            lines.append(f"| {family} | {case} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def write_report(doc: Path, table: dict, paper_runs: dict, faults: dict, kinds, names,
+                 figures, quick: bool = False) -> None:
+    from comparison_claims import claims
+
+    lines = ["# TJ-HIC against the classical schemes", "",
+             "Generated by `python3 scripts/compare_controllers.py`, which runs every kind "
+             "(`controller.kind`: `tjhic`, `raibert_craig`, `osc`, `impedance`; "
+             "tjhic_drake/baselines) through the study runner on the paper's three runs, "
+             "the robustness faults and a near-singular path, on REDIESTRO, in the same "
+             "station. Force errors use the true contact force; definitions in "
+             "`tjhic_drake/run/metrics.py`." + (" **(--quick: the paper's runs "
+                                                 "shortened to 30 s.)**" if quick else ""),
+             "", TUNING, READING, "## The paper's runs", ""]
+    for case, title in paper_runs.items():
+        lines += [f"### {title}", "", *case_table(table[case], kinds, names), "",
+                  f"![{title}](comparison/{case}.png)", ""]
+    lines += ["## The robustness faults", "",
+              "The robustness campaign's window (docs/robustness.md): the pad 5 cm above "
+              "the table, touch-down, F_d = −20 N, a 0.1 m slide along y at 4-8 s, "
+              "10 s in all. Force error: steady-state RMS (N); a run that never settled "
+              "has none.", "",
+              *fault_table(table, faults, kinds, names, "force_error_steady_rms_N"), "",
+              "Force error while sliding, RMS (N):", "",
+              *fault_table(table, faults, kinds, names, "force_error_moving_rms_N"), "",
+              "Max x, y position error (mm):", "",
+              *fault_table(table, faults, kinds, names, "position_error_max_m", 1e3), "",
+              "Peak joint torque (N·m):", "",
+              *fault_table(table, faults, kinds, names, "torque_peak_Nm"), ""]
+    for family in faults:
+        slug = family.replace(" ", "_")
+        lines += [f"![{family}](comparison/faults_{slug}.png)", ""]
+    lines += ["## A path through a near-singular configuration", "",
+              "Free space: from 0.24 m above the window's start, 0.24 m back towards the "
+              "base in 4 s, and back in 4 s, x, y and the orientation position-controlled "
+              "(z keeps its force selection with a token F_d of −0.1 N, 0.29 m above the "
+              "table). On the way σ_min of the augmented Jacobian [J_e; J_c] falls to "
+              "0.014 (IK with q2 = 0 and the pad's orientation held; "
+              "scripts/compare_controllers.py).", "",
+              *case_table(table["singular_path"], kinds, names), "",
+              "## The paper's claims, against the data", "", *claims(table, names), ""]
+    text = "\n".join(lines)
+    write_atomically(doc, lambda f: f.write_text(text))
