@@ -24,8 +24,8 @@ retunes every kind alike. Per axis of the task frame:
 The same tuning effort went into each: none was tuned per case. The textbook damping
 ratio of 0.7 on every axis was tried first for the impedance and the OSC. On
 REDIESTRO's light wrist it makes d T / M_jj approach 1, and the sampled damper went
-unstable before contact. The gain rule's damping, which TJ-HIC uses (ζ 0.15 on the
-orientation axes), is what all of them now use. Resolved-rate control cannot reach
+unstable before contact. The gain rule's damping, which TJ-HIC uses (ζ 0.15 on all but the
+force axis), is what all of them now use. Resolved-rate control cannot reach
 TJ-HIC's inner-loop bandwidth through a joint PD at 1 kHz (ω_q T ≤ 0.12 keeps the joint
 servo well damped), so its position loop is slower (20 /s).
 """
