@@ -88,9 +88,12 @@ def claim_b(table: dict, names: dict) -> list:
     window (stiffness_10000 is the window with the nominal surface)."""
     nominal = table["stiffness_10000"]
     facts, change = [], {}
+    # The error while sliding: every run of the window has it (a steady-state figure
+    # only exists for a run that settled), so like is compared with like.
     for kind in KINDS:
-        base = force_error(nominal[kind])
-        worst = max(abs(force_error(table[c][kind]) - base) for c in ("mass_0.8", "mass_1.2"))
+        base = value(nominal[kind], "force_error_moving_rms_N")
+        worst = max(abs(value(table[c][kind], "force_error_moving_rms_N") - base)
+                    for c in ("mass_0.8", "mass_1.2"))
         done = all(completed(table[c][kind]) for c in ("mass_0.8", "mass_1.2"))
         change[kind] = worst if done else math.inf
         position = max(value(table[c][kind], "position_error_max_m")
@@ -114,7 +117,7 @@ def claim_b(table: dict, names: dict) -> list:
     return ["**(b) Robust to an inexact model, because it needs only the gravity "
             "terms.** The controller's masses ×0.8 and ×1.2 (every kind uses the same "
             "controller model), on the robustness window, against the same window with "
-            "the exact model. Force error (steady RMS, or while sliding): "
+            "the exact model. RMS force error while sliding: "
             + "; ".join(facts) + ". " + verdict + " (Rule: supported if TJ-HIC's change "
             "is at most 0.05 N and at most that of OSC and impedance.)"]
 

@@ -16,6 +16,7 @@ CASES = ("simulation_surface_cleaning", "experiment_force_regulation",
 
 def table(changes=None):
     row = {"status": "completed", "force_error_steady_rms_N": 0.01,
+           "force_error_moving_rms_N": 0.02,
            "position_error_max_m": 1e-4, "posture_error_max_rad": 1e-4,
            "torque_peak_Nm": 30.0, "sigma_min_min": 0.013}
     out = {case: {kind: dict(row) for kind in KINDS} for case in CASES}
@@ -34,9 +35,9 @@ def test_claim_a_follows_its_rule():
 
 def test_claim_b_follows_its_rule():
     assert "**Supported.**" in claim_b(table(), NAMES)[0]
-    moved = table({("mass_1.2", "tjhic", "force_error_steady_rms_N"): 0.2})
+    moved = table({("mass_1.2", "tjhic", "force_error_moving_rms_N"): 0.2})
     assert "**Not supported**" in claim_b(moved, NAMES)[0]
-    model_better = table({("mass_1.2", "tjhic", "force_error_steady_rms_N"): 0.04})
+    model_better = table({("mass_1.2", "tjhic", "force_error_moving_rms_N"): 0.05})
     assert "**Supported for TJ-HIC**" in claim_b(model_better, NAMES)[0]
 
 
