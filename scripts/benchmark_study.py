@@ -11,7 +11,8 @@
         [--json FILE] [--out DIR]
 
 The points are the robustness campaign's window (the pad 5 cm above the table, touch
-down, press), 5 s each; the short ones 0.1 s each (building the run dominates them).
+down, press), its first 5 s; the short ones 0.1 s each (building the run dominates
+them).
 """
 
 import argparse
@@ -25,26 +26,18 @@ from pathlib import Path
 from distributed import Client
 
 from tjhic_drake.studies.runner import make_local_cluster, run_study
-from tjhic_drake.studies.study_config import load_study
+from tjhic_drake.studies.study_config import load_study, study_base
 
 ROOT = Path(__file__).resolve().parent.parent
-BASE = f"""\
-base:
-  scenario_file: {ROOT / "diagrams" / "simulation_surface_cleaning.scenario.yaml"}
-  scenario_name: simulation_surface_cleaning
-  overrides:
-    initial_position: [0.031236702609, 0.0, -0.032745219817, -0.037371016528,
-                       -0.122912115915, 0.136337851652, 0.015794759354]
-    simulation_duration: {{duration}}
-    task: {{{{force_ramp_time: 1.0}}}}
-    controller: {{{{hicm: {{{{force_travel_limit: 0.1}}}}}}}}
-"""
+# The robustness campaign's window: the pad 5 cm above the table, touch down, press.
+WINDOW = study_base(ROOT / "scripts" / "studies" / "robustness.study.yaml")
 
 
 def study_text(duration: float, points: int) -> str:
     """``points`` points: desired forces evenly from -5 to -40 N."""
     forces = [round(-5.0 - 35.0 * i / max(points - 1, 1), 6) for i in range(points)]
-    return BASE.format(duration=duration) + f"grid:\n  desired_force: {forces}\n"
+    base = {**WINDOW, "overrides": {**WINDOW["overrides"], "simulation_duration": duration}}
+    return json.dumps({"base": base, "grid": {"desired_force": forces}})
 
 
 def run(text: str, folder: Path, client) -> dict:

@@ -23,7 +23,7 @@ from tjhic_drake.run.output_folder import write_atomically
 from tjhic_drake.run.signal_log import load_log
 from tjhic_drake.studies.results_table import ResultsTable
 from tjhic_drake.studies.runner import make_local_cluster, run_study
-from tjhic_drake.studies.study_config import load_study
+from tjhic_drake.studies.study_config import load_study, study_base
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "comparison.md"
@@ -32,14 +32,10 @@ KINDS = ("tjhic", "raibert_craig", "osc", "impedance")
 NAMES = {"tjhic": "TJ-HIC", "raibert_craig": "Raibert-Craig", "osc": "OSC",
          "impedance": "Cartesian impedance"}
 MAIN = "simulation_surface_cleaning"
-# The robustness campaign's window: the pad 5 cm above the table, touch down, hold
-# F_d = -20 N, slide 0.1 m along y (4-8 s), hold to 10 s.
-START = [0.031236702609, 0.0, -0.032745219817, -0.037371016528, -0.122912115915,
-         0.136337851652, 0.015794759354]
-WINDOW = {"initial_position": START, "simulation_duration": 10.0,
-          "task": {"force_ramp_time": 1.0, "waypoints": [
-              {"time": 0.0}, {"time": 4.0}, {"time": 8.0, "offset": [0.0, 0.1, 0.0]}]},
-          "controller": {"hicm": {"force_travel_limit": 0.1}}}
+# The robustness campaign's window (scripts/studies/robustness.study.yaml): the pad
+# 5 cm above the table, touch down, hold F_d = -20 N, slide 0.1 m along y (4-8 s),
+# hold to 10 s.
+WINDOW = study_base(ROOT / "scripts" / "studies" / "robustness.study.yaml")["overrides"]
 # family → {case: overrides on the window}
 FAULTS = {
     "model mismatch": {

@@ -28,12 +28,6 @@ def inner_error(row: dict) -> float:
     return tracking if tracking == tracking else value(row, "position_error_max_m")
 
 
-def force_error(row: dict) -> float:
-    """The steady RMS force error, or the RMS while sliding when it never settled."""
-    steady = value(row, "force_error_steady_rms_N")
-    return steady if steady == steady else value(row, "force_error_moving_rms_N")
-
-
 def claims(table: dict, names: dict) -> list:
     return [*claim_a(table, names), "", *claim_b(table, names), "", *claim_c(table, names)]
 

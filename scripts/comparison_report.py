@@ -5,6 +5,7 @@ verdict come from the runs by the rules stated in it."""
 from pathlib import Path
 
 from tjhic_drake.run.output_folder import write_atomically
+from tjhic_drake.studies.summary import format_cell
 
 TUNING = """\
 ## How each kind was tuned
@@ -51,14 +52,6 @@ READING = """\
 """
 
 
-def fmt(value, scale=1.0) -> str:
-    if value is None or (isinstance(value, float) and value != value):
-        return "—"
-    if isinstance(value, str):
-        return value
-    return f"{value * scale:.3g}"
-
-
 def status(row: dict) -> str:
     return "completed" if row.get("status") == "completed" else \
         f"**{row.get('status')}**: {row.get('reason', '')}"
@@ -71,12 +64,12 @@ def case_table(rows: dict, kinds, names) -> list:
              "|---|---|---|---|---|---|---|---|---|"]
     for kind in kinds:
         r = rows[kind]
-        lines.append(f"| {names[kind]} | {status(r)} | {fmt(r.get('force_error_steady_rms_N'))} | "
-                     f"{fmt(r.get('force_error_moving_rms_N'))} | "
-                     f"{fmt(r.get('position_error_max_m'), 1e3)} | "
-                     f"{fmt(r.get('tracking_error_max_m'), 1e3)} | "
-                     f"{fmt(r.get('posture_error_max_rad'), 1e3)} | "
-                     f"{fmt(r.get('torque_peak_Nm'))} | {fmt(r.get('sigma_min_min'))} |")
+        lines.append(f"| {names[kind]} | {status(r)} | {format_cell(r.get('force_error_steady_rms_N'))} | "
+                     f"{format_cell(r.get('force_error_moving_rms_N'))} | "
+                     f"{format_cell(r.get('position_error_max_m'), 1e3)} | "
+                     f"{format_cell(r.get('tracking_error_max_m'), 1e3)} | "
+                     f"{format_cell(r.get('posture_error_max_rad'), 1e3)} | "
+                     f"{format_cell(r.get('torque_peak_Nm'))} | {format_cell(r.get('sigma_min_min'))} |")
     return lines
 
 
@@ -88,8 +81,8 @@ def fault_table(table: dict, faults: dict, kinds, names, metric: str, scale=1.0)
             cells = []
             for kind in kinds:
                 r = table[case][kind]
-                cells.append(fmt(r.get(metric), scale) if r.get("status") == "completed"
-                             else f"aborted ({fmt(r.get(metric), scale)})")
+                cells.append(format_cell(r.get(metric), scale) if r.get("status") == "completed"
+                             else f"aborted ({format_cell(r.get(metric), scale)})")
             lines.append(f"| {family} | {case} | " + " | ".join(cells) + " |")
     return lines
 

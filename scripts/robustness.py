@@ -20,16 +20,11 @@ from tjhic_drake.run.cli import run_main
 from tjhic_drake.studies.results_table import ResultsTable
 from tjhic_drake.studies.runner import make_local_cluster, run_study
 from tjhic_drake.studies.study_config import load_study
+from tjhic_drake.studies.summary import format_cell
 
 ROOT = Path(__file__).resolve().parent.parent
 STUDY = ROOT / "scripts" / "studies" / "robustness.study.yaml"
 REMEDY = "+remedy"
-
-
-def fmt(value, scale=1.0, digits=3) -> str:
-    if value is None or (isinstance(value, float) and value != value):
-        return "—"
-    return f"{value * scale:.{digits}g}"
 
 
 def table(rows) -> str:
@@ -39,9 +34,9 @@ def table(rows) -> str:
     for r in rows:
         status = r["status"] if r["status"] == "completed" else f"{r['status']}: {r['reason']}"
         lines.append(
-            f"| {r['label']} | {r['what']} | {status} | {fmt(r.get('force_settle_after_contact_s'))} | "
-            f"{fmt(r.get('force_error_steady_rms_N'))} | {fmt(r.get('force_error_moving_rms_N'))} | "
-            f"{fmt(r.get('position_error_max_m'), 1e3)} | {fmt(r.get('posture_error_max_rad'), 1e3)} | "
+            f"| {r['label']} | {r['what']} | {status} | {format_cell(r.get('force_settle_after_contact_s'))} | "
+            f"{format_cell(r.get('force_error_steady_rms_N'))} | {format_cell(r.get('force_error_moving_rms_N'))} | "
+            f"{format_cell(r.get('position_error_max_m'), 1e3)} | {format_cell(r.get('posture_error_max_rad'), 1e3)} | "
             + ("pass" if r["passed"] else "**fail** (" + ", ".join(r["failed"]) + ")") + " |")
     return "\n".join(lines)
 

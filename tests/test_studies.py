@@ -20,22 +20,15 @@ from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.run.scenario import load_scenario
 from tjhic_drake.studies.results_table import ResultsTable
 from tjhic_drake.studies.runner import make_local_cluster, run_study
-from tjhic_drake.studies.study_config import load_study, passes
+from tjhic_drake.studies.study_config import load_study, study_base
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY_SCRIPT = ROOT / "scripts" / "study.py"
-# The main scenario, its pad 5 cm above the table (contact near 1.4 s), 2.5 s.
-BASE = f"""\
-base:
-  scenario_file: {ROOT / "diagrams" / "simulation_surface_cleaning.scenario.yaml"}
-  scenario_name: simulation_surface_cleaning
-  overrides:
-    initial_position: [0.031236702609, 0.0, -0.032745219817, -0.037371016528,
-                       -0.122912115915, 0.136337851652, 0.015794759354]
-    simulation_duration: 2.5
-    task: {{force_ramp_time: 1.0}}
-    controller: {{hicm: {{force_travel_limit: 0.1}}}}
-"""
+# The robustness campaign's window (its pad 5 cm above the table, contact near 1.4 s),
+# its first 2.5 s.
+_WINDOW = study_base(ROOT / "scripts" / "studies" / "robustness.study.yaml")
+_WINDOW["overrides"] = {**_WINDOW["overrides"], "simulation_duration": 2.5}
+BASE = "base: " + json.dumps(_WINDOW) + "\n"
 FOUR = BASE + """\
 grid:
   desired_force: [-10.0, -20.0]
@@ -147,8 +140,10 @@ def test_four_points_on_two_processes(tmp_path, client, capsys):
         for key in ("contact_time_s", "force_error_moving_rms_N", "sigma_min_min",
                     "position_error_max_m"):
             assert (row[key] == metrics[key]) or (pd.isna(row[key]) and metrics[key] is None)
-        ok, _ = passes(metrics, study.points[0].pass_if)
-        assert row["passed"] == ok
+        # pass_if: completed, and in contact by 2 s.
+        assert row["passed"] == (metrics["status"] == "completed"
+                                 and metrics["contact_time_s"] is not None
+                                 and metrics["contact_time_s"] <= 2.0)
         assert 0 < row["cpu_s"] and 0 < row["wall_s"]
     stats = json.loads((tmp_path / "out" / "study.json").read_text())
     assert stats["workers"] == 2 and stats["ran"] == 4

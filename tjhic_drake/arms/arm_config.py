@@ -100,7 +100,6 @@ class ShippedArm:
     base_link: str
     mount_link: str
     locked_joints: tuple = ()
-    extra: str = ""      # the pip extra that ships the file, "" for the project's own
 
 
 _ERD = "package://example-robot-data/robots"
@@ -111,9 +110,7 @@ SHIPPED_ARMS = {
                             "flange"),
     # Franka Emika Panda with its hand; the pad mounts at the hand's tool centre point.
     "panda": ShippedArm(f"{_ERD}/panda_description/urdf/panda.urdf", "panda_link0",
-                        "panda_hand_tcp", ("panda_finger_joint1", "panda_finger_joint2"),
-                        "arms"),
+                        "panda_hand_tcp", ("panda_finger_joint1", "panda_finger_joint2")),
     # Universal Robots UR5; tool0 is the ISO flange (z out of the arm).
-    "ur5": ShippedArm(f"{_ERD}/ur_description/urdf/ur5_robot.urdf", "base_link", "tool0",
-                      (), "arms"),
+    "ur5": ShippedArm(f"{_ERD}/ur_description/urdf/ur5_robot.urdf", "base_link", "tool0"),
 }

@@ -28,6 +28,7 @@ class CartesianImpedanceController(TaskSpaceController):
         """``targets``: the ResolvedTargets of CartesianImpedanceConfig.targets."""
         self._targets = targets
         super().__init__(arm, num_tasks, control_period, R_WC)
+        self._B_d = self.in_world(targets.force_damping)      # constant, in W once
 
     def initialize_gains(self, s, plan) -> dict:
         targets = self._targets
@@ -39,10 +40,10 @@ class CartesianImpedanceController(TaskSpaceController):
         Omega = self.in_world(plan.S)
         Omega_bar = np.eye(TASK_DIM) - Omega
         e, e_dot = self.pose_error(plan.X_d, s.X), plan.Xdot_d - s.Xdot
-        B_d = self.in_world(self._targets.force_damping)
         F = Omega @ (self.in_world(gains["K"]) @ e + self.in_world(gains["D"]) @ e_dot) \
-            + Omega_bar @ (plan.F_d - B_d @ s.Xdot)
-        N = self.null_space_projector(s, self.task_inertia(s))
-        tau = s.J.T @ F + s.c + s.g - self._targets.joint_damping * s.v \
-            + posture_torque(s, plan.z_d, gains["K_n"], gains["D_n"], N)
+            + Omega_bar @ (plan.F_d - self._B_d @ s.Xdot)
+        tau = s.J.T @ F + s.c + s.g - self._targets.joint_damping * s.v
+        if self._r:                            # the posture, in J_e's null space
+            N = self.null_space_projector(s, self.task_inertia(s))
+            tau = tau + posture_torque(s, plan.z_d, gains["K_n"], gains["D_n"], N)
         return tau, {}

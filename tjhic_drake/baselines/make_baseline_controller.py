@@ -15,7 +15,6 @@ tau_command (before saturation), X, Xdot, z, sigma_min, X_d, Xdot_d, F_d, S, z_d
 
 from pydrake.math import RotationMatrix
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Saturation
 
 from tjhic_drake.baselines.baseline_config import (
     CartesianImpedanceConfig,
@@ -27,8 +26,8 @@ from tjhic_drake.baselines.cartesian_impedance import CartesianImpedanceControll
 from tjhic_drake.baselines.operational_space import OperationalSpaceController
 from tjhic_drake.baselines.raibert_craig import RaibertCraigController
 from tjhic_drake.controller.arm_model import ArmModel
-from tjhic_drake.controller.ctgm import CartesianTrajectoryGenerator, TaskConfig
-from tjhic_drake.controller.fkm import ForwardKinematicsModule
+from tjhic_drake.controller.ctgm import TaskConfig
+from tjhic_drake.controller.tjhic_controller import add_plan_and_limits
 
 #: kind → (its config class, the law's system name).
 BASELINES = {
@@ -48,10 +47,8 @@ def make_baseline_controller(arm: ArmModel, config, task: TaskConfig,
     r = len(config.additional_tasks)
     T = config.control_period
     builder = DiagramBuilder()
-    fkm = builder.AddNamedSystem("FKM", ForwardKinematicsModule(
-        arm.plant, arm.end_effector_frame, config.additional_tasks, arm.context))
-    ctgm = builder.AddNamedSystem("CTGM", CartesianTrajectoryGenerator(
-        task, desired_force, [t.target for t in config.additional_tasks], T, R_WC))
+    fkm, ctgm, saturation = add_plan_and_limits(builder, arm, config, task, desired_force,
+                                                R_WC)
     if config.kind == "raibert_craig":
         law = RaibertCraigController(arm, section, section.force_damping or
                                      config.hicm.B_force, r, T, R_WC)
@@ -63,17 +60,11 @@ def make_baseline_controller(arm: ArmModel, config, task: TaskConfig,
         law = CartesianImpedanceController(arm, resolve_targets(section.targets, config),
                                            r, T, R_WC)
     law = builder.AddNamedSystem(name, law)
-    saturation = builder.AddNamedSystem(
-        "torque_saturation", Saturation(-arm.effort_limits, arm.effort_limits))
-    builder.ExportInput(fkm.GetInputPort("state"), "estimated_state")
     builder.ExportInput(law.GetInputPort("F_e"), "measured_wrench")
     builder.Connect(fkm.GetOutputPort("kinematics"), law.GetInputPort("kinematics"))
-    for port in ("X", "z"):
-        builder.Connect(fkm.GetOutputPort(port), ctgm.GetInputPort(port))
     for port in ("X_d", "Xdot_d", "Xddot_d", "F_d", "S", "z_d"):
         builder.Connect(ctgm.GetOutputPort(port), law.GetInputPort(port))
     builder.Connect(law.GetOutputPort("tau"), saturation.get_input_port())
-    builder.ExportOutput(saturation.get_output_port(), "actuation")
     builder.ExportOutput(law.GetOutputPort("tau"), "tau_command")
     for port in ("X", "Xdot", "z", "sigma_min"):
         builder.ExportOutput(fkm.GetOutputPort(port), port)

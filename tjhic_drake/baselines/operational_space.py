@@ -17,11 +17,8 @@ so it does not wind up on the way to the surface.
 import numpy as np
 
 from tjhic_drake.baselines.posture import posture_gains, posture_torque, task_damping
-from tjhic_drake.baselines.task_space_controller import TaskSpaceController
+from tjhic_drake.baselines.task_space_controller import CONTACT_FORCE, TaskSpaceController
 from tjhic_drake.task_space import TASK_DIM
-
-#: N, the force along a force axis above which the integral runs.
-CONTACT_FORCE = 0.5
 
 
 class OperationalSpaceController(TaskSpaceController):
@@ -34,8 +31,12 @@ class OperationalSpaceController(TaskSpaceController):
     def __init__(self, arm, config, targets, num_tasks: int, control_period: float,
                  R_WC):
         """``targets``: the ResolvedTargets of ``config.targets``."""
-        self._config, self._targets = config, targets
+        self._targets = targets
         super().__init__(arm, num_tasks, control_period, R_WC)
+        # The constant per-axis gains, in W once.
+        self._B_d = self.in_world(targets.force_damping)
+        self._K_f = self.in_world(np.asarray(config.force_gain, dtype=float))
+        self._K_fi = self.in_world(np.asarray(config.force_integral, dtype=float))
 
     def initialize_gains(self, s, plan) -> dict:
         targets = self._targets
@@ -59,11 +60,8 @@ class OperationalSpaceController(TaskSpaceController):
         integral = states["force_integral"]
         touching = np.abs(Omega_bar @ plan.F_e) > CONTACT_FORCE
         integral = integral + np.where(touching, Omega_bar @ force_error, 0.0) * self._T
-        config = self._config
-        B_d = self.in_world(self._targets.force_damping)
-        F_f = Omega_bar @ (plan.F_d + self.in_world(np.asarray(config.force_gain)) @ force_error
-                           + self.in_world(np.asarray(config.force_integral)) @ integral
-                           - B_d @ s.Xdot)
+        F_f = Omega_bar @ (plan.F_d + self._K_f @ force_error + self._K_fi @ integral
+                           - self._B_d @ s.Xdot)
         Lambda = self.task_inertia(s)
         N = self.null_space_projector(s, Lambda)
         tau = s.J.T @ (Lambda @ (a - s.Jdot_v) + F_f) + s.c + s.g \

@@ -19,8 +19,7 @@ bounded at the price of tracking.
 
 import numpy as np
 
-from tjhic_drake.baselines.operational_space import CONTACT_FORCE
-from tjhic_drake.baselines.task_space_controller import TaskSpaceController
+from tjhic_drake.baselines.task_space_controller import CONTACT_FORCE, TaskSpaceController
 from tjhic_drake.task_space import TASK_DIM
 
 
@@ -34,8 +33,10 @@ class RaibertCraigController(TaskSpaceController):
                  control_period: float, R_WC):
         """``force_damping``: B_d, 6 (config.force_damping, or Table 1's)."""
         self._config = config
-        self._B_d = np.asarray(force_damping, dtype=float)
         super().__init__(arm, num_tasks, control_period, R_WC)
+        # The constant per-axis gains, in W once.
+        self._admittance = self.in_world(1.0 / np.asarray(force_damping, dtype=float))
+        self._K_ik = self.in_world(np.asarray(config.ik_gain, dtype=float))
 
     def initialize_gains(self, s, plan) -> dict:
         c = self._config
@@ -57,10 +58,8 @@ class RaibertCraigController(TaskSpaceController):
         force_error = Omega_bar @ (plan.F_d - plan.F_e)
         touching = np.abs(Omega_bar @ plan.F_e) > CONTACT_FORCE
         integral = states["force_integral"] + np.where(touching, force_error, 0.0) * self._T
-        admittance = self.in_world(1.0 / self._B_d)
-        v_cmd = Omega @ (plan.Xdot_d + self.in_world(np.asarray(c.ik_gain))
-                         @ self.pose_error(plan.X_d, s.X)) \
-            + Omega_bar @ admittance @ (force_error + c.force_integral * integral)
+        v_cmd = Omega @ (plan.Xdot_d + self._K_ik @ self.pose_error(plan.X_d, s.X)) \
+            + Omega_bar @ self._admittance @ (force_error + c.force_integral * integral)
         J_plus = self.damped_pseudo_inverse(s.J)
         qdot_cmd = J_plus @ v_cmd
         if self._r:

@@ -40,6 +40,10 @@ from tjhic_drake.controller.arm_model import ArmModel
 from tjhic_drake.controller.fkm import Kinematics
 from tjhic_drake.task_space import TASK_DIM, orientation_error
 
+#: N, the force along a force axis above which a force integral runs (OSC,
+#: Raibert-Craig): in free space it would wind up and speed the approach.
+CONTACT_FORCE = 0.5
+
 
 @dc.dataclass
 class Plan:
@@ -107,19 +111,18 @@ class TaskSpaceController(LeafSystem):
     # --- what a subclass uses ---------------------------------------------------------
 
     def arm_state(self, context) -> ArmState:
+        """The FKM's kinematics (views of its cached value: read, never modified) and
+        the dynamics on the FKM's model Context, which it has posed at (q, q̇)."""
         kin = self._kinematics.Eval(context)
         plant, ctx = self._arm.plant, kin.model_context
-        if ctx is None:                    # a Kinematics built by hand (tests)
-            ctx = self._arm.context.Clone()
-            plant.SetPositionsAndVelocities(ctx, np.concatenate((kin.q, kin.v)))
-        frame = self._arm.end_effector_frame
         world = plant.world_frame()
-        bias = plant.CalcBiasSpatialAcceleration(ctx, JacobianWrtVariable.kV, frame,
+        bias = plant.CalcBiasSpatialAcceleration(ctx, JacobianWrtVariable.kV,
+                                                 self._arm.end_effector_frame,
                                                  np.zeros(3), world, world)
         return ArmState(
-            q=kin.q.copy(), v=kin.v.copy(), X=kin.X.copy(), Xdot=kin.Xdot.copy(),
-            J=kin.J_aug[:TASK_DIM].copy(), J_c=kin.J_aug[TASK_DIM:].copy(),
-            z=kin.z.copy(), M=plant.CalcMassMatrix(ctx), c=plant.CalcBiasTerm(ctx),
+            q=kin.q, v=kin.v, X=kin.X, Xdot=kin.Xdot, J=kin.J_aug[:TASK_DIM],
+            J_c=kin.J_aug[TASK_DIM:], z=kin.z, M=plant.CalcMassMatrix(ctx),
+            c=plant.CalcBiasTerm(ctx),
             g=-plant.CalcGravityGeneralizedForces(ctx),
             Jdot_v=np.concatenate((bias.translational(), bias.rotational())))
 
@@ -161,8 +164,10 @@ class TaskSpaceController(LeafSystem):
 
     # --- events -----------------------------------------------------------------------
 
-    def _compute(self, context, discrete_state, gains: dict, states: dict) -> EventStatus:
-        s, plan = self.arm_state(context), self.plan(context)
+    def _compute(self, context, discrete_state, gains: dict, states: dict,
+                 s: "ArmState | None" = None, plan: "Plan | None" = None) -> EventStatus:
+        if s is None:
+            s, plan = self.arm_state(context), self.plan(context)
         tau, states = self.law(s, plan, gains, states)
         if not np.all(np.isfinite(tau)):
             return EventStatus.ReachedTermination(self, (
@@ -186,4 +191,4 @@ class TaskSpaceController(LeafSystem):
         for name, value in gains.items():
             discrete_state.set_value(self._states[f"gain:{name}"], value)
         return self._compute(context, discrete_state, gains,
-                             self.initialize_extra_states(s, plan))
+                             self.initialize_extra_states(s, plan), s, plan)

@@ -19,11 +19,10 @@ controls no force.
 from pydrake.math import RotationMatrix
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Saturation
 
 from tjhic_drake.controller.arm_model import ArmModel
-from tjhic_drake.controller.ctgm import CartesianTrajectoryGenerator, TaskConfig
-from tjhic_drake.controller.fkm import ForwardKinematicsModule
+from tjhic_drake.controller.ctgm import TaskConfig
+from tjhic_drake.controller.tjhic_controller import add_plan_and_limits
 
 
 def make_gravity_compensation_controller(arm: ArmModel, config, task: TaskConfig,
@@ -34,22 +33,13 @@ def make_gravity_compensation_controller(arm: ArmModel, config, task: TaskConfig
     make_tjhic_controller, of which it uses the additional tasks (for z) and the control
     period (for the CTGM)."""
     builder = DiagramBuilder()
-    fkm = builder.AddNamedSystem("FKM", ForwardKinematicsModule(
-        arm.plant, arm.end_effector_frame, config.additional_tasks))
-    ctgm = builder.AddNamedSystem("CTGM", CartesianTrajectoryGenerator(
-        task, desired_force, [t.target for t in config.additional_tasks],
-        config.control_period, R_WC))
+    fkm, ctgm, saturation = add_plan_and_limits(builder, arm, config, task, desired_force,
+                                                R_WC)
     gravity = builder.AddNamedSystem("gravity", InverseDynamics(
         arm.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation, arm.context))
-    saturation = builder.AddNamedSystem(
-        "torque_saturation", Saturation(-arm.effort_limits, arm.effort_limits))
-    state = builder.ExportInput(fkm.GetInputPort("state"), "estimated_state")
-    builder.ConnectInput(state, gravity.get_input_port_estimated_state())
-    for name in ("X", "z"):
-        builder.Connect(fkm.GetOutputPort(name), ctgm.GetInputPort(name))
+    builder.ConnectInput("estimated_state", gravity.get_input_port_estimated_state())
     builder.Connect(gravity.get_output_port_generalized_force(),
                     saturation.get_input_port())
-    builder.ExportOutput(saturation.get_output_port(), "actuation")
     builder.ExportOutput(gravity.get_output_port_generalized_force(), "tau_command")
     for name in ("X", "Xdot", "z", "sigma_min"):
         builder.ExportOutput(fkm.GetOutputPort(name), name)

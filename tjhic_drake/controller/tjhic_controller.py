@@ -129,6 +129,28 @@ DIAGNOSTICS = {
 }
 
 
+def add_plan_and_limits(builder: DiagramBuilder, arm: ArmModel, config: ControllerConfig,
+                        task: TaskConfig, desired_force: float,
+                        R_WC: RotationMatrix = RotationMatrix()) -> tuple:
+    """What every controller in the slot shares (TJ-HIC, the baselines, gravity
+    compensation): the paper's FKM on the controller's model, fed by the exported input
+    ``estimated_state``; the CTGM's plan, started from the FKM's pose; and Drake's
+    Saturation at the effort limits, exported as ``actuation``. Returns (FKM, CTGM,
+    saturation); the caller connects its torque to the saturation's input."""
+    fkm = builder.AddNamedSystem("FKM", ForwardKinematicsModule(
+        arm.plant, arm.end_effector_frame, config.additional_tasks, arm.context))
+    ctgm = builder.AddNamedSystem("CTGM", CartesianTrajectoryGenerator(
+        task, desired_force, [t.target for t in config.additional_tasks],
+        config.control_period, R_WC))
+    saturation = builder.AddNamedSystem(
+        "torque_saturation", Saturation(-arm.effort_limits, arm.effort_limits))
+    builder.ExportInput(fkm.GetInputPort("state"), "estimated_state")
+    for name in ("X", "z"):
+        builder.Connect(fkm.GetOutputPort(name), ctgm.GetInputPort(name))
+    builder.ExportOutput(saturation.get_output_port(), "actuation")
+    return fkm, ctgm, saturation
+
+
 def make_tjhic_controller(arm: ArmModel, config: ControllerConfig, task: TaskConfig,
                           desired_force: float,
                           R_WC: RotationMatrix = RotationMatrix()) -> Diagram:
@@ -145,21 +167,13 @@ def make_tjhic_controller(arm: ArmModel, config: ControllerConfig, task: TaskCon
     """
     T = config.control_period
     builder = DiagramBuilder()
-    fkm = builder.AddNamedSystem("FKM", ForwardKinematicsModule(
-        arm.plant, arm.end_effector_frame, config.additional_tasks, arm.context))
-    ctgm = builder.AddNamedSystem("CTGM", CartesianTrajectoryGenerator(
-        task, desired_force, [t.target for t in config.additional_tasks], T, R_WC))
+    fkm, ctgm, saturation = add_plan_and_limits(builder, arm, config, task, desired_force,
+                                                R_WC)
     hicm = builder.AddNamedSystem("HICM", HybridImpedanceModule(config.hicm, T, R_WC))
     atjcm = builder.AddNamedSystem("ATJCM", AugmentedTransposeJacobianController(
         arm.plant, config.atjcm, T, controller_context=arm.context))
-    saturation = builder.AddNamedSystem(
-        "torque_saturation", Saturation(-arm.effort_limits, arm.effort_limits))
-
-    builder.ExportInput(fkm.GetInputPort("state"), "estimated_state")
     builder.ExportInput(hicm.GetInputPort("F_e"), "measured_wrench")
     builder.Connect(fkm.GetOutputPort("kinematics"), atjcm.GetInputPort("kinematics"))
-    for name in ("X", "z"):
-        builder.Connect(fkm.GetOutputPort(name), ctgm.GetInputPort(name))
     for name in ("X", "Xdot"):
         builder.Connect(fkm.GetOutputPort(name), hicm.GetInputPort(name))
     for name in ("X_d", "Xdot_d", "Xddot_d", "F_d", "S", "X_d_next", "Xdot_d_next"):
@@ -168,7 +182,6 @@ def make_tjhic_controller(arm: ArmModel, config: ControllerConfig, task: TaskCon
     builder.Connect(hicm.GetOutputPort("X_r"), atjcm.GetInputPort("X_r"))
     builder.Connect(hicm.GetOutputPort("Xdot_r"), atjcm.GetInputPort("Xdot_r"))
     builder.Connect(atjcm.GetOutputPort("tau"), saturation.get_input_port())
-    builder.ExportOutput(saturation.get_output_port(), "actuation")
     systems = {"FKM": fkm, "CTGM": ctgm, "HICM": hicm, "ATJCM": atjcm}
     for exported, (module, port) in DIAGNOSTICS.items():
         builder.ExportOutput(systems[module].GetOutputPort(port), exported)

@@ -9,9 +9,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from tjhic_drake.run.output_folder import write_atomically
-
-FIGURES_DIR = "figures"
+from tjhic_drake.run.output_folder import FIGURES_DIR, write_atomically
 
 
 def draw_study_figures(frame: pd.DataFrame, swept: list, metrics: list,

@@ -12,9 +12,6 @@ from tjhic_drake.errors import TjhicDrakeError
 from tjhic_drake.run.scenario import load_scenario
 from tjhic_drake.run.simulate import StopSignals
 
-#: The row's own columns; the metrics follow them.
-ROW_COLUMNS = ("id", "status", "reason", "wall_s", "cpu_s")
-
 
 class TimeLimit(StopSignals):
     """A StopSignals whose flag also rises once ``seconds`` of wall time have passed: the

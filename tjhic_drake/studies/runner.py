@@ -93,13 +93,12 @@ def run_study(study: Study, out_dir: Path, client: Client,
     done = table.finished_ids if not retry_failed else {
         r["id"] for r in table.rows if r["status"] != "failed"}
     todo = [p for p in study.points if p.id not in done]
-    by_id = {p.id: p for p in study.points}
     client.run(_warm_up)
     slots = max(1, sum(client.nthreads().values()))
     import psutil
     me = psutil.Process()
     start = time.perf_counter()
-    submitted, overheads, rss_after_10 = {}, [], None
+    submitted, overheads, walls, rss_after_10 = {}, [], [], None
     counts = {"done": 0, "failed": 0}
     bar = tqdm(total=len(study.points), initial=len(study.points) - len(todo),
                disable=not progress, unit="point", dynamic_ncols=True)
@@ -137,6 +136,7 @@ def run_study(study: Study, out_dir: Path, client: Client,
                 row = _collect(future, point)
                 if row is None:           # cancelled by a stop: runs again on resume
                     continue
+                walls.append(row["wall_s"])
                 if row["wall_s"] > 0:     # not a point whose worker died
                     overheads.append(time.perf_counter() - submitted_at - row["wall_s"])
                 ok, failed = passes(row, point.pass_if)
@@ -158,14 +158,13 @@ def run_study(study: Study, out_dir: Path, client: Client,
                 client.cancel(key)
     bar.close()
     wall = time.perf_counter() - start
-    point_walls = [r["wall_s"] for r in table.rows if r["id"] in by_id]
     ran = counts["done"] + counts["failed"]
     stats = {
         "points": len(study.points), "ran": ran,
         "skipped": len(study.points) - len(todo), "stopped": stopped,
         "workers": slots, "study_wall_s": wall,
-        "sum_point_wall_s": sum(point_walls[-ran:]) if ran else 0.0,
-        "parallel_efficiency": (sum(point_walls[-ran:]) / wall) if ran and wall else None,
+        "sum_point_wall_s": sum(walls),
+        "parallel_efficiency": sum(walls) / wall if walls and wall else None,
         "overhead_per_point_median_s": statistics.median(overheads) if overheads else None,
         "runner_rss_after_10_points_MB": rss_after_10 / 1e6 if rss_after_10 else None,
         "runner_rss_end_MB": me.memory_info().rss / 1e6,

@@ -97,7 +97,6 @@ class Study:
     swept: typing.List[str]           # the grid's columns, in order (for the figures)
     metrics: typing.List[str]
     time_limit: float
-    record: bool
     text: str                         # the study file as written
 
 
@@ -148,8 +147,20 @@ def load_study(path: "str | Path") -> Study:
         resolved.append(Point(point_id, label or ", ".join(
             f"{k}={v}" for k, v in fields.items()), fields, scenario_yaml,
             {**pass_if, **criteria}))
-    return Study(path, resolved, swept, metrics, float(time_limit),
-                 bool(data.get("record", False)), text)
+    return Study(path, resolved, swept, metrics, float(time_limit), text)
+
+
+def study_base(path: "str | Path") -> dict:
+    """The ``base`` of a study file, its scenario file made absolute: for a study built
+    on another's scenario (the tests, the benchmark and the controller comparison use
+    the robustness campaign's window)."""
+    path = Path(path)
+    base = dict(parse_scenario_yaml(read_scenario_file(path, "study file"),
+                                    f"study file {path}")["base"])
+    file = Path(str(base["scenario_file"]))
+    if not file.is_absolute() and (path.parent / file).exists():
+        base["scenario_file"] = str((path.parent / file).resolve())
+    return base
 
 
 def _base_scenario(base, path: Path, record: bool):

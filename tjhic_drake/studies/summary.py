@@ -70,7 +70,7 @@ def markdown_table(frame: pd.DataFrame, fields: list, metrics: list) -> str:
     lines = ["| " + " | ".join(columns + ["result"]) + " |",
              "|" + "---|" * (len(columns) + 1)]
     for _, row in frame.sort_values([c for c in fields if c in frame] or ["id"]).iterrows():
-        cells = [_cell(row[c]) for c in columns]
+        cells = [format_cell(row[c]) for c in columns]
         failed = row.get("failed")
         failed = json.loads(failed) if isinstance(failed, str) else (failed or [])
         verdict = ("—" if pd.isna(row.get("passed")) else
@@ -79,11 +79,13 @@ def markdown_table(frame: pd.DataFrame, fields: list, metrics: list) -> str:
     return "\n".join(lines)
 
 
-def _cell(value) -> str:
+def format_cell(value, scale: float = 1.0) -> str:
+    """A table cell: "—" for a missing or NaN value, 3 significant digits for a number
+    (times ``scale``), a string as it is."""
     if value is None or (isinstance(value, float) and value != value):
         return "—"
-    if isinstance(value, float):
-        return f"{value:.3g}"
+    if isinstance(value, (float, int)) and not isinstance(value, bool):
+        return f"{value * scale:.3g}"
     return str(value)
 
 
