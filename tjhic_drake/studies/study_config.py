@@ -18,20 +18,34 @@ A study file (``*.study.yaml``) holds::
       fields:
         surface.stiffness: {log_uniform: [1000.0, 100000.0]}
         desired_force: {uniform: [-40.0, -5.0]}
+    cases:                         # optional: named bases, each crossed with the grid
+    - name: panda_main             # (column "case"; its tags are columns too)
+      scenario_file: diagrams/simulation_surface_cleaning.scenario.yaml
+      scenario_name: panda
+      overrides: {simulation_duration: 10.0}
+      tags: {task: main}
     metrics: [force_error_steady_max_N, position_error_max_m]   # drawn and summarized
     pass_if:                       # criteria on metrics.json, for every point
       status: completed
       force_error_steady_rms_N: {max: 1.0}
     criteria:                      # named sets of criteria: a point's pass_if may name one
       soft: {status: completed, force_error_moving_rms_N: {max: 2.0}}
+    pass_if_by: [task, controller.control_period]   # a grid point's set: "main@0.002"
     time_limit: 300                # s of wall time per point
     record: false                  # the Meshcat recording (off unless asked for)
 
 Only ``base`` is required. The points are the grid's product, then the listed points,
 then the random samples (any of them, together); with none of them the study is the
-base alone. A listed point's ``pass_if`` (criteria, or the name of a set in
-``criteria``) replaces the study's for the metrics it names. A scenario file path is relative to the study file's folder, or
-else to the working folder.
+base alone. With ``cases``, the grid is crossed with them: each case is a base of its
+own (its scenario file and name, the base's by default, and its overrides on top of the
+base's), and its name and ``tags`` are columns of its points. A grid value may be
+``{scale: [factors]}`` (on the base's value) or ``{of: FIELD, times: [factors]}`` (on
+the point's own value of another field, e.g. a delay of 0 and 1 control period). A
+listed point's ``pass_if`` (criteria, or the name of a set in ``criteria``) replaces the
+study's for the metrics it names; ``pass_if_by`` names the set of a grid point by its
+values of the given columns, joined with ``@`` (numbers as %g), where such a set
+exists. A scenario file path is relative to the study file's folder, or else to the
+working folder.
 
 Every point is resolved here, in the calling process, into the whole scenario as YAML
 text (Drake's yaml_dump_typed), validated like any scenario; that text is what a worker
@@ -60,8 +74,8 @@ from tjhic_drake.run.scenario import (
 )
 
 #: The study file's top-level keys.
-STUDY_KEYS = ("base", "grid", "points", "random", "metrics", "pass_if", "criteria",
-              "time_limit", "record")
+STUDY_KEYS = ("base", "cases", "grid", "points", "random", "metrics", "pass_if",
+              "pass_if_by", "criteria", "time_limit", "record")
 #: Distributions a random field may be drawn from, and how many parameters each takes.
 DISTRIBUTIONS = {"uniform": 2, "log_uniform": 2, "normal": 2, "choice": None}
 #: Criteria a metric may be held to.
@@ -124,20 +138,32 @@ def load_study(path: "str | Path") -> Study:
     if not isinstance(sets, dict):
         raise config_error("criteria", sets, "must map names to sets of criteria")
     sets = {name: _criteria(rules, f"criteria.{name}") for name, rules in sets.items()}
+    by = data.get("pass_if_by", []) or []
+    if not isinstance(by, list) or not all(isinstance(c, str) for c in by):
+        raise config_error("pass_if_by", by, "must be a list of column names (grid "
+                           "fields, case tags), e.g. [task, controller.control_period]")
     points, swept = [], []
-    if data.get("grid"):
-        grid_points, swept = _grid(data["grid"], base)
-        points += grid_points
+    cases = _cases(data.get("cases"), data.get("base"), path,
+                   bool(data.get("record", False))) if data.get("cases") else [(None, {}, base)]
+    if data.get("grid") or data.get("cases"):
+        for case, tags, case_base in cases:
+            grid_points, swept = _grid(data.get("grid") or {}, case_base)
+            for label, fields, overrides, criteria in grid_points:
+                columns = ({"case": case, **tags} if case is not None else {}) | fields
+                chosen = _set_by(by, columns, sets)
+                points.append((label, columns, overrides, chosen, case_base))
+        if data.get("cases"):
+            swept = ["case"] + swept
     for i, entry in enumerate(data.get("points", []) or []):
-        points.append(_listed(entry, i, sets))
+        points.append(_listed(entry, i, sets) + (base,))
     if data.get("random"):
-        points += _random(data["random"], base)
-    if not any(data.get(key) for key in ("grid", "points", "random")):
-        points.append(("base", {}, {}, {}))
+        points += [point + (base,) for point in _random(data["random"], base)]
+    if not any(data.get(key) for key in ("grid", "cases", "points", "random")):
+        points.append(("base", {}, {}, {}, base))
     resolved, seen = [], {}
-    for label, fields, overrides, criteria in points:
+    for label, fields, overrides, criteria, point_base in points:
         where = _where(label, fields)
-        scenario = _apply(base, overrides, where)
+        scenario = _apply(point_base, overrides, where)
         scenario_yaml = yaml_dump_typed(scenario)
         point_id = hashlib.sha256(scenario_yaml.encode()).hexdigest()[:12]
         if point_id in seen:
@@ -161,6 +187,57 @@ def study_base(path: "str | Path") -> dict:
     if not file.is_absolute() and (path.parent / file).exists():
         base["scenario_file"] = str((path.parent / file).resolve())
     return base
+
+
+def _cases(cases, base, path: Path, record: bool) -> list:
+    """[(name, tags, base scenario)] of a study's ``cases`` (module docstring)."""
+    if not isinstance(cases, list) or not cases:
+        raise config_error("cases", cases, "must be a list of {name: NAME, scenario_file: "
+                           "FILE, scenario_name: NAME, overrides: {...}, tags: {...}}")
+    base = base if isinstance(base, dict) else {}
+    out, names = [], set()
+    for i, case in enumerate(cases):
+        field = f"cases[{i}]"
+        if not isinstance(case, dict) or not isinstance(case.get("name"), str):
+            raise config_error(field, case, "must be {name: NAME, ...} (name required)")
+        unknown = sorted(set(case) - {"name", "scenario_file", "scenario_name",
+                                      "overrides", "tags"})
+        if unknown:
+            raise config_error(f"{field}.{unknown[0]}", case[unknown[0]], "is not a field "
+                               "of a case (name, scenario_file, scenario_name, "
+                               "overrides, tags)")
+        if case["name"] in names:
+            raise config_error(f"{field}.name", case["name"], "names two cases")
+        names.add(case["name"])
+        tags = case.get("tags", {}) or {}
+        if not isinstance(tags, dict) or "case" in tags:
+            raise config_error(f"{field}.tags", tags, "must map column names (not "
+                               "'case') to values")
+        overrides = case.get("overrides", {}) or {}
+        if not isinstance(overrides, dict):
+            raise config_error(f"{field}.overrides", overrides, "must be a mapping of "
+                               "scenario fields")
+        spec = {"scenario_file": case.get("scenario_file", base.get("scenario_file")),
+                "scenario_name": case.get("scenario_name", base.get("scenario_name")),
+                "overrides": _merge(base.get("overrides", {}) or {}, overrides)}
+        try:
+            scenario = _base_scenario(spec, path, record)
+        except ConfigurationError as e:
+            raise ConfigurationError(e.field, f"{field} ({case['name']}): {e}") from None
+        out.append((case["name"], tags, scenario))
+    return out
+
+
+def _set_by(columns: list, values: dict, sets: dict) -> dict:
+    """The criteria set named by ``values`` of ``columns`` joined with "@" (module
+    docstring), or {} if there is none of that name."""
+    if not columns:
+        return {}
+    parts = []
+    for column in columns:
+        value = values.get(column)
+        parts.append(f"{value:g}" if isinstance(value, float) else str(value))
+    return sets.get("@".join(parts), {})
 
 
 def _base_scenario(base, path: Path, record: bool):
@@ -200,20 +277,49 @@ def _grid(grid, base) -> tuple[list, list]:
             axes.append([(f"{path}.scale", f, _set({}, path, _scaled(current, f, field)))
                          for f in factors])
             columns.append(f"{path}.scale")
+        elif isinstance(values, dict) and set(values) == {"of", "times"}:
+            of, factors = values["of"], values["times"]
+            if not isinstance(of, str):
+                raise config_error(f"{field}.of", of, "must name a field path")
+            _check_path(of, f"{field}.of")
+            if not _is_number_list(factors) or not factors:
+                raise config_error(f"{field}.times", factors, "must be a list of numbers "
+                                   f"(factors on the point's value of {of})")
+            axes.append([(f"{path}.times", f, ("of", path, of, f)) for f in factors])
+            columns.append(f"{path}.times")
         elif isinstance(values, list) and values:
             axes.append([(path, v, _set({}, path, v)) for v in values])
             columns.append(path)
         else:
-            raise config_error(field, values, "must be a non-empty list of values, or "
-                               "{scale: [factors]}")
+            raise config_error(field, values, "must be a non-empty list of values, "
+                               "{scale: [factors]} or {of: FIELD, times: [factors]}")
     points = []
     for combination in itertools.product(*axes):
-        fields, overrides = {}, {}
+        fields, overrides, relative = {}, {}, []
         for column, value, override in combination:
             fields[column] = value
-            overrides = _merge(overrides, override)
+            if isinstance(override, tuple):
+                relative.append(override)
+            else:
+                overrides = _merge(overrides, override)
+        for _, path, of, factor in relative:
+            current = _lookup(overrides, of)
+            if current is None:
+                current = _get(base, of)
+            overrides = _merge(overrides, _set({}, path, _scaled(
+                current, factor, f"grid.{path}.times")))
         points.append((None, fields, overrides, {}))
     return points, columns
+
+
+def _lookup(tree: dict, path: str):
+    """The value at the dotted ``path`` of nested mappings, None if absent."""
+    node = tree
+    for key in path.split("."):
+        if not isinstance(node, dict) or key not in node:
+            return None
+        node = node[key]
+    return node
 
 
 def _listed(entry, i: int, sets: dict):
