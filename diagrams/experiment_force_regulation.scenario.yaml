@@ -26,6 +26,7 @@ experiment_force_regulation:
     hicm:
       force_travel_limit: 0.1  # m: X_d is 0.05 m above the table (HicmConfig.force_travel_limit).
     # The experiment's gains (§III.2): K_p, K_d (here K_v) and σ; Table 1's impedance.
+    gains: explicit
     atjcm:
       potential: paper
       K_p: [650, 650, 650, 450, 450, 450, 50]

@@ -30,7 +30,8 @@ experiment_surface_cleaning:
     control_period: 0.001
     hicm:
       force_travel_limit: 0.1  # m: X_d is 0.05 m above the table (HicmConfig.force_travel_limit).
-    atjcm:                        # the experiment's gains (§III.2)
+    gains: explicit             # the experiment's own gains (§III.2), not derived
+    atjcm:
       potential: paper
       K_p: [650, 650, 650, 450, 450, 450, 50]
       sigma: [8, 8, 8, 15, 22, 22, 22]
@@ -82,12 +83,7 @@ panda:
     control_period: 0.001
     hicm: &table_1_near
       force_travel_limit: 0.1  # m: X_d is 0.05 m above the table
-    atjcm:                      # the rule: yaw capped at 3.9 kN·m/rad
-      potential: paper
-      K_p: [4000.0, 4000.0, 4000.0, 900.0, 900.0, 129.46, 400.0]
-      sigma: [50.0, 50.0, 50.0, 60.0, 60.0, 60.0, 100.0]
-      K_v: [7.97, 13.2, 10.41, 11.71, 0.71, 2.14, 0.22]
-      task_damping: [270.16, 221.63, 1590.4, 25.64, 33.76, 1.66, 10.67]
+    # The ATJCM's gains: the gain rule's (controller.gains: derived, docs/rates.md).
     # Joint 3 held where it starts: the elbow's swivel (diagrams/
     # simulation_surface_cleaning.scenario.yaml [panda] says why).
     additional_tasks:
@@ -115,11 +111,6 @@ ur5:
   controller:
     control_period: 0.001
     hicm: *table_1_near
-    atjcm:                      # the rule: yaw capped at 9.0 kN·m/rad
-      potential: paper
-      K_p: [4000.0, 4000.0, 4000.0, 900.0, 900.0, 300.18]
-      sigma: [50.0, 50.0, 50.0, 60.0, 60.0, 60.0]
-      K_v: [8.21, 12.87, 9.56, 3.49, 3.51, 0.51]
-      task_damping: [266.61, 209.54, 1499.04, 29.93, 30.98, 3.86]
+    # The ATJCM's gains: the gain rule's (controller.gains: derived, docs/rates.md).
     additional_tasks: []
   figures: *arm_figures

@@ -33,19 +33,13 @@ simulation_surface_cleaning:
       B_force: [450, 450, 450, 450, 450, 450]
       force_travel_limit: 0.5  # m: X_d is 0.45 m above the table; if contact is lost the reference stops
       # 5 cm below the table top (not in the paper; HicmConfig.force_travel_limit).
-    # The paper gives no ATJCM gains for its simulation; these are ours: small-error
-    # stiffness K_p σ / 2 = 100 kN/m (position), 27 kN·m/rad (orientation), 20 kN·m/rad
-    # (posture); light joint damping, which on this arm couples the descent into x, y;
-    # and the task damping of the gain rule (tjhic_drake/controller/gain_rule.py, not in
-    # the paper), which damps the arm about its reference on surfaces up to 100 kN/m:
-    # scripts/derive_gains.py on this file at the contact posture, ζ = 0.5 on the force
-    # axis and 0.15 elsewhere. docs/contact.md has the closed loop's modes.
-    atjcm:
-      potential: paper
-      K_p: [4000, 4000, 4000, 900, 900, 900, 400]
-      sigma: [50, 50, 50, 60, 60, 60, 100]
-      K_v: [10, 10, 10, 6, 5, 4, 1.5]
-      task_damping: [325, 530, 1336, 42, 48, 12, 43]
+    # The paper gives no ATJCM gains for its simulation. These are derived by the gain
+    # rule (controller.gains: derived, the default; tjhic_drake/controller/gain_rule.py,
+    # docs/rates.md) for this arm, the control period and the station's transport delay:
+    # its targets are a small-error stiffness K_p σ / 2 of 100 kN/m (position),
+    # 27 kN·m/rad (orientation) and 20 kN·m/rad (posture), lowered where the sampled
+    # loop could not damp them, with Rayleigh task damping. Change control_period alone
+    # and they follow; the run's gains.yaml has what was used.
     additional_tasks:
     - !PostureTask {joint: 2, target: 0.0}
   figures:
@@ -93,17 +87,7 @@ panda:
       M_force: [5, 5, 5, 5, 5, 5]
       B_force: [450, 450, 450, 450, 450, 450]
       force_travel_limit: 0.2   # m: X_d is 0.15 m above the table
-    # The gain rule at the start posture (tjhic_drake/controller/gain_rule.py; the
-    # command in scripts/derive_gains.py's docstring): REDIESTRO's small-error stiffness
-    # (100 kN/m, 27 kN·m/rad, 20 kN·m/rad) and σ, capped at ω T = 0.7 where the Panda
-    # is light (the pad's yaw: 3.9 kN·m/rad; the posture task: 18.4 kN·m/rad); ζ 0.5 on
-    # the force axis up to 100 kN/m, 0.15 elsewhere; joint damping ζ_q = 0.02.
-    atjcm:
-      potential: paper
-      K_p: [4000.0, 4000.0, 4000.0, 900.0, 900.0, 129.46, 367.29]
-      sigma: [50.0, 50.0, 50.0, 60.0, 60.0, 60.0, 100.0]
-      K_v: [7.67, 12.73, 9.67, 11.4, 0.97, 2.14, 0.22]
-      task_damping: [293.4, 213.36, 1378.69, 26.07, 38.02, 1.66, 7.87]
+    # The ATJCM's gains: the gain rule's (controller.gains: derived, docs/rates.md).
     # The additional task: joint 3, the upper arm's rotation, held where it starts.
     # On the Panda it is the elbow's swivel about the shoulder-wrist line (the arm's
     # self-motion at this posture), so holding it keeps the elbow up, over the base,
@@ -132,13 +116,6 @@ ur5:
   controller:
     control_period: 0.001
     hicm: *table_1
-    # The gain rule as for the Panda (--stiffness 1e5,1e5,1e5,27000,27000,27000 --sigma
-    # 50,50,50,60,60,60): the pad's yaw capped at 9.0 kN·m/rad.
-    atjcm:
-      potential: paper
-      K_p: [4000.0, 4000.0, 4000.0, 900.0, 900.0, 300.18]
-      sigma: [50.0, 50.0, 50.0, 60.0, 60.0, 60.0]
-      K_v: [7.95, 13.35, 9.44, 3.49, 3.51, 0.51]
-      task_damping: [288.88, 202.8, 1213.24, 29.67, 32.57, 3.86]
+    # The ATJCM's gains: the gain rule's (controller.gains: derived, docs/rates.md).
     additional_tasks: []
   figures: *arm_figures

@@ -11,7 +11,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from conftest import random_positions, scene_directives
 from tjhic_drake.controller.additional_tasks import PostureTask
-from tjhic_drake.controller.atjcm import AtjcmConfig, AugmentedTransposeJacobianController
+from tjhic_drake.controller.atjcm import PAPER_GAINS, AtjcmConfig, AugmentedTransposeJacobianController
 from tjhic_drake.controller.fkm import ForwardKinematicsModule, Kinematics
 from tjhic_drake.controller.potentials import QuadraticPotential
 from tjhic_drake.models import make_parser
@@ -57,7 +57,7 @@ def run_update(dut, q, v, X_r, X, z_d, z, J, context=None):
 
 
 def test_port_sizes(controller_model):
-    dut = AugmentedTransposeJacobianController(controller_model[0], AtjcmConfig())
+    dut = AugmentedTransposeJacobianController(controller_model[0], AtjcmConfig(**PAPER_GAINS))
     assert [dut.get_input_port(i).get_name() for i in range(dut.num_input_ports())] == \
         ["X_r", "z_d", "Xdot_r", "kinematics"]
     assert dut.GetInputPort("X_r").size() == 12 and dut.GetInputPort("z_d").size() == 1
@@ -67,7 +67,7 @@ def test_port_sizes(controller_model):
 
 def test_torque_is_eq_14_at_random_inputs(controller_model):
     plant = controller_model[0]
-    dut = AugmentedTransposeJacobianController(plant, AtjcmConfig())
+    dut = AugmentedTransposeJacobianController(plant, AtjcmConfig(**PAPER_GAINS))
     for q in random_positions(plant, rng, 20):
         v = rng.normal(size=7)
         X, X_r = random_pose(), random_pose()
@@ -85,7 +85,7 @@ def test_task_damping_adds_J_transpose_D_times_the_error_rate(controller_model):
     posture row's rate is damped then)."""
     plant = controller_model[0]
     D = np.array([300.0, 500.0, 1300.0, 40.0, 50.0, 10.0, 40.0])
-    dut = AugmentedTransposeJacobianController(plant, AtjcmConfig(task_damping=list(D)))
+    dut = AugmentedTransposeJacobianController(plant, AtjcmConfig(**PAPER_GAINS, task_damping=list(D)))
     for q in random_positions(plant, rng, 5):
         v, Xdot_r = rng.normal(size=7), rng.normal(size=6)
         X, X_r = random_pose(), random_pose()
@@ -106,7 +106,7 @@ def test_custom_potential_is_used(controller_model):
     plant = controller_model[0]
     stiffness = K_P * SIGMA / 2
     dut = AugmentedTransposeJacobianController(
-        plant, AtjcmConfig(), potential=QuadraticPotential(stiffness))
+        plant, AtjcmConfig(**PAPER_GAINS), potential=QuadraticPotential(stiffness))
     q, v = random_positions(plant, rng, 1)[0], rng.normal(size=7)
     X, X_r, J = random_pose(), random_pose(), rng.normal(size=(7, 7))
     tau, y_err = run_update(dut, q, v, X_r, X, np.zeros(1), np.ones(1), J)
@@ -115,7 +115,7 @@ def test_custom_potential_is_used(controller_model):
     np.testing.assert_allclose(tau, J.T @ (stiffness * y_err) - K_V * v
                                - plant.CalcGravityGeneralizedForces(context), atol=1e-12)
     config_quadratic = AugmentedTransposeJacobianController(
-        plant, AtjcmConfig(potential="quadratic"))
+        plant, AtjcmConfig(**PAPER_GAINS, potential="quadratic"))
     np.testing.assert_allclose(run_update(config_quadratic, q, v, X_r, X, np.zeros(1),
                                           np.ones(1), J)[0], tau, atol=1e-12)
 
@@ -135,7 +135,7 @@ def test_gravity_compensation_holds_the_arm_still(controller_model):
     fkm = builder.AddSystem(ForwardKinematicsModule(
         controller_plant, "eraser_pad::pad_contact", [PostureTask(2)]))
     dut = builder.AddSystem(AugmentedTransposeJacobianController(
-        controller_plant, AtjcmConfig()))
+        controller_plant, AtjcmConfig(**PAPER_GAINS)))
     state = plant.get_state_output_port(robot)
     builder.Connect(state, fkm.GetInputPort("state"))
     builder.Connect(fkm.GetOutputPort("kinematics"), dut.GetInputPort("kinematics"))
@@ -155,4 +155,4 @@ def test_an_unfinalized_plant_is_refused():
     from pydrake.multibody.plant import MultibodyPlant
 
     with pytest.raises(ValueError, match="finalized"):
-        AugmentedTransposeJacobianController(MultibodyPlant(0.0), AtjcmConfig())
+        AugmentedTransposeJacobianController(MultibodyPlant(0.0), AtjcmConfig(**PAPER_GAINS))

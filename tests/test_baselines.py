@@ -4,6 +4,8 @@ each run past first contact in the controller's slot."""
 
 import io
 
+import dataclasses as dc
+
 import numpy as np
 import pytest
 from pydrake.math import RotationMatrix
@@ -23,7 +25,8 @@ from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.run.cli import DIAGRAMS_DIR
-from tjhic_drake.run.execute import execute_run
+from tjhic_drake.run.execute import execute_run, task_frame
+from tjhic_drake.run.gains import resolve_gains
 from tjhic_drake.run.scenario import load_scenario
 from tjhic_drake.task_space import orientation_error
 
@@ -35,8 +38,12 @@ F_E = np.array([0.3, -0.2, -14.0, 0.01, 0.0, -0.02])
 
 @pytest.fixture(scope="module")
 def setup():
+    """(the main scenario, with its controller's gains resolved as a run resolves them:
+    derived for 1 kHz; the controller's model of the arm)."""
     scenario = load_scenario(MAIN, "simulation_surface_cleaning")
-    return scenario, scenario_arm_model(scenario)
+    arm = scenario_arm_model(scenario)
+    controller = resolve_gains(scenario, arm, task_frame(scenario, arm)).controller
+    return dc.replace(scenario, controller=controller), arm
 
 
 def law_at(setup, law, seed=0):
@@ -107,27 +114,41 @@ def test_osc_realizes_the_commanded_task_acceleration(setup):
     Lambda = np.linalg.inv(J @ np.linalg.solve(M, J.T))
     np.testing.assert_allclose(acceleration, a + np.linalg.solve(Lambda, F_f),
                                rtol=1e-7, atol=1e-7)
-    # The gains: K_p = K_t / Λ_ii, K_d = d / Λ_ii at the posture (TJ-HIC's K_t and d).
-    K_t = 0.5 * np.array(scenario.controller.atjcm.K_p[:6]) * scenario.controller.atjcm.sigma[:6]
+    # The gains: K_p = K_t / Λ_ii, K_d = d / Λ_ii at the posture (TJ-HIC's K_t and the
+    # diagonal of its task damping).
+    atjcm = scenario.controller.atjcm
+    K_t = 0.5 * np.array(atjcm.K_p[:6]) * atjcm.sigma[:6]
     np.testing.assert_allclose(gains["K_p"], K_t / np.diag(Lambda), rtol=1e-9)
-    np.testing.assert_allclose(gains["K_d"], np.array(
-        scenario.controller.atjcm.task_damping[:6]) / np.diag(Lambda), rtol=1e-9)
+    np.testing.assert_allclose(gains["K_d"], np.diag(
+        np.array(atjcm.task_damping_matrix))[:6] / np.diag(Lambda), rtol=1e-9)
 
 
-def test_impedance_is_a_spring_damper_wrench_through_the_transpose_jacobian(setup):
-    """τ − c − g + K_v q̇ = J_eᵀ F + N τ_posture with F = Ω (K e + D ė) + Ω̄ (F_d − B_d Ẋ):
-    the wrench recovered from τ (least squares on J_eᵀ, the posture's part removed by
-    N, whose torque gives no task acceleration) is the closed form's."""
+@pytest.mark.parametrize("with_force_feedback", [False, True])
+def test_impedance_is_a_spring_damper_wrench_through_the_transpose_jacobian(
+        setup, with_force_feedback):
+    """τ − c − g + K_v q̇ = J_eᵀ F + N τ_posture with F = Ω (K e + D Ω ė) + Ω̄ (F_d +
+    K_f (F_d − F_e) + K_f,i ∫(F_d − F_e) − B_d Ẋ), D TJ-HIC's whole task damping
+    matrix: the wrench recovered from τ (least squares on J_eᵀ, the posture's part
+    removed by N, whose torque gives no task acceleration) is the closed form's; the
+    force feedback (the comparison's 0.5 and 2 /s) only with the option on."""
     scenario, arm = setup
-    targets = resolve_targets(CartesianImpedanceConfig().targets, scenario.controller)
+    config = CartesianImpedanceConfig(force_gain=[0.5] * 6, force_integral=[2.0] * 6) \
+        if with_force_feedback else CartesianImpedanceConfig()
+    targets = resolve_targets(config.targets, scenario.controller)
     law, state, plan, gains, p = law_at(setup, CartesianImpedanceController(
-        arm, targets, 1, 0.001, RotationMatrix()), seed=1)
-    tau, _ = law.law(state, plan, gains, {})
+        arm, targets, 1, 0.001, RotationMatrix(), config), seed=1)
+    integral = np.array([0.0, 0.0, 0.4, 0.0, 0.0, 0.0])
+    tau, states = law.law(state, plan, gains, {"force_integral": integral})
     M, J = p["M"], p["J"]
     e = np.concatenate((p["X_d"][:3] - p["X"][:3], orientation_error(p["X_d"], p["X"])))
     Xdot = J @ p["v"]
-    F = S * (gains["K"] * e + gains["D"] * (plan.Xdot_d - Xdot)) \
-        + (1 - S) * (F_D - targets.force_damping * Xdot)
+    D = np.array(scenario.controller.atjcm.task_damping_matrix)[:6, :6]
+    force = F_D - targets.force_damping * Xdot
+    if with_force_feedback:
+        integral = integral + (1 - S) * (F_D - F_E) * 0.001
+        force = force + 0.5 * (F_D - F_E) + 2.0 * integral
+    np.testing.assert_allclose(states["force_integral"], integral, atol=1e-15)
+    F = S * (gains["K"] * e + D @ (S * (plan.Xdot_d - Xdot))) + (1 - S) * force
     rest = tau - p["c"] - p["g"] + targets.joint_damping * p["v"] - J.T @ F
     # What is left is a null-space torque: it produces no task acceleration.
     np.testing.assert_allclose(J @ np.linalg.solve(M, rest), 0.0, atol=1e-9)

@@ -1,102 +1,205 @@
-"""The gain rule (controller/gain_rule.py) against MultibodyPlant calls made here."""
+"""The gain rule (controller/gain_rule.py, run/gains.py) against MultibodyPlant calls and
+closed forms made here."""
+
+import json
 
 import numpy as np
 import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from conftest import six_joint_arm
-from tjhic_drake.controller import ArmModel
-from tjhic_drake.controller.gain_rule import derive_atjcm_gains
+from tjhic_drake.controller import ArmModel, scenario_arm_model
+from tjhic_drake.controller.gain_rule import (
+    GainRuleConfig,
+    cap_stiffness,
+    derive_atjcm_gains,
+)
+from tjhic_drake.controller.hicm import HicmConfig
+from tjhic_drake.controller.sampled_loop import fastest_dampable_mode
+from tjhic_drake.errors import ConfigurationError
+from tjhic_drake.run.cli import DIAGRAMS_DIR
+from tjhic_drake.run.execute import task_frame
+from tjhic_drake.run.gains import resolve_gains
+from tjhic_drake.run.scenario import load_scenario
 
-Q = np.array([0.3, -0.4, 0.8, 0.2, 0.6, -0.3])
+MAIN = DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml"
+POSTURES = (np.array([0.3, -0.4, 0.8, 0.2, 0.6, -0.3]),
+            np.array([0.2, -0.6, 1.1, 0.1, 0.4, -0.2]))
 
 
-def test_the_rule_on_a_six_joint_arm():
-    """On a 6R arm (r = 0) at a posture: Λ is J^{-T} M J^{-1} with M and J from the plant;
-    the task damping is 2 ζ √(k Λ_ii), with the contact in parallel on the force axis
-    plus the force loop's share K_t K_c B_d / (M_d² ω⁴ + B_d² ω²); the explicit damping
-    reported is (Jᵀ D J + K_v)_jj T / M_jj; K_p σ / 2 is the stiffness asked for."""
-    plant, tool = six_joint_arm()
-    arm = ArmModel(plant, plant.CreateDefaultContext(), tool, np.full(6, 100.0))
-    K_t = np.array([3000.0, 3000.0, 5000.0, 200.0, 200.0, 100.0])
-    sigma = np.full(6, 20.0)
-    zeta = np.array([0.1, 0.1, 0.3, 0.1, 0.1, 0.1])
-    K_c, M_d, B_d = 20000.0, 5.0, 450.0
-    K_v = np.full(6, 0.5)
-    dut = derive_atjcm_gains(arm, Q, [], K_t, sigma, zeta, (2,), K_c, (M_d, B_d),
-                             joint_damping=K_v)
+def plant_task_inertia(plant, tool, q):
+    """Λ = (J M⁻¹ Jᵀ)⁻¹ from the plant's own Jacobian (paper order [v; ω]) and mass
+    matrix at q; and J."""
     context = plant.CreateDefaultContext()
-    plant.SetPositions(context, Q)
-    J_V = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, tool,
-                                            np.zeros(3), plant.world_frame(),
-                                            plant.world_frame())
-    J = np.vstack((J_V[3:], J_V[:3]))                 # paper order [v; ω]
-    J_inv = np.linalg.inv(J)
-    Lambda = J_inv.T @ plant.CalcMassMatrix(context) @ J_inv
-    np.testing.assert_allclose(dut.task_inertia, np.diag(Lambda), rtol=1e-9)
-    k = K_t.copy()
-    k[2] += K_c
-    d = 2 * zeta * np.sqrt(k * np.diag(Lambda))
-    w2 = k[2] / Lambda[2, 2]
-    d[2] += K_t[2] * K_c * B_d / (M_d**2 * w2**2 + B_d**2 * w2)
-    np.testing.assert_allclose(dut.task_damping, d, rtol=1e-9)
-    np.testing.assert_allclose(dut.atjcm.task_damping, d, rtol=1e-9)
-    np.testing.assert_allclose(dut.atjcm.K_v, K_v)
-    np.testing.assert_allclose(
-        dut.explicit_damping,
-        (np.diag(J.T @ np.diag(d) @ J) + K_v) * 0.001 / np.diag(plant.CalcMassMatrix(context)),
-        rtol=1e-9)
-    np.testing.assert_allclose(0.5 * np.array(dut.atjcm.K_p) * sigma, K_t, rtol=1e-12)
-
-
-def test_rediestro_s_task_damping_is_the_rule_s(arm):
-    """The main scenario's task damping is the rule's at the contact posture (ζ 0.5 on
-    the force axis up to 100 kN/m, 0.15 elsewhere: docs/contact.md), rounded to 1 (the
-    closed loop it gives is checked by the modal analysis, docs/contact.md)."""
-    from tjhic_drake.run.cli import DIAGRAMS_DIR
-    from tjhic_drake.run.scenario import load_scenario
-
-    scenario = load_scenario(DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml",
-                             "simulation_surface_cleaning")
-    contact = load_scenario(DIAGRAMS_DIR / "experiment_force_regulation.scenario.yaml")
-    atjcm = scenario.controller.atjcm
-    sigma = np.array(atjcm.sigma)
-    zeta = np.full(7, 0.15)
-    zeta[2] = 0.5
-    dut = derive_atjcm_gains(arm, np.array(contact.initial_position),
-                             scenario.controller.additional_tasks,
-                             0.5 * np.array(atjcm.K_p) * sigma, sigma, zeta, (2,), 1e5,
-                             joint_damping=atjcm.K_v)
-    np.testing.assert_allclose(atjcm.task_damping, dut.task_damping, atol=0.5)
-
-
-def test_the_cap_and_the_derived_joint_damping():
-    """A target stiffness faster than the loop samples is capped at Λ_ii (0.7 / T)²
-    (less the contact on a force axis), the others kept; ω_i T reported with the
-    contact; K_v, when not given, is 2 · 0.02 · √(K_q,jj M_jj) with K_q = Jᵀ diag(K_t) J
-    (Λ, J and M from the plant here)."""
-    plant, tool = six_joint_arm()
-    arm = ArmModel(plant, plant.CreateDefaultContext(), tool, np.full(6, 100.0))
-    context = plant.CreateDefaultContext()
-    plant.SetPositions(context, Q)
+    plant.SetPositions(context, q)
     J_V = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, tool,
                                             np.zeros(3), plant.world_frame(),
                                             plant.world_frame())
     J = np.vstack((J_V[3:], J_V[:3]))
     M = plant.CalcMassMatrix(context)
-    Lambda = np.diag(np.linalg.inv(J @ np.linalg.solve(M, J.T)))
-    T, K_c = 0.001, 2e4
-    ceiling = Lambda * (0.7 / T) ** 2
-    ceiling[2] -= K_c
-    target = np.array([0.5, 0.5, 2.0, 0.5, 0.5, 2.0]) * ceiling  # axes 2, 5 too fast
-    dut = derive_atjcm_gains(arm, Q, [], target, np.full(6, 20.0), 0.2, (2,), K_c,
-                             control_period=T)
-    np.testing.assert_array_equal(dut.capped, [False, False, True, False, False, True])
-    np.testing.assert_allclose(dut.stiffness, np.minimum(target, ceiling), rtol=1e-9)
-    np.testing.assert_allclose(dut.omega_T[[2, 5]], 0.7, rtol=1e-9)
-    np.testing.assert_allclose(0.5 * np.array(dut.atjcm.K_p) * 20.0, dut.stiffness,
+    return np.linalg.inv(J @ np.linalg.solve(M, J.T)), J, M
+
+
+def largest_mode(K, Lambda) -> float:
+    """The largest ω² of K φ = ω² Λ φ, from numpy's eigenvalues of Λ⁻¹ K."""
+    return float(np.max(np.linalg.eigvals(np.linalg.solve(Lambda, K)).real))
+
+
+def test_the_stiffness_cap_is_the_best_one_inside_the_sampled_limit():
+    """Step 2 on two random task inertias: K ≤ the target, every mode of (K, Λ_j) at
+    most ω_max, and no coordinate below its target could be raised alone by 1 %
+    without a mode exceeding ω_max (the optimum of a product under convex constraints);
+    a target within the limit is kept as it is."""
+    rng = np.random.default_rng(3)
+    inertias = []
+    for _ in range(2):
+        A = rng.normal(size=(6, 6))
+        inertias.append(A @ A.T + 0.2 * np.eye(6))
+    target = np.array([4e4, 4e4, 4e4, 900.0, 900.0, 300.0])
+    omega = 40.0
+    K = cap_stiffness(inertias, target, omega)
+    assert np.all(K <= target * (1 + 1e-9))
+    assert max(largest_mode(np.diag(K), L) for L in inertias) <= omega ** 2 * (1 + 1e-6)
+    for i in np.flatnonzero(K < target * 0.999):
+        raised = K.copy()
+        raised[i] *= 1.01
+        assert max(largest_mode(np.diag(raised), L) for L in inertias) > omega ** 2
+    low = 1e-3 * target
+    np.testing.assert_allclose(cap_stiffness(inertias, low, omega), low, rtol=1e-6)
+
+
+def test_the_rule_on_a_six_joint_arm():
+    """On a 6R arm built here: ω_max is step 1's; the cap holds at both postures with
+    Λ from the plant's Jacobian and mass matrix; σ = 2 K_t / K_p with K_p the bound; the
+    damping is Rayleigh's, α Λ(q_c) + β K_t with β = 2 ζ_hi / ω_max, its row and column
+    along the normal replaced by d_n n nᵀ; K_v = 2 · 0.02 · √(K_q,jj M_jj)."""
+    plant, tool = six_joint_arm()
+    arm = ArmModel(plant, plant.CreateDefaultContext(), tool, np.full(6, 100.0))
+    T, delay, h = 0.004, 0.004, 0.001
+    rule = GainRuleConfig(stiffness=[5e4, 5e4, 5e4, 500.0, 500.0, 500.0],
+                          force_bound=[2000.0, 2000.0, 2000.0, 200.0, 200.0, 200.0])
+    dut = derive_atjcm_gains(arm, POSTURES, [], rule, T, delay, h, HicmConfig().arrays(),
+                             np.array([1, 1, 0, 1, 1, 1.0]), -20.0, 10.0,
+                             contact_posture=1)
+    omega = fastest_dampable_mode(delay / T, h / T, 0.3, 2.0) / T
+    assert dut.omega_max == pytest.approx(omega)
+    (L0, _, _), (L1, J1, M1) = (plant_task_inertia(plant, tool, q) for q in POSTURES)
+    K = dut.stiffness
+    for L in (L0, L1):
+        assert largest_mode(np.diag(K), L) <= omega ** 2 * (1 + 1e-6)
+    np.testing.assert_allclose(dut.atjcm.K_p, rule.force_bound)
+    np.testing.assert_allclose(np.array(dut.atjcm.sigma), 2 * K / rule.force_bound,
                                rtol=1e-12)
-    K_q = np.diag(J.T @ np.diag(dut.stiffness) @ J)
-    np.testing.assert_allclose(dut.atjcm.K_v, 2 * 0.02 * np.sqrt(K_q * np.diag(M)),
+    beta = 2 * dut.zeta_fast / omega
+    assert dut.beta == pytest.approx(beta)
+    n = np.array([0, 0, 1.0, 0, 0, 0])
+    P = np.eye(6) - np.outer(n, n)
+    D = P @ (dut.alpha * L1 + beta * np.diag(K)) @ P + dut.contact_damping * np.outer(n, n)
+    np.testing.assert_allclose(np.array(dut.atjcm.task_damping_matrix), D, rtol=1e-6,
+                               atol=1e-9 * np.abs(D).max())
+    K_q = np.diag(J1.T @ np.diag(K) @ J1)
+    np.testing.assert_allclose(dut.atjcm.K_v, 2 * 0.02 * np.sqrt(K_q * np.diag(M1)),
                                rtol=1e-9)
-    assert dut.sigma_min == pytest.approx(np.linalg.svd(J, compute_uv=False)[-1])
+    assert dut.least.damping_ratio > 0.05
+
+
+def test_rayleigh_damping_gives_every_mode_its_ratio():
+    """The claim of step 3: with D = α Λ + β K, each mode φ of (K, Λ) has the damping
+    ratio φᵀ D φ / (2 ω φᵀ Λ φ) = α / (2 ω) + β ω / 2 (Λ from the plant)."""
+    plant, tool = six_joint_arm()
+    Lambda, _, _ = plant_task_inertia(plant, tool, POSTURES[0])
+    K = np.diag([5e4, 4e4, 3e4, 600.0, 500.0, 400.0])
+    alpha, beta = 12.0, 0.003
+    D = alpha * Lambda + beta * K
+    w2, vectors = np.linalg.eig(np.linalg.solve(Lambda, K))
+    for omega2, phi in zip(w2.real, vectors.T.real):
+        omega = np.sqrt(omega2)
+        ratio = (phi @ D @ phi) / (2 * omega * (phi @ Lambda @ phi))
+        assert ratio == pytest.approx(alpha / (2 * omega) + beta * omega / 2, rel=1e-6)
+
+
+@pytest.fixture(scope="module")
+def main_arm():
+    scenario = load_scenario(MAIN, "simulation_surface_cleaning")
+    arm = scenario_arm_model(scenario)
+    return scenario, arm, task_frame(scenario, arm)
+
+
+def with_rate(scenario_text: str):
+    return load_scenario(MAIN, "simulation_surface_cleaning", scenario_text)
+
+
+def test_derived_gains_follow_the_rate(main_arm):
+    """REDIESTRO's main task: at 1 kHz with no delay the rule keeps the 100 kN/m of the
+    position (σ = 50 with K_p = 4 kN, as the hand design had); a slower rate or a
+    delay lowers every stiffness, and the least damping ratio the rule checks stays
+    above its bound."""
+    _, arm, R_WC = main_arm
+    fast = resolve_gains(with_rate("{}"), arm, R_WC).derived
+    np.testing.assert_allclose(fast.stiffness[:3], 1e5, rtol=1e-6)
+    np.testing.assert_allclose(np.array(fast.atjcm.sigma[:3]), 50.0, rtol=1e-6)
+    previous = fast.stiffness
+    for T in (0.002, 0.004, 0.008):
+        slow = resolve_gains(with_rate(json.dumps({
+            "controller": {"control_period": T},
+            "station": {"actuation_delay": T}})), arm, R_WC).derived
+        assert np.all(slow.stiffness <= previous * (1 + 1e-6))
+        assert np.all(slow.stiffness[:3] < 1e5)
+        assert slow.least.damping_ratio >= 0.05
+        previous = slow.stiffness
+
+
+def test_a_rate_the_rule_cannot_make_stable_is_refused_with_the_slowest_that_works(
+        main_arm):
+    """The Panda at 8 ms with no delay, asked for a least damping ratio of 0.1: refused
+    on controller.control_period, naming a slowest rate; the rule gives a stable loop
+    at that rate and not one plant step slower (checked here by deriving both)."""
+    scenario = load_scenario(MAIN, "panda", "{controller: {control_period: 0.008, "
+                             "gain_rule: {min_damping_ratio: 0.1}}}")
+    arm = scenario_arm_model(scenario)
+    R_WC = task_frame(scenario, arm)
+    with pytest.raises(ConfigurationError) as error:
+        resolve_gains(scenario, arm, R_WC)
+    message = str(error.value)
+    assert error.value.field == "controller.control_period"
+    assert "0.008" in message and "slowest rate that works" in message
+    period = float(message.split("(control_period: ")[1].split(")")[0])
+    assert 0.001 <= period < 0.008
+    works = load_scenario(MAIN, "panda", json.dumps({"controller": {
+        "control_period": period, "gain_rule": {"min_damping_ratio": 0.1}}}))
+    assert resolve_gains(works, arm, R_WC).derived.least.damping_ratio >= 0.1
+    slower = load_scenario(MAIN, "panda", json.dumps({"controller": {
+        "control_period": round(period + 0.001, 6),
+        "gain_rule": {"min_damping_ratio": 0.1}}}))
+    with pytest.raises(ConfigurationError):
+        resolve_gains(slower, arm, R_WC)
+
+
+def test_a_delay_of_many_periods_is_refused(main_arm):
+    """Six periods of delay: no mode can be damped to ζ_min 0.3 (ω_max = 0), at any rate
+    with the delay that many periods; the line says so and what to change."""
+    _, arm, R_WC = main_arm
+    assert fastest_dampable_mode(6.0, 1.0, 0.3, 2.0) == 0.0
+    with pytest.raises(ConfigurationError, match="no rate works") as error:
+        resolve_gains(with_rate("{controller: {control_period: 0.001}, station: "
+                                "{actuation_delay: 0.006}}"), arm, R_WC)
+    assert error.value.field == "controller.control_period"
+    assert "station.actuation_delay" in str(error.value)
+
+
+def test_gains_the_scenario_gives_are_kept(main_arm):
+    """With gains: derived, a K_v and a σ the scenario gives are used as they are and
+    the rest derived around them; gains: explicit fills the paper's §III.2 gains in."""
+    _, arm, R_WC = main_arm
+    given = resolve_gains(with_rate(
+        "{controller: {atjcm: {K_v: [1, 2, 3, 4, 5, 6, 7], sigma: [40, 40, 40, 50, 50, "
+        "50, 80]}}}"), arm, R_WC)
+    assert given.controller.atjcm.K_v == [1, 2, 3, 4, 5, 6, 7]
+    assert given.controller.atjcm.sigma == [40, 40, 40, 50, 50, 50, 80]
+    np.testing.assert_allclose(
+        0.5 * np.array(given.controller.atjcm.K_p) * [40, 40, 40, 50, 50, 50, 80],
+        given.derived.stiffness, rtol=1e-12)
+    explicit = resolve_gains(with_rate("{controller: {gains: explicit}}"), arm, R_WC)
+    assert explicit.derived is None
+    assert explicit.controller.atjcm.K_p == [650.0, 650.0, 650.0, 450.0, 450.0, 450.0,
+                                             50.0]

@@ -33,11 +33,13 @@ MAIN = "simulation_surface_cleaning"
 # Pad down, 5 cm above the contact point (0.30, 0, 0.07) m, q2 = 0 (scripts/robustness.py).
 START = [0.031236702609, 0.0, -0.032745219817, -0.037371016528, -0.122912115915,
          0.136337851652, 0.015794759354]
-# Joint damping only (no task damping): the loop that rang, whose lightly damped modes
-# the tool must predict as the time domain shows them.
+# The hand-set 1 kHz gains the main scenario had before the gain rule, with joint
+# damping only (no task damping): the loop that rang, whose lightly damped modes the
+# tool must predict as the time domain shows them.
 SHORT = (f"{{initial_position: {START}, visualization: {{enabled: false}}, "
-         "controller: {hicm: {force_travel_limit: 0.1}, atjcm: {task_damping: []}}, "
-         "surface: {stiffness: 20000}}")
+         "controller: {hicm: {force_travel_limit: 0.1}, gains: explicit, atjcm: "
+         "{K_p: [4000, 4000, 4000, 900, 900, 900, 400], sigma: [50, 50, 50, 60, 60, 60, "
+         "100], K_v: [10, 10, 10, 6, 5, 4, 1.5]}}, surface: {stiffness: 20000}}")
 FRICTIONLESS = "{surface: {mu_static: 0.0, mu_dynamic: 0.0}}"
 SETTLE = 2.0  # s after contact; Newton's refinement does the rest
 
@@ -79,6 +81,25 @@ def test_map_with_two_plant_steps_per_period():
         x, _ = loop.step(x, state.tick + k)
     straight, _ = loop.simulate(state.x, state.tick, 30)
     assert np.max(np.abs(x - straight)) <= 1e-10
+
+
+def test_map_with_a_transport_delay():
+    """T = 2 ms with a delay of one period (station.actuation_delay; the gains derived
+    for it): the delay line is in the map's state, classified as torque, and the map
+    iterated is still the simulation."""
+    loop = ClosedLoop(short_scenario("{controller: {control_period: 0.002, gains: "
+                                     "derived, atjcm: {K_p: [], sigma: [], K_v: []}}, "
+                                     "station: {actuation_delay: 0.002}}"))
+    delayed = [s for s in loop.states if s.subsystem == "actuation_delay"]
+    assert len(delayed) == 2 * 7 and {s.kind for s in delayed} == {"τ"}
+    assert all(s.role == "active" for s in delayed)
+    state, _ = loop.settle(t_equilibrium=0.1)
+    x = state.x
+    for k in range(25):
+        x, _ = loop.step(x, state.tick + k)
+    straight, _ = loop.simulate(state.x, state.tick, 25)
+    assert np.max(np.abs(x - straight)) <= 1e-10
+    assert np.max(np.abs(x - state.x)) > 1e-6
 
 
 def test_left_out_states_and_steps(stiction, frictionless):

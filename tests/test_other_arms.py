@@ -21,7 +21,8 @@ from tjhic_drake.controller import make_tjhic_controller, scenario_arm_model
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.models import example_robot_data_dir
 from tjhic_drake.run.cli import DIAGRAMS_DIR
-from tjhic_drake.run.execute import execute_run
+from tjhic_drake.run.execute import execute_run, task_frame
+from tjhic_drake.run.gains import resolve_gains
 from tjhic_drake.run.scenario import load_scenario
 from tjhic_drake.run.signal_log import load_log
 from tjhic_drake.station import make_station
@@ -102,8 +103,8 @@ def test_a_six_joint_arm_has_no_additional_task():
         context, JacobianWrtVariable.kV, arm.end_effector_frame, np.zeros(3),
         arm.plant.world_frame(), arm.plant.world_frame())
     np.testing.assert_allclose(J_aug, np.vstack((J_V[3:], J_V[:3])), atol=1e-12)
-    controller = make_tjhic_controller(arm, scenario.controller, scenario.task,
-                                       scenario.desired_force)
+    config = resolve_gains(scenario, arm, task_frame(scenario, arm)).controller
+    controller = make_tjhic_controller(arm, config, scenario.task, scenario.desired_force)
     assert controller.GetOutputPort("z_d").size() == 0
     assert controller.GetOutputPort("z").size() == 0
     assert controller.GetOutputPort("actuation").size() == 6

@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -47,13 +48,11 @@ def test_the_page_s_steps_bring_the_xarm7_past_first_contact(tmp_path):
                            flags=re.M)
     scenario.write_text(scenario_text)
 
-    # Step 4: paste the printed atjcm block.
+    # Step 4: the gains the run will derive, printed as a controller block.
     printed = run_step(gains_step, scenario)
-    atjcm = yaml.safe_load(printed[printed.index("atjcm:"):])["atjcm"]
-    assert len(atjcm["K_p"]) == 7
-    scenario_text = re.sub(r"^    atjcm: .*$", "    atjcm: " + json.dumps(atjcm),
-                           scenario_text, flags=re.M)
-    scenario.write_text(scenario_text)
+    block = yaml.safe_load(printed[printed.index("controller:"):])["controller"]
+    assert len(block["atjcm"]["K_p"]) == 7 and len(block["atjcm"]["K_v"]) == 7
+    assert len(block["atjcm"]["task_damping_matrix"]) == 7
 
     # Step 5, shortened to 6 s (contact near 3.9 s), without Meshcat.
     out = tmp_path / "out"
@@ -65,3 +64,7 @@ def test_the_page_s_steps_bring_the_xarm7_past_first_contact(tmp_path):
     assert metrics["force_settle_time_s"] is not None
     assert metrics["torque_saturated_fraction"] == 0.0
     assert metrics["position_error_max_m"] < 0.5e-3
+    # The run used the gains step 4 printed.
+    used = yaml.safe_load((out / "gains.yaml").read_text())["controller"]["atjcm"]
+    np.testing.assert_allclose(used["K_p"], block["atjcm"]["K_p"], rtol=1e-5)
+    np.testing.assert_allclose(used["sigma"], block["atjcm"]["sigma"], rtol=1e-5)

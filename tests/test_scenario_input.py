@@ -189,6 +189,13 @@ def full_scenario() -> Scenario:
                          {start_time: 3, S: [1, 1, 0, 1, 1, 1]}]},
       station: {joint_friction: {coulomb: [1, 1, 1, 1, 1, 1, 1],
                                  viscous: [1, 1, 1, 1, 1, 1, 1]}},
+      controller: {atjcm: {K_p: [650, 650, 650, 450, 450, 450, 50],
+                           sigma: [8, 8, 8, 15, 22, 22, 22], K_v: [35, 35, 35, 25, 20, 15, 5],
+                           task_damping_matrix: [[9, 0, 0, 0, 0, 0, 0], [0, 9, 0, 0, 0, 0, 0],
+                             [0, 0, 9, 0, 0, 0, 0], [0, 0, 0, 9, 0, 0, 0], [0, 0, 0, 0, 9, 0, 0],
+                             [0, 0, 0, 0, 0, 9, 0], [0, 0, 0, 0, 0, 0, 9]]},
+                   gain_rule: {stiffness: [1e5, 1e5, 1e5, 2.7e4, 2.7e4, 2.7e4, 2e4],
+                               force_bound: [4000, 4000, 4000, 900, 900, 900, 400]}},
       figures: [{kind: force, name: f, title: t, ylim: [-25, 0]}],
     }"""
     return load_scenario(MAIN_FILE, MAIN, text)
@@ -234,6 +241,8 @@ def test_every_float_field_refuses_nan_and_infinity_naming_it():
     assert len(paths) > 150                         # every gain, limit, time, ...
     assert "task.force_breakpoints[1][1]" in paths
     assert "plant_config.penetration_allowance" in paths
+    assert "controller.atjcm.task_damping_matrix[6][6]" in paths
+    assert "station.actuation_delay" in paths
     for i, (path, _) in enumerate(float_fields(base)):
         scenario = copy.deepcopy(base)
         target, key = dict(float_fields(scenario))[path]

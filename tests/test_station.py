@@ -125,3 +125,43 @@ def test_height_offset_moves_the_table_found_in_an_included_file():
         heights.append(plant.EvalBodyPoseInWorld(
             context, plant.GetBodyByName("table_top")).translation()[2])
     assert heights[1] - heights[0] == pytest.approx(0.013, abs=1e-15)
+
+
+@pytest.mark.parametrize("delay", [0.001, 0.003])
+def test_the_actuation_delay_applies_each_command_that_much_later(delay):
+    """station.actuation_delay d: the torque the plant applies at every plant step is
+    the one the controller commanded d earlier (a whole number of 1 ms steps; read at
+    each step from the plant's own actuation input and the controller's output), and
+    until the first command has come through, the first command τ(0) (the driver held
+    the arm with it: execute.hold_first_command)."""
+    from pydrake.systems.framework import EventStatus
+
+    from tjhic_drake.run.execute import add_closed_loop, hold_first_command
+
+    scenario = load_scenario(DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml",
+                             "simulation_surface_cleaning",
+                             f"{{station: {{actuation_delay: {delay}}}}}")
+    builder = DiagramBuilder()
+    loop = add_closed_loop(builder, scenario)
+    diagram = builder.Build()
+    plant = loop.station.GetSubsystemByName("plant")
+    applied_port = plant.get_actuation_input_port(plant.GetModelInstanceByName("rediestro"))
+    simulator = Simulator(diagram)
+    simulator.Initialize()
+    hold_first_command(loop.station, loop.controller, simulator.get_mutable_context())
+    commanded, applied = [], []
+
+    def record(context):
+        commanded.append(loop.controller.GetOutputPort("actuation").Eval(
+            loop.controller.GetMyContextFromRoot(context)).copy())
+        applied.append(applied_port.Eval(plant.GetMyContextFromRoot(context)).copy())
+        return EventStatus.Succeeded()
+
+    record(simulator.get_context())
+    simulator.set_monitor(record)
+    simulator.AdvanceTo(0.05)
+    commanded, applied = np.array(commanded), np.array(applied)
+    steps = int(round(delay / 0.001))
+    np.testing.assert_array_equal(applied[steps:], commanded[:-steps])
+    np.testing.assert_array_equal(applied[:steps], np.tile(commanded[0], (steps, 1)))
+    assert np.abs(np.diff(commanded, axis=0)).max() > 1e-6    # the command does change

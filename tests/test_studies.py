@@ -46,6 +46,53 @@ def study_file(tmp_path, text, name="study.yaml") -> Path:
     return path
 
 
+def test_cases_cross_the_grid_and_a_field_can_follow_another(tmp_path):
+    """Two cases (each its own base: another scenario name, its own overrides and tags)
+    times a grid of two periods and a delay of 0 and 1 period: 8 points, each with its
+    case's fields and tags as columns, its delay the period times the factor, and the
+    criteria set pass_if_by names (task@period), or the study's pass_if where none is
+    named."""
+    main = ROOT / "diagrams" / "simulation_surface_cleaning.scenario.yaml"
+    text = f"""\
+base:
+  scenario_file: {main}
+  scenario_name: simulation_surface_cleaning
+  overrides: {{simulation_duration: 2.0}}
+cases:
+- {{name: here, tags: {{task: main}}}}
+- {{name: there, scenario_name: panda, tags: {{task: main}},
+   overrides: {{simulation_duration: 3.0}}}}
+grid:
+  controller.control_period: [0.001, 0.004]
+  station.actuation_delay: {{of: controller.control_period, times: [0.0, 1.0]}}
+pass_if: {{status: completed}}
+pass_if_by: [task, controller.control_period]
+criteria:
+  main@0.004: {{status: completed, force_error_steady_max_N: {{max: 0.1}}}}
+"""
+    study = load_study(study_file(tmp_path, text))
+    assert len(study.points) == 8
+    assert study.swept == ["case", "controller.control_period",
+                           "station.actuation_delay.times"]
+    for point in study.points:
+        scenario = load_scenario(scenario_text=point.scenario_yaml)
+        T = point.fields["controller.control_period"]
+        assert scenario.controller.control_period == T
+        assert scenario.station.actuation_delay == pytest.approx(
+            T * point.fields["station.actuation_delay.times"], abs=1e-15)
+        assert point.fields["task"] == "main"
+        here = point.fields["case"] == "here"
+        assert scenario.station.robot_model == ("rediestro" if here else "panda")
+        assert scenario.simulation_duration == (2.0 if here else 3.0)
+        expected = {"status": {"equals": "completed"}}
+        if T == 0.004:
+            expected["force_error_steady_max_N"] = {"max": 0.1}
+        assert point.pass_if == expected
+    bad = text.replace("of: controller.control_period", "of: controller.period")
+    with pytest.raises(ConfigurationError, match="'period' is not a field"):
+        load_study(study_file(tmp_path, bad, "bad.yaml"))
+
+
 def test_a_grid_is_the_product_of_its_fields(tmp_path):
     """Four points, each the base with its two values set, ids distinct and the same
     when the file is read again; a scale multiplies the base's list; random samples
@@ -63,13 +110,13 @@ def test_a_grid_is_the_product_of_its_fields(tmp_path):
     assert len({p.id for p in study.points}) == 4
     assert [p.id for p in load_study(study_file(tmp_path, FOUR, "again.yaml")).points] \
         == [p.id for p in study.points]
-    base_K_p = load_scenario(scenario_text=study.points[0].scenario_yaml).controller.atjcm.K_p
+    base_B = load_scenario(scenario_text=study.points[0].scenario_yaml).controller.hicm.B_force
     scaled = load_study(study_file(tmp_path, BASE + (
-        "grid:\n  controller.atjcm.K_p: {scale: [0.5, 2.0]}\n"), "scaled.yaml"))
+        "grid:\n  controller.hicm.B_force: {scale: [0.5, 2.0]}\n"), "scaled.yaml"))
     for point in scaled.points:
-        K_p = load_scenario(scenario_text=point.scenario_yaml).controller.atjcm.K_p
-        np.testing.assert_allclose(K_p, np.array(base_K_p) *
-                                   point.fields["controller.atjcm.K_p.scale"])
+        B = load_scenario(scenario_text=point.scenario_yaml).controller.hicm.B_force
+        np.testing.assert_allclose(B, np.array(base_B) *
+                                   point.fields["controller.hicm.B_force.scale"])
     random = BASE + ("random: {samples: 5, seed: %d, fields: {surface.stiffness: "
                      "{log_uniform: [1000.0, 100000.0]}, desired_force: {uniform: "
                      "[-40.0, -5.0]}}}\n")
@@ -221,14 +268,14 @@ def test_a_point_past_its_time_limit_stops_cleanly_and_keeps_its_outputs(tmp_pat
     from tjhic_drake.studies.summary import print_summary
 
     study = load_study(study_file(tmp_path, BASE + """\
-time_limit: 1.0
+time_limit: 4.0
 points:
 - {name: long, overrides: {simulation_duration: 60.0}}
 """))
     run_study(study, tmp_path / "out", client, progress=False)
     (row,) = ResultsTable(tmp_path / "out").rows
     assert row["status"] == "aborted" and "time limit" in row["reason"]
-    assert 1.0 <= row["wall_s"] < 30.0
+    assert 4.0 <= row["wall_s"] < 40.0
     assert 0 < row["sim_time_s"] < 60.0
     metrics = json.loads((tmp_path / "out" / "runs" / row["id"] / "metrics.json").read_text())
     assert metrics["status"] == "aborted" and metrics["sim_time_s"] == row["sim_time_s"]

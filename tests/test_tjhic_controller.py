@@ -14,10 +14,11 @@ from tjhic_drake.controller import (
     make_arm_model,
     make_tjhic_controller,
 )
-from tjhic_drake.controller.atjcm import AtjcmConfig
+from tjhic_drake.controller.atjcm import PAPER_GAINS, AtjcmConfig
 from tjhic_drake.controller.ctgm import SelectionSegment, TaskConfig, Waypoint
 from tjhic_drake.run.cli import DIAGRAMS_DIR
-from tjhic_drake.run.execute import build_run
+from tjhic_drake.run.execute import build_run, task_frame
+from tjhic_drake.run.gains import resolve_gains
 from tjhic_drake.run.scenario import load_scenario
 from tjhic_drake.run.simulate import run_simulation
 from tjhic_drake.station import WRENCH_PORT
@@ -45,8 +46,12 @@ FIG_1 = [
 ]
 
 
+#: A controller configuration with the paper's experimental gains (§III.2) given.
+PAPER = ControllerConfig(atjcm=AtjcmConfig(**PAPER_GAINS))
+
+
 def test_the_controller_diagram_is_fig_1(arm):
-    dut = make_tjhic_controller(arm, ControllerConfig(), TaskConfig(), -20.0)
+    dut = make_tjhic_controller(arm, PAPER, TaskConfig(), -20.0)
     assert dut.get_name() == "TJ-HIC"
     for source, output, destination, input_ in FIG_1:
         out_port = dut.GetSubsystemByName(source).GetOutputPort(output)
@@ -69,7 +74,7 @@ def test_actuation_at_start_is_eq_14_with_the_plant_s_gravity(arm):
     for the posture row, and eq. (14) reduces to τ = e_2 K_p7 tanh(σ_7 (0 − q2) / 2)
     − K_v v + g(q), with g(q) = −τ_g(q) from the plant's CalcGravityGeneralizedForces;
     the actuation is τ saturated at the effort limits (here within them)."""
-    config = ControllerConfig()
+    config = PAPER
     dut = make_tjhic_controller(arm, config, TaskConfig(), -20.0)
     context = dut.CreateDefaultContext()
     q = np.array([-0.48, 0.1, -0.48, -0.31, -1.28, 1.39, -0.75])
@@ -202,14 +207,17 @@ def test_each_log_row_pairs_the_torque_with_the_state_and_reference_it_came_from
     from pydrake.multibody.tree import JacobianWrtVariable
 
     run = build_run(scenario(", simulation_duration: 11.0, logging: {period: 0.001}, "
-                             "controller: {atjcm: {task_damping: []}}"))
+                             "controller: {atjcm: {task_damping: [0, 0, 0, 0, 0, 0, 0]}, "
+                             # no task damping: the rule's check on this 10 kN/m only
+                             "gain_rule: {contact_stiffness: [10000, 10000], "
+                             "min_damping_ratio: 0.0}}"))
     status, simulator = run_simulation(run.diagram, 11.0, progress=False)
     assert status.status == "completed", status.reason
     log = run.loggers.extract(simulator.get_context())
     plant = run.station.GetSubsystemByName("plant")
     context = plant.CreateDefaultContext()
     frame = plant.GetFrameByName("pad_contact")
-    config = run.scenario.controller.atjcm
+    config = run.gains.controller.atjcm                     # the gains the run derived
     K_p, sigma, K_v = (np.asarray(getattr(config, name)) for name in ("K_p", "sigma", "K_v"))
     rows = [int(i) for i in np.searchsorted(log["t"], [5.0, 9.0, 10.8])]
     assert abs(log["f_contact"][rows[-1], 2]) > 5.0          # the last one is in contact
@@ -270,7 +278,8 @@ def test_gravity_is_the_controller_model_s_with_scaled_masses():
     s = scenario(", controller: {controller_model: {mass_scale: 1.2}}")
     arm = make_arm_model(s.directives, s.station.end_effector_frame,
                          s.controller.controller_model)
-    dut = make_tjhic_controller(arm, s.controller, TaskConfig(), -20.0)
+    controller = resolve_gains(s, arm, task_frame(s, arm)).controller
+    dut = make_tjhic_controller(arm, controller, TaskConfig(), -20.0)
     context = dut.CreateDefaultContext()
     q = np.array(s.initial_position)
     dut.GetInputPort("estimated_state").FixValue(context, np.concatenate((q, np.zeros(7))))
@@ -283,7 +292,7 @@ def test_gravity_is_the_controller_model_s_with_scaled_masses():
     arm.plant.SetPositions(true, q)
     light = -arm.plant.CalcGravityGeneralizedForces(true)
     assert np.max(np.abs(heavy - light)) > 1.0              # the models differ
-    K_p, sigma = np.asarray(s.controller.atjcm.K_p), np.asarray(s.controller.atjcm.sigma)
+    K_p, sigma = np.asarray(controller.atjcm.K_p), np.asarray(controller.atjcm.sigma)
     expected = heavy.copy()
     expected[1] += K_p[6] * np.tanh(sigma[6] * (0.0 - q[1]) / 2)   # the posture row
     np.testing.assert_allclose(dut.GetOutputPort("tau_command").Eval(context), expected,

@@ -155,16 +155,21 @@ def saturating_spring(K_p, half_sigma, y_err, out):
 @_jit
 def transpose_jacobian_torque(J, wrench, v, K_v, tau_g, Ydot_r, D, tau):
     """τ = Jᵀ (∇U + D (Ẏ_r − J q̇)) − K_v q̇ − τ_g (eq. 12, with the optional task
-    damping; D empty: none), τ_g Drake's gravity generalized force (g(q) = −τ_g).
-    Returns whether every entry of τ is finite."""
+    damping D, n x n; empty: none), τ_g Drake's gravity generalized force
+    (g(q) = −τ_g). Returns whether every entry of τ is finite."""
     n = v.size
     w = wrench.copy()
     if D.size:
+        rate = np.empty(n)                      # Ẏ_r − J q̇
         for i in range(n):
             Jv = 0.0
             for j in range(n):
                 Jv += J[i, j] * v[j]
-            w[i] += D[i] * (Ydot_r[i] - Jv)
+            rate[i] = Ydot_r[i] - Jv
+        for i in range(n):
+            for j in range(n):
+                if D[i, j] != 0.0:
+                    w[i] += D[i, j] * rate[j]
     finite = True
     for j in range(n):
         total = 0.0

@@ -3,8 +3,9 @@ its contact equilibrium, with the states that take part in each.
 
 The closed loop is a discrete-time system. Its state is the diagram's discrete state:
 the plant's x = [q; v] (a discrete MultibodyPlant, step h), the HICM's [Δ; Δ̇], the
-ATJCM's held torque τ (the zero-order hold), the sensor filter's state if any, and the
-CTGM's held samples. Over one control period T (T = N h, the plant taking N steps) it
+ATJCM's held torque τ (the zero-order hold), the driver's delay line of past commands
+(station.actuation_delay, if any: so the map includes the transport delay), the sensor
+filter's state if any, and the CTGM's held samples. Over one control period T (T = N h, the plant taking N steps) it
 advances by a map
 
     x_{k+1} = f(x_k)                                                          (1)
@@ -97,7 +98,7 @@ from tjhic_drake.controller.atjcm import AugmentedTransposeJacobianController
 from tjhic_drake.controller.ctgm import CartesianTrajectoryGenerator
 from tjhic_drake.controller.hicm import HybridImpedanceModule
 from tjhic_drake.errors import TjhicDrakeError, config_error
-from tjhic_drake.run.execute import add_closed_loop
+from tjhic_drake.run.execute import add_closed_loop, hold_first_command
 from tjhic_drake.run.scenario import apply_overrides
 from tjhic_drake.station import WRENCH_PORT
 from tjhic_drake.task_space import TASK_DIM
@@ -313,6 +314,9 @@ class ClosedLoop:
             return StateInfo(index, name, f"{name} ỹ{i + 1}", "other", "output-only")
         if isinstance(leaf, CartesianTrajectoryGenerator):
             return StateInfo(index, name, f"{name}[{group}][{i}]", "other", "held")
+        if name == "actuation_delay":       # the driver's delay line: past commands
+            n = self.plant.num_velocities()
+            return StateInfo(index, name, f"delay τ{i % n + 1}[{i // n}]", "τ")
         if name == "sensor_filter":
             component = ("f_x", "f_y", "f_z", "τ_x", "τ_y", "τ_z")[i]
             return StateInfo(index, name, f"filter {component}", "f" if i < 3 else "m")
@@ -359,6 +363,7 @@ class ClosedLoop:
         if start is None:
             tick = 0
             simulator.Initialize()
+            hold_first_command(self.station, self.controller, context)
         else:
             tick = start.tick
             context.SetTime(tick * self.T)

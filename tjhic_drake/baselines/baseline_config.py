@@ -47,7 +47,8 @@ class TaskSpaceTargets:
         stiffness: K_t, 6 task stiffnesses (N/m ×3, N·m/rad ×3) of the position axes;
             default TJ-HIC's small-error stiffness K_p σ / 2 (its first six).
         damping: 6 task dampings (N·s/m, N·m·s/rad); default TJ-HIC's task damping
-            (controller.atjcm.task_damping, the gain rule's), else 2 · 0.15 √(K Λ_ii).
+            (its diagonal: the gain rule's damping is a whole matrix, which the
+            impedance takes as it is), else 2 · 0.15 √(K Λ_ii).
         force_damping: B_d, 6 (N·s/m, N·m·s/rad), the damping of the force axes;
             default Table 1's (controller.hicm.B_force).
         posture_stiffness: one per additional task (N·m/rad or N/m); default TJ-HIC's.
@@ -77,6 +78,9 @@ class ResolvedTargets:
 
     stiffness: np.ndarray
     damping: "np.ndarray | None"     # None: 2 · 0.15 √(K Λ_ii) at the start
+    #: TJ-HIC's whole task damping on the position axes (6 x 6, in W), when it has one
+    #: (the gain rule's) and the targets give no damping of their own
+    damping_matrix: "np.ndarray | None"
     force_damping: np.ndarray
     posture_stiffness: np.ndarray
     posture_damping: "np.ndarray | None"
@@ -93,7 +97,8 @@ def resolve_targets(targets: TaskSpaceTargets, controller) -> ResolvedTargets:
     hicm sections: TJ-HIC's tuning)."""
     atjcm, hicm = controller.atjcm, controller.hicm
     K_t = 0.5 * np.asarray(atjcm.K_p, dtype=float) * np.asarray(atjcm.sigma, dtype=float)
-    D = np.asarray(atjcm.task_damping, dtype=float) if atjcm.task_damping else None
+    matrix = atjcm.damping_matrix()
+    D = None if matrix is None else np.diag(matrix)
 
     def pick(given, default):
         return np.asarray(given, dtype=float) if len(given) else default
@@ -101,6 +106,8 @@ def resolve_targets(targets: TaskSpaceTargets, controller) -> ResolvedTargets:
     return ResolvedTargets(
         stiffness=pick(targets.stiffness, K_t[:6]),
         damping=pick(targets.damping, None if D is None else D[:6]),
+        damping_matrix=(None if matrix is None or len(targets.damping)
+                        else matrix[:6, :6]),
         force_damping=pick(targets.force_damping, np.asarray(hicm.B_force, dtype=float)),
         posture_stiffness=pick(targets.posture_stiffness, K_t[6:]),
         posture_damping=pick(targets.posture_damping, None if D is None else D[6:]),
@@ -168,10 +175,21 @@ class CartesianImpedanceConfig:
 
     Attributes:
         targets: the position and posture targets and B_d (TaskSpaceTargets); F_d is a
-            feed-forward on the force axes, with no force feedback.
+            feed-forward on the force axes.
+        force_gain: K_f, proportional force feedback F_d + K_f (F_d − F_e) per axis of C,
+            as the OSC's (default 0: none, the plain impedance).
+        force_integral: 1/s, K_f,i ∫(F_d − F_e) while in contact, per axis of C: the
+            integral force action a user of a Cartesian impedance adds to hold a force
+            on a surface whose position or stiffness is not known (Franka's
+            force example does). Default 0: none. The comparison turns both on, with the
+            OSC's 0.5 and 2 /s (docs/comparison.md).
     """
 
     targets: TaskSpaceTargets = dc.field(default_factory=TaskSpaceTargets)
+    force_gain: typing.List[float] = dc.field(default_factory=lambda: [0.0] * 6)
+    force_integral: typing.List[float] = dc.field(default_factory=lambda: [0.0] * 6)
 
     def validate(self, field: str) -> None:
         self.targets.validate(f"{field}.targets")
+        require_vector(f"{field}.force_gain", self.force_gain, 6, nonnegative=True)
+        require_vector(f"{field}.force_integral", self.force_integral, 6, nonnegative=True)

@@ -58,7 +58,7 @@ def make_baseline_controller(arm: ArmModel, config, task: TaskConfig,
                                          R_WC)
     else:
         law = CartesianImpedanceController(arm, resolve_targets(section.targets, config),
-                                           r, T, R_WC)
+                                           r, T, R_WC, section)
     law = builder.AddNamedSystem(name, law)
     builder.ExportInput(law.GetInputPort("F_e"), "measured_wrench")
     builder.Connect(fkm.GetOutputPort("kinematics"), law.GetInputPort("kinematics"))

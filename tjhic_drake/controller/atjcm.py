@@ -19,6 +19,7 @@ from tjhic_drake.controller.potentials import (
 )
 from tjhic_drake import kernels
 from tjhic_drake.task_space import TASK_DIM
+from tjhic_drake.errors import config_error
 from tjhic_drake.validation import require_one_of, require_vector
 
 
@@ -26,7 +27,11 @@ from tjhic_drake.validation import require_one_of, require_vector
 class AtjcmConfig:
     """Gains of the ATJCM (scenario field ``controller.atjcm``); one entry per augmented
     task coordinate: x y z (m), three orientation (rad), then the additional tasks.
-    Defaults: the paper's experimental gains (§III.2).
+
+    A gain left empty is the gain rule's (``controller.gains: derived``, the default:
+    tjhic_drake/controller/gain_rule.py, for the arm, the control period and the
+    transport delay), or the paper's experimental gains (§III.2, PAPER_GAINS) with
+    ``controller.gains: explicit``. A gain given is used as it is.
 
     Attributes:
         potential: "paper" (eqs. 13-14: ∇U = K_p tanh(σ ỹ / 2)) or "quadratic"
@@ -39,18 +44,22 @@ class AtjcmConfig:
             coordinate: damping on the rate of the task error, τ gets Jᵀ D (Ẏ_r − J q̇)
             with Ẏ_r = [Ẋ_r; 0] (the HICM's reference velocity), so it damps the arm
             about its reference without dragging it behind a moving one. Empty (the
-            default): none, the paper's eq. (12) exactly. Not in the paper; the gain rule
-            (gain_rule.py) derives it, for contact with stiff surfaces (docs/contact.md).
+            default): none, the paper's eq. (12) exactly. Not in the paper; for contact
+            with stiff surfaces (docs/contact.md).
+        task_damping_matrix: D as a whole n x n matrix (rows of n), symmetric and
+            positive semi-definite, instead of ``task_damping``'s diagonal (give at most
+            one of the two). The gain rule (gain_rule.py) derives this one: damping that
+            is diagonal in the arm's modes, not in the task coordinates, so that a
+            coordinate with a light apparent mass is not over-damped for the control
+            period (docs/rates.md).
     """
 
     potential: str = "paper"
-    K_p: typing.List[float] = dc.field(
-        default_factory=lambda: [650.0, 650.0, 650.0, 450.0, 450.0, 450.0, 50.0])
-    sigma: typing.List[float] = dc.field(
-        default_factory=lambda: [8.0, 8.0, 8.0, 15.0, 22.0, 22.0, 22.0])
-    K_v: typing.List[float] = dc.field(
-        default_factory=lambda: [35.0, 35.0, 35.0, 25.0, 20.0, 15.0, 5.0])
+    K_p: typing.List[float] = dc.field(default_factory=list)
+    sigma: typing.List[float] = dc.field(default_factory=list)
+    K_v: typing.List[float] = dc.field(default_factory=list)
     task_damping: typing.List[float] = dc.field(default_factory=list)
+    task_damping_matrix: list[list[float]] = dc.field(default_factory=list)
 
     def validate(self, field: str) -> None:
         """Checks every field (called once, when the scenario loads); that each gain has
@@ -59,9 +68,49 @@ class AtjcmConfig:
         require_one_of(f"{field}.potential", self.potential, POTENTIALS)
         for name, what in (("K_p", "potential gains"), ("sigma", "potential shapes"),
                            ("K_v", "joint damping gains (N·m·s/rad)")):
-            require_vector(f"{field}.{name}", getattr(self, name), positive=True, what=what)
+            require_vector(f"{field}.{name}", getattr(self, name), positive=True,
+                           what=what + " (empty: derived, or the paper's)")
         require_vector(f"{field}.task_damping", self.task_damping, nonnegative=True,
                        what="task damping gains, one per task coordinate (empty: none)")
+        if self.task_damping_matrix:
+            if self.task_damping:
+                raise config_error(f"{field}.task_damping_matrix", "(a matrix)",
+                                   f"and {field}.task_damping are both given: give the "
+                                   "diagonal or the whole matrix, not both")
+            rows = self.task_damping_matrix
+            n = len(rows)
+            for i, row in enumerate(rows):
+                require_vector(f"{field}.task_damping_matrix[{i}]", row, n,
+                               what=f"numbers (an {n} x {n} matrix: {n} rows of {n})")
+            D = np.asarray(rows, dtype=float)
+            if not np.allclose(D, D.T, rtol=1e-6, atol=1e-9 * np.abs(D).max()):
+                raise config_error(f"{field}.task_damping_matrix", "(a matrix)",
+                                   "must be symmetric (D = Dᵀ): a damper that is not "
+                                   "symmetric feeds energy into the arm")
+            if np.linalg.eigvalsh(0.5 * (D + D.T)).min() < -1e-9 * np.abs(D).max():
+                raise config_error(f"{field}.task_damping_matrix", "(a matrix)",
+                                   "must be positive semi-definite (no eigenvalue < 0): "
+                                   "a negative damper feeds energy into the arm")
+
+    def damping_matrix(self) -> "np.ndarray | None":
+        """D, n x n (from task_damping_matrix, or diag(task_damping)); None if neither
+        is given."""
+        if self.task_damping_matrix:
+            return np.asarray(self.task_damping_matrix, dtype=float)
+        if self.task_damping:
+            return np.diag(np.asarray(self.task_damping, dtype=float))
+        return None
+
+    @property
+    def complete(self) -> bool:
+        """Whether K_p, σ and K_v are all given (what the ATJCM needs)."""
+        return bool(self.K_p and self.sigma and self.K_v)
+
+    def with_paper_gains(self) -> "AtjcmConfig":
+        """A copy with the paper's experimental gains (PAPER_GAINS) in every empty K_p,
+        σ, K_v (``controller.gains: explicit``)."""
+        return dc.replace(self, **{name: list(getattr(self, name) or PAPER_GAINS[name])
+                                   for name in PAPER_GAINS})
 
     def make_potential(self) -> PotentialFunction:
         """The configured potential."""
@@ -69,6 +118,14 @@ class AtjcmConfig:
             return PaperPotential(self.K_p, self.sigma)
         return QuadraticPotential(0.5 * np.asarray(self.K_p) * np.asarray(self.sigma))
 
+
+#: The paper's experimental gains (§III.2, for REDIESTRO's 7 joints): order x y z, three
+#: orientation, the posture task; K_v per joint.
+PAPER_GAINS = {
+    "K_p": [650.0, 650.0, 650.0, 450.0, 450.0, 450.0, 50.0],
+    "sigma": [8.0, 8.0, 8.0, 15.0, 22.0, 22.0, 22.0],
+    "K_v": [35.0, 35.0, 35.0, 25.0, 20.0, 15.0, 5.0],
+}
 
 #: The potentials AtjcmConfig.potential may name: eq. (13) or its quadratic counterpart.
 POTENTIALS = ("paper", "quadratic")
@@ -154,10 +211,10 @@ class AugmentedTransposeJacobianController(LeafSystem):
         self._plant_context = (controller_context.Clone() if controller_context is not None
                                else controller_plant.CreateDefaultContext())
         self._K_v = K_v
-        self._D = (np.asarray(config.task_damping, dtype=float) if config.task_damping
-                   else None)
-        assert self._D is None or self._D.shape == (n,)
+        self._D = config.damping_matrix()
+        assert self._D is None or self._D.shape == (n, n)
         self._no_damping = np.zeros(0)
+        self._no_damping_matrix = np.zeros((0, 0))
         self._n = n
         self.control_period = control_period
 
@@ -206,8 +263,8 @@ class AugmentedTransposeJacobianController(LeafSystem):
         damped = Ydot_r is not None and self._D is not None
         finite = kernels.transpose_jacobian_torque(
             J_aug, self._potential.gradient(y_err), v, self._K_v, tau_g,
-            Ydot_r if damped else self._no_damping, self._D if damped else self._no_damping,
-            tau)
+            Ydot_r if damped else self._no_damping,
+            self._D if damped else self._no_damping_matrix, tau)
         return tau, finite
 
     def _compute(self, context, discrete_state, X_r: "np.ndarray | None",

@@ -54,6 +54,7 @@ from tjhic_drake.controller.arm_model import ArmModel, ControllerModelConfig
 from tjhic_drake.controller.atjcm import AtjcmConfig, AugmentedTransposeJacobianController
 from tjhic_drake.controller.ctgm import CartesianTrajectoryGenerator, TaskConfig
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
+from tjhic_drake.controller.gain_rule import GainRuleConfig
 from tjhic_drake.controller.hicm import HicmConfig, HybridImpedanceModule
 from tjhic_drake.baselines.baseline_config import (
     CartesianImpedanceConfig,
@@ -65,6 +66,8 @@ from tjhic_drake.validation import require_one_of, require_positive
 
 #: The controllers a scenario may put in the slot (ControllerConfig.kind).
 KINDS = ("tjhic", "raibert_craig", "osc", "impedance")
+#: Where the ATJCM's gains come from (ControllerConfig.gains).
+GAIN_SOURCES = ("derived", "explicit")
 
 
 @dc.dataclass
@@ -77,9 +80,17 @@ class ControllerConfig:
             ``raibert_craig``, ``osc``, ``impedance``, each configured by its own
             section below (its defaults when absent).
         control_period: s, period T of the sampled controller (CTGM, HICM and ATJCM
-            updates); a whole multiple of the plant's time step.
+            updates); a whole multiple of the plant's time step. With ``gains:
+            derived`` the ATJCM's gains follow it (docs/rates.md).
+        gains: ``derived`` (the default): the ATJCM's gains that ``atjcm`` leaves empty
+            come from the gain rule (gain_rule.py) for the arm, this control period and
+            the station's transport delay (station.actuation_delay), over the postures
+            the task takes; a rate the rule cannot make stable is refused, naming the
+            slowest rate that works. ``explicit``: ``atjcm`` as given, the paper's
+            experimental gains (§III.2) where it is empty.
+        gain_rule: the rule's targets and margins (GainRuleConfig).
         hicm: desired impedance (Table 1).
-        atjcm: potential and gains of the inner loop.
+        atjcm: potential and gains of the inner loop (empty gains: see ``gains``).
         additional_tasks: the r = n − 6 secondary tasks (default: the paper's posture task
             q2 = 0).
         controller_model: how the controller's model of the arm differs from the truth.
@@ -89,6 +100,8 @@ class ControllerConfig:
 
     kind: str = "tjhic"
     control_period: float = 0.001
+    gains: str = "derived"
+    gain_rule: GainRuleConfig = dc.field(default_factory=GainRuleConfig)
     hicm: HicmConfig = dc.field(default_factory=HicmConfig)
     atjcm: AtjcmConfig = dc.field(default_factory=AtjcmConfig)
     additional_tasks: typing.List[AdditionalTask] = dc.field(
@@ -112,6 +125,8 @@ class ControllerConfig:
                     f"'{self.kind}': set {field}.kind: {kind}, or remove the section"))
             section.validate(f"{field}.{kind}")
         require_positive(f"{field}.control_period", self.control_period, "s", 0.001)
+        require_one_of(f"{field}.gains", self.gains, GAIN_SOURCES)
+        self.gain_rule.validate(f"{field}.gain_rule")
         self.hicm.validate(f"{field}.hicm")
         self.atjcm.validate(f"{field}.atjcm")
         for i, task in enumerate(self.additional_tasks):
@@ -158,13 +173,19 @@ def make_tjhic_controller(arm: ArmModel, config: ControllerConfig, task: TaskCon
 
     Args:
         arm: the controller's model of the arm (tjhic_drake.controller.make_arm_model).
-        config: gains, impedance, additional tasks, control period (validated).
+        config: gains (every ATJCM gain given: a scenario's, resolved by
+            tjhic_drake.run.gains.resolve_gains), impedance, additional tasks, control
+            period (validated).
         task: the CTGM's desired path, force profile and selection (validated).
         desired_force: N, F_d along task.force_direction.
         R_WC: orientation in W of the task frame C in which S, F_d, the impedance and
             the waypoints' offsets are expressed (task.frame, resolved by the caller:
             the surface's frame, or W).
     """
+    if not config.atjcm.complete:
+        raise ValueError("make_tjhic_controller needs every ATJCM gain (K_p, sigma, K_v): "
+                         "resolve a scenario's with tjhic_drake.run.gains.resolve_gains, "
+                         "or give them")
     T = config.control_period
     builder = DiagramBuilder()
     fkm, ctgm, saturation = add_plan_and_limits(builder, arm, config, task, desired_force,

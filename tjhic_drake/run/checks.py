@@ -15,6 +15,7 @@ from pydrake.math import RollPitchYaw, RotationMatrix
 
 from tjhic_drake.controller import ArmModel
 from tjhic_drake.controller.additional_tasks import FramePositionTask, PostureTask
+from tjhic_drake.controller.atjcm import PAPER_GAINS
 from tjhic_drake.controller.ctgm import facing_orientation
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.errors import config_error
@@ -108,16 +109,35 @@ def _check_per_joint_lists(scenario, arm: ArmModel, n: int) -> None:
             find_frame(arm.plant, task.frame, f"{field}.frame")
     for name in ("K_p", "sigma", "K_v"):
         value = getattr(controller.atjcm, name)
-        if len(value) != n:
+        if value and len(value) != n:
             what = ("one per joint" if name == "K_v" else
                     f"x y z, three orientation, then {n - TASK_DIM} additional task(s)")
             raise config_error(f"controller.atjcm.{name}", value,
-                               f"must have {n} entries ({what})")
+                               f"must have {n} entries ({what}), or be empty")
     damping = controller.atjcm.task_damping
     if damping and len(damping) != n:
         raise config_error("controller.atjcm.task_damping", damping,
                            f"must be empty or have {n} entries (x y z, three orientation, "
                            f"then {n - TASK_DIM} additional task(s))")
+    matrix = controller.atjcm.task_damping_matrix
+    if matrix and len(matrix) != n:
+        raise config_error("controller.atjcm.task_damping_matrix", f"{len(matrix)} rows",
+                           f"must be {n} x {n} (x y z, three orientation, then "
+                           f"{n - TASK_DIM} additional task(s)), or empty")
+    rule = controller.gain_rule
+    for name in ("stiffness", "force_bound", "stiffness_priority"):
+        value = getattr(rule, name)
+        if value and len(value) != n:
+            raise config_error(f"controller.gain_rule.{name}", value,
+                               f"must have {n} entries (x y z, three orientation, then "
+                               f"{n - TASK_DIM} additional task(s)), or be empty")
+    if controller.gains == "explicit" and n != len(PAPER_GAINS["K_p"]):
+        missing = [name for name in PAPER_GAINS if not getattr(controller.atjcm, name)]
+        if missing:
+            raise config_error(f"controller.atjcm.{missing[0]}", [],
+                               f"is empty, and with controller.gains: explicit the "
+                               f"paper's gains fill it only for a 7-joint arm (this one "
+                               f"has {n}): give it, or set controller.gains: derived")
     friction = scenario.station.joint_friction
     for name in ("coulomb", "viscous"):
         value = getattr(friction, name)

@@ -10,6 +10,8 @@ the output folder, which holds that run only (run.output_folder), each file writ
 whole or not at all, in this order (metrics.json last, marking a complete folder):
 
     scenario.yaml        the fully resolved scenario (repeat the run with --scenario_file)
+    gains.yaml           the controller's gains as the run used them (derived for the
+                         rate, or the scenario's), as a block to paste into a scenario
     diagram.dot/svg      the whole diagram, nested (svg where Graphviz is installed)
     controller.dot/svg   the controller alone: the paper's Fig. 1
     log.npz              every signal with its sample times, names and units (signal_log)
@@ -39,6 +41,7 @@ from tjhic_drake.errors import ConfigurationError, TjhicDrakeError, config_error
 from tjhic_drake.models import find_body
 from tjhic_drake.run.checks import check_scenario_against_arm
 from tjhic_drake.run.contact_monitor import PadContactForce
+from tjhic_drake.run.gains import ResolvedGains, resolve_gains
 from tjhic_drake.run.figures import write_figures
 from tjhic_drake.run.metrics import compute_metrics, metrics_json
 from tjhic_drake.run.output_folder import (
@@ -66,6 +69,8 @@ class TjhicRun:
     visualization: typing.Optional[Visualization]
     #: the task frame's orientation in W (S, F_d and the impedance act on its axes)
     R_WC: RotationMatrix
+    #: the controller's gains and where they came from (tjhic_drake.run.gains)
+    gains: ResolvedGains
 
 
 @dc.dataclass
@@ -76,6 +81,8 @@ class StationAndController:
     controller: Diagram
     #: the task frame's orientation in W (S, F_d and the impedance act on its axes)
     R_WC: RotationMatrix
+    #: the controller's configuration with its gains, and where they came from
+    gains: ResolvedGains
 
 
 def make_scenario_controller(arm, config, task, desired_force, R_WC) -> Diagram:
@@ -98,16 +105,19 @@ ControllerFactory = typing.Callable[..., Diagram]
 def add_closed_loop(builder: DiagramBuilder, scenario,
                     make_controller: ControllerFactory = make_scenario_controller
                     ) -> StationAndController:
-    """Checks ``scenario`` (validated; see load_scenario) against the arm's model, adds
-    the station and the controller (by default TJ-HIC) to ``builder`` and closes the loop
-    through their ports: state and wrench to the controller, actuation back. This alone,
-    with no instruments, is what the benchmark's variant C and the modal analysis use."""
+    """Checks ``scenario`` (validated; see load_scenario) against the arm's model,
+    resolves the controller's gains (tjhic_drake.run.gains: derived for the rate, or
+    explicit), adds the station and the controller (by default TJ-HIC) to ``builder``
+    and closes the loop through their ports: state and wrench to the controller,
+    actuation back. This alone, with no instruments, is what the benchmark's variant C
+    and the modal analysis use."""
     arm = scenario_arm_model(scenario)
     R_WC = task_frame(scenario, arm)
     check_scenario_against_arm(scenario, arm, R_WC)
+    gains = resolve_gains(scenario, arm, R_WC)
     station = builder.AddSystem(make_station(scenario))
     controller = builder.AddSystem(make_controller(
-        arm, scenario.controller, scenario.task, scenario.desired_force, R_WC))
+        arm, gains.controller, scenario.task, scenario.desired_force, R_WC))
     robot = scenario.station.robot_model
     builder.Connect(station.GetOutputPort(f"{robot}.state_estimated"),
                     controller.GetInputPort("estimated_state"))
@@ -116,7 +126,24 @@ def add_closed_loop(builder: DiagramBuilder, scenario,
                         controller.GetInputPort("measured_wrench"))
     builder.Connect(controller.GetOutputPort("actuation"),
                     station.GetInputPort(f"{robot}.actuation"))
-    return StationAndController(station, controller, R_WC)
+    return StationAndController(station, controller, R_WC, gains)
+
+
+def hold_first_command(station: Diagram, controller: Diagram, root_context) -> None:
+    """Fills the station's actuation delay line (station.actuation_delay), if it has
+    one, with the controller's first command τ(0): as if the driver had applied it for
+    the delay before t = 0, holding the arm where it starts (a real arm stays on its
+    brakes until the first command arrives). Call it after Simulator.Initialize, which
+    computes τ(0) (the ATJCM's initialization: X_r = X(0), eq. 5b), and before time
+    advances. Without it the delayed arm would get no torque at all for the first
+    delay and drop under gravity."""
+    if not station.HasSubsystemNamed("actuation_delay"):
+        return
+    delay = station.GetSubsystemByName("actuation_delay")
+    tau = controller.GetOutputPort("actuation").Eval(
+        controller.GetMyContextFromRoot(root_context))
+    buffer = delay.GetMyMutableContextFromRoot(root_context).get_mutable_discrete_state(0)
+    buffer.SetFromVector(np.tile(tau, buffer.size() // tau.size))
 
 
 def build_run(scenario, make_controller: ControllerFactory = make_scenario_controller,
@@ -172,7 +199,8 @@ def _build_run(scenario, make_controller: ControllerFactory, out_dir) -> TjhicRu
     visualization = add_visualization(builder, station, scenario.visualization)
     diagram = builder.Build()
     diagram.set_name("run")
-    return TjhicRun(scenario, diagram, station, controller, loggers, visualization, R_WC)
+    return TjhicRun(scenario, diagram, station, controller, loggers, visualization, R_WC,
+                    loop.gains)
 
 
 def task_frame(scenario, arm) -> RotationMatrix:
@@ -291,9 +319,13 @@ def execute_run(scenario, out_dir: Path, progress: bool = True, stream=sys.stdou
         prepare_output_dir(out_dir)
         writer = OutputWriter(out_dir)
         write_scenario(scenario, writer)
+        writer.write("gains.yaml", lambda tmp: tmp.write_text(run.gains.as_yaml()))
+        print(run.gains.summary(), file=stream)
         write_diagrams(run.diagram, run.controller, writer)
 
         def start(simulator):
+            hold_first_command(run.station, run.controller,
+                               simulator.get_mutable_context())
             if run.visualization is not None:
                 run.visualization.start_recording()
 

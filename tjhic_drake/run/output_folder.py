@@ -25,7 +25,7 @@ from pathlib import Path
 from tjhic_drake.errors import ConfigurationError, TjhicDrakeError
 
 #: The files a run writes at the top of its folder (figures go to figures/<name>.png).
-RUN_OUTPUTS = ("metrics.json", "log.npz", "recording.html", "scenario.yaml",
+RUN_OUTPUTS = ("metrics.json", "log.npz", "recording.html", "scenario.yaml", "gains.yaml",
                "diagram.dot", "diagram.svg", "controller.dot", "controller.svg")
 FIGURES_DIR = "figures"
 _TMP_SUFFIX = ".partial"

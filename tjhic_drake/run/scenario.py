@@ -175,6 +175,9 @@ class Scenario:
         self.controller.validate("controller")
         require_multiple("controller.control_period", self.controller.control_period, h,
                          "plant_config.time_step")
+        if self.station.actuation_delay > 0:
+            require_multiple("station.actuation_delay", self.station.actuation_delay, h,
+                             "plant_config.time_step")
         require_multiple("station.force_sensor.sample_period",
                          self.station.force_sensor.sample_period, h,
                          "plant_config.time_step")

@@ -18,7 +18,9 @@ through ``models/package.xml``, offline), the surface's contact properties, the 
 initial joint positions, unmodeled joint friction (``station.joint_friction``), and the
 wrist sensor (``station.force_sensor``): WristForceSensor on the true plant, then
 bias + noise (Drake's ConstantVectorSource, RandomSource, Gain, Adder) and Drake's
-FirstOrderLowPassFilter, discretized exactly at the sensor's sample period.
+FirstOrderLowPassFilter, discretized exactly at the sensor's sample period; and the
+driver's transport delay on the actuation (``station.actuation_delay``, Drake's
+DiscreteTimeDelay), when there is one.
 
 Ports (``<arm>`` is ``station.robot_model``, e.g. ``rediestro``)::
 
@@ -43,6 +45,7 @@ from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
     Demultiplexer,
+    DiscreteTimeDelay,
     FirstOrderLowPassFilter,
     Gain,
     RandomSource,
@@ -155,7 +158,20 @@ def make_station(scenario) -> Diagram:
         plant.SetDefaultPositions(robot, np.asarray(scenario.initial_position))
     arm = config.robot_model
 
-    builder.ExportInput(plant.get_actuation_input_port(robot), f"{arm}.actuation")
+    actuation = plant.get_actuation_input_port(robot)
+    delay_steps = int(round(config.actuation_delay / scenario.plant_config.time_step))
+    if delay_steps > 0:
+        # The driver's transport delay: the torque commanded for [t, t + h) is applied
+        # over [t + d, t + d + h), d = actuation_delay (StationConfig.actuation_delay).
+        # DiscreteTimeDelay's buffer is shifted in the same discrete phase that the
+        # controller's held torque is read in, one plant step after the plant would
+        # have read it, so its own count of steps is d / h − 1 (tests/test_station.py
+        # measures the delay).
+        delay = builder.AddNamedSystem("actuation_delay", DiscreteTimeDelay(
+            scenario.plant_config.time_step, delay_steps - 1, n))
+        builder.Connect(delay.get_output_port(), actuation)
+        actuation = delay.get_input_port()
+    builder.ExportInput(actuation, f"{arm}.actuation")
     builder.ExportOutput(plant.get_state_output_port(robot), f"{arm}.state_estimated")
     split = builder.AddNamedSystem("state_split", Demultiplexer([n, n]))
     builder.Connect(plant.get_state_output_port(robot), split.get_input_port())

@@ -3,6 +3,7 @@
 import dataclasses as dc
 
 from tjhic_drake.errors import config_error
+from tjhic_drake.validation import require_nonnegative
 from tjhic_drake.station.joint_friction import JointFrictionConfig
 from tjhic_drake.station.wrist_force_sensor import ForceSensorConfig
 
@@ -22,6 +23,13 @@ class StationConfig:
         force_sensor: the wrist sensor model (weight compensation, filter, noise, bias).
         joint_friction: unmodeled friction added to the simulated arm's joints (the
             controller does not know about it); empty by default.
+        actuation_delay: s, the transport delay of a real arm's driver between the
+            controller's torque command and the torque the arm applies (a whole number
+            of plant steps; 0, the default, is the paper's ideal sampled controller).
+            The station delays its ``<arm>.actuation`` input by it (Drake's
+            DiscreteTimeDelay at the plant's step). A real driver adds about one control
+            period (the Franka's FCI at 1 kHz, a UR at 500 Hz); the gain rule and the
+            modal analysis account for it (docs/rates.md).
     """
 
     robot_model: str = "rediestro"
@@ -31,6 +39,7 @@ class StationConfig:
     table_body: str = "table::table_top"
     force_sensor: ForceSensorConfig = dc.field(default_factory=ForceSensorConfig)
     joint_friction: JointFrictionConfig = dc.field(default_factory=JointFrictionConfig)
+    actuation_delay: float = 0.0
 
     def validate(self, field: str) -> None:
         """Checks every field; the names are looked up in the model once it is built."""
@@ -41,3 +50,5 @@ class StationConfig:
                                    "must name a part of the scene")
         self.force_sensor.validate(f"{field}.force_sensor")
         self.joint_friction.validate(f"{field}.joint_friction")
+        require_nonnegative(f"{field}.actuation_delay", self.actuation_delay, "s",
+                            " (0: none; a whole number of plant steps)")
