@@ -9,6 +9,7 @@ the states that dominate its (scaled) eigenvector.
     python3 scripts/modes.py SCENARIO_FILE [--scenario_name N] [--scenario_text YAML]
         [--at T] [--rows N] [--guess_text YAML] [--debug]
     python3 scripts/modes.py SCENARIO_FILE --sweep [--stiffness K ...] [--figure FILE]
+    python3 scripts/modes.py SCENARIO_FILE --rates [T ...] [--figure FILE]
 
 --sweep repeats the analysis for surface.stiffness = 1, 2, 3, 5, 10, 20, 30, 50 and
 100 kN/m (or --stiffness), each from the same approach (simulated once: the free approach
@@ -17,6 +18,13 @@ mode, the force loop (f_n and ζ of its second-order equivalent), the mode that 
 after contact, and every oscillatory mode below ζ = 0.2; --figure writes ζ and f against
 the stiffness (log axis).
 
+--rates repeats the analysis at control periods T (default 1, 2, 4 and 8 ms), each with
+no transport delay and with a delay of one period (station.actuation_delay; the delay
+line is part of the one-step map), and prints per case the least damping ratio of the
+simulated loop's non-trivial modes beside the gain rule's prediction (its linear model of
+the sampled loop, tjhic_drake.controller.sampled_loop); --figure writes ζ against T.
+With the default controller.gains: derived the gains follow each T (docs/rates.md).
+
 --guess_text YAML is for loops that cannot be simulated to their equilibrium (unstable
 ones): the scenario with these overrides on top (e.g. "{plant_config: {time_step:
 0.001}}") is simulated to its equilibrium instead, and that state is refined as the
@@ -24,6 +32,7 @@ fixed point of the scenario's own map (the discrete state must have the same lay
 """
 
 import argparse
+import json
 import math
 import sys
 import time
@@ -65,8 +74,11 @@ def make_parser() -> argparse.ArgumentParser:
                         help="sweep surface.stiffness (see the module docstring)")
     parser.add_argument("--stiffness", type=float, nargs="+", default=None, metavar="K",
                         help="N/m, the sweep's stiffnesses (default: 1e3 ... 1e5)")
+    parser.add_argument("--rates", type=float, nargs="*", default=None, metavar="T",
+                        help="analyse at these control periods (s; default 0.001 0.002 "
+                             "0.004 0.008), each with no delay and a delay of one period")
     parser.add_argument("--figure", type=Path, default=None,
-                        help="with --sweep: write ζ and f against stiffness to this PNG")
+                        help="with --sweep or --rates: write the figure to this PNG")
     parser.add_argument("--debug", action="store_true",
                         help="show Python tracebacks of errors")
     return parser
@@ -153,6 +165,79 @@ def sweep(scenario, args) -> int:
     return 0 if all(a is not None for _, a in rows) else 1
 
 
+#: s, the control periods --rates analyses by default.
+RATES = (0.001, 0.002, 0.004, 0.008)
+
+
+def rates(scenario, args) -> int:
+    """The --rates table (module docstring); 0 if every case was analysed."""
+    from tjhic_drake.controller import scenario_arm_model
+    from tjhic_drake.run.execute import task_frame
+    from tjhic_drake.run.gains import resolve_gains
+
+    periods = args.rates or RATES
+    arm = scenario_arm_model(scenario)
+    R_WC = task_frame(scenario, arm)
+    started = time.perf_counter()
+    rows = []
+    print(f"{'T (ms)':>7} {'delay (ms)':>10} {'least zeta':>10} {'at f (Hz)':>9} "
+          f"{'rule predicts':>13} {'at f (Hz)':>9}  least damped mode's states")
+    for T in periods:
+        for delay in (0.0, T):
+            case = apply_overrides(scenario, json.dumps({
+                "controller": {"control_period": T}, "station": {"actuation_delay": delay}}))
+            try:
+                derived = resolve_gains(case, arm, R_WC).derived
+                analysis = closed_loop_modes(case)
+            except (AnalysisError, ConfigurationError) as e:
+                rows.append((T, delay, None, None))
+                print(f"{T * 1e3:>7g} {delay * 1e3:>10g}  {e}")
+                continue
+            least = analysis.least_damped()
+            predicted = derived.least if derived is not None else None
+            rows.append((T, delay, least, predicted))
+            states = ", ".join(f"{label} {100 * share:.0f}%"
+                               for label, share in least.dominant[:3])
+            print(f"{T * 1e3:>7g} {delay * 1e3:>10g} {least.damping_ratio:>10.4f} "
+                  f"{least.frequency:>9.2f} "
+                  + (f"{predicted.damping_ratio:>13.4f} {predicted.frequency:>9.2f}"
+                     if predicted else f"{'-':>13} {'-':>9}") + f"  {states}", flush=True)
+    print(f"rates: {len(rows)} cases in {time.perf_counter() - started:.1f} s")
+    if args.figure is not None:
+        write_rates_figure(rows, args.figure, _title(scenario, args))
+        print(f"wrote {args.figure}")
+    return 0 if all(row[2] is not None for row in rows) else 1
+
+
+def write_rates_figure(rows, path: Path, title: str) -> None:
+    """The least damping ratio against the control period, with and without a delay of
+    one period: the simulated loop's (markers and lines) and the rule's prediction
+    (open markers)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.4, 4.2), dpi=120)
+    ax = fig.subplots()
+    for with_delay, color, name in ((False, "tab:blue", "no delay"),
+                                    (True, "tab:red", "delay of one period")):
+        chosen = [r for r in rows if (r[1] > 0) == with_delay and r[2] is not None]
+        T = [1e3 * r[0] for r in chosen]
+        ax.plot(T, [r[2].damping_ratio for r in chosen], "o-", color=color,
+                label=f"simulated loop, {name}")
+        ax.plot(T, [r[3].damping_ratio for r in chosen if r[3] is not None], "s",
+                mfc="none", color=color, label=f"gain rule's model, {name}")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xscale("log", base=2)
+    ax.set_xticks([1e3 * T for T in sorted({r[0] for r in rows})])
+    ax.set_xticklabels([f"{1e3 * T:g}" for T in sorted({r[0] for r in rows})])
+    ax.set_xlabel("control period T (ms)")
+    ax.set_ylabel("least damping ratio ζ of the sampled closed loop")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title(title, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+
+
 def _title(scenario, args) -> str:
     atjcm = scenario.controller.atjcm
     return (f"{args.scenario_file.name} {args.scenario_text if args.scenario_text != '{}' else ''}"
@@ -215,17 +300,23 @@ def write_figure(rows, path: Path, title: str) -> None:
 def main(args) -> int:
     name = scenario_name(args.scenario_file, args.scenario_name)
     scenario = without_noise(load_scenario(args.scenario_file, name, args.scenario_text))
+    if args.sweep and args.rates is not None:
+        raise config_error("--rates", args.rates, "and --sweep are two analyses: give one")
     if args.figure is not None:
-        if not args.sweep:
-            raise config_error("--figure", str(args.figure), "needs --sweep")
+        if not args.sweep and args.rates is None:
+            raise config_error("--figure", str(args.figure), "needs --sweep or --rates")
         if not args.figure.parent.is_dir():
             raise config_error("--figure", str(args.figure),
                                "its folder does not exist; give a path in an existing one")
     if args.stiffness is not None and not all(k > 0 and math.isfinite(k)
                                               for k in args.stiffness):
         raise config_error("--stiffness", args.stiffness, "must be stiffnesses > 0 in N/m")
+    if args.rates is not None and not all(T > 0 and math.isfinite(T) for T in args.rates):
+        raise config_error("--rates", args.rates, "must be control periods > 0 in s")
     if args.sweep:
         return sweep(scenario, args)
+    if args.rates is not None:
+        return rates(scenario, args)
     started = time.perf_counter()
     try:
         analysis = analyse(scenario, args.at, args.guess_text)
