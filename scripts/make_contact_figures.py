@@ -19,11 +19,14 @@ from pathlib import Path
 from matplotlib.figure import Figure
 
 STIFFNESSES = (1000.0, 3000.0, 10000.0, 30000.0, 100000.0)
-#: The ATJCM's damping without and with the gain rule's task damping (the main scenario
-#: has it: scripts/derive_gains.py, ζ = 0.5 on the force axis up to 100 kN/m, 0.3
-#: elsewhere).
-WITHOUT = "task_damping: []"
-WITH = None
+#: The 1 kHz design this page measured, written out (controller.gains: explicit): the
+#: main scenario's hand-set gains before the rate-aware gain rule (docs/rates.md).
+HAND_GAINS = ("gains: explicit, atjcm: {K_p: [4000, 4000, 4000, 900, 900, 900, 400], "
+              "sigma: [50, 50, 50, 60, 60, 60, 100], K_v: [10, 10, 10, 6, 5, 4, 1.5]")
+#: The ATJCM's damping without and with that design's task damping (the previous rule's:
+#: ζ = 0.5 on the force axis up to 100 kN/m, 0.15 elsewhere).
+WITHOUT = HAND_GAINS + "}"
+WITH = HAND_GAINS + ", task_damping: [325, 530, 1336, 42, 48, 12, 43]}"
 NAME = "simulation_surface_cleaning"
 
 
@@ -35,7 +38,7 @@ def contact_run(stiffness: float, damping) -> tuple:
     from tjhic_drake.run.signal_log import load_log
 
     start = load_scenario(DIAGRAMS_DIR / "experiment_force_regulation.scenario.yaml")
-    gains = f", controller: {{atjcm: {{{damping}}}}}" if damping else ""
+    gains = f", controller: {{{damping}}}"
     scenario = load_scenario(DIAGRAMS_DIR / f"{NAME}.scenario.yaml", NAME, (
         f"{{simulation_duration: 6.7, initial_position: {start.initial_position}, "
         f"logging: {{period: 0.002}}, visualization: {{enabled: false}}, "

@@ -101,9 +101,9 @@ ARM_RUNS = {
 ABLATIONS = {
     "sim_step": ("simulation_surface_cleaning", 13.0, "{task: {force_ramp_time: 0.0}}"),
     "sim_experiment_gains": ("simulation_surface_cleaning", 13.0,
-                             "{controller: {atjcm: {K_p: [650, 650, 650, 450, 450, 450, "
-                             "50], sigma: [8, 8, 8, 15, 22, 22, 22], "
-                             "K_v: [35, 35, 35, 25, 20, 15, 5], task_damping: []}}}"),
+                             "{controller: {gains: explicit, atjcm: {K_p: [650, 650, "
+                             "650, 450, 450, 450, 50], sigma: [8, 8, 8, 15, 22, 22, 22], "
+                             "K_v: [35, 35, 35, 25, 20, 15, 5]}}}"),
     "exp1_short_ramp": ("experiment_force_regulation", 15.0,
                         "{task: {force_ramp_time: 1.0}}"),
 }

@@ -63,7 +63,7 @@ def test_port_sizes(plant):
     assert dut.get_output_port(0).get_name() == "kinematics"
     sizes = {dut.get_output_port(i).get_name(): dut.get_output_port(i).size()
              for i in range(1, dut.num_output_ports())}
-    assert sizes == dict(X=12, Xdot=6, z=1, sigma_min=1)
+    assert sizes == dict(X=12, Xdot=6, z=1, sigma_min=1, sigma_min_e=1)
     context = dut.CreateDefaultContext()
     dut.GetInputPort("state").FixValue(context, np.zeros(14))
     assert dut.GetOutputPort("kinematics").Eval(context).J_aug.shape == (7, 7)
@@ -95,7 +95,8 @@ def test_pose_velocity_and_jacobian(plant, frame_name):
 
 
 def test_augmented_jacobian_and_its_smallest_singular_value(plant):
-    """J = [J_e; J_c] with the posture row e_2ᵀ (eq. 17); σ_min from an SVD of that."""
+    """J = [J_e; J_c] with the posture row e_2ᵀ (eq. 17); σ_min from an SVD of that;
+    σ_min(J_e) from the eigenvalues of J_e J_eᵀ."""
     dut = ForwardKinematicsModule(plant, EE, [PostureTask(2)])
     for q in random_positions(plant, rng, 5):
         out = evaluate(dut, q, np.zeros(7))
@@ -106,6 +107,10 @@ def test_augmented_jacobian_and_its_smallest_singular_value(plant):
         assert out["z"][0] == q[1]
         assert out["sigma_min"][0] == pytest.approx(
             np.linalg.svd(J, compute_uv=False).min(), rel=1e-12)
+        # σ_min(J_e) from the eigenvalues of the Gram matrix J_e J_eᵀ (6 x 6).
+        J_e = J[:6]
+        assert out["sigma_min_e"][0] == pytest.approx(
+            np.sqrt(np.linalg.eigvalsh(J_e @ J_e.T).min()), rel=1e-8)
 
 
 def test_frame_position_task_against_finite_differences(plant):

@@ -13,7 +13,14 @@ base:
     task:
       force_ramp_time: 1.0
       waypoints: [{time: 0.0}, {time: 4.0}, {time: 8.0, offset: [0.0, 0.1, 0.0]}]
-    controller: {hicm: {force_travel_limit: 0.1}}
+    # The main scenario's 1 kHz gains of the hand design that preceded the gain rule,
+    # written out (gains: explicit), so that the factors scale known numbers; its
+    # derived gains follow the rate instead (docs/rates.md).
+    controller:
+      hicm: {force_travel_limit: 0.1}
+      gains: explicit
+      atjcm: {K_p: [4000, 4000, 4000, 900, 900, 900, 400], sigma: [50, 50, 50, 60, 60, 60, 100],
+              K_v: [10, 10, 10, 6, 5, 4, 1.5], task_damping: [325, 530, 1336, 42, 48, 12, 43]}
 grid:
   controller.atjcm.K_p: {scale: [0.25, 1.0, 4.0]}
   controller.atjcm.K_v: {scale: [0.5, 1.0, 4.0, 16.0]}

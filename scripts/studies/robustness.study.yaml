@@ -132,13 +132,25 @@ points:
   what: "the same, with the paper's unbounded force axis (force_travel_limit 0)"
   overrides: {"directives": [{"add_directives": {"file": "package://tjhic_drake/surface_cleaning_box_table.dmd.yaml"}}], "task": {"force_ramp_time": 1.0, "waypoints": [{"time": 0.0}, {"time": 3.0}, {"time": 8.0, "offset": [0.0, 0.5, 0.0]}]}, "controller": {"hicm": {"force_travel_limit": 0.0}}}
   pass_if: edge
+- name: rate_500Hz
+  what: "control at 500 Hz (the gains derived for it)"
+  overrides: {"controller": {"control_period": 0.002}}
+  pass_if: standard
+- name: rate_500Hz_delay
+  what: "control at 500 Hz with a transport delay of one period (2 ms)"
+  overrides: {"controller": {"control_period": 0.002}, "station": {"actuation_delay": 0.002}}
+  pass_if: standard
 - name: rate_250Hz
-  what: "control at 250 Hz"
+  what: "control at 250 Hz (the gains derived for it)"
   overrides: {"controller": {"control_period": 0.004}}
   pass_if: standard
-- name: rate_500Hz
-  what: "control at 500 Hz"
-  overrides: {"controller": {"control_period": 0.002}}
+- name: rate_125Hz
+  what: "control at 125 Hz (the gains derived for it)"
+  overrides: {"controller": {"control_period": 0.008}}
+  pass_if: standard
+- name: rate_125Hz_delay
+  what: "control at 125 Hz with a transport delay of one period (8 ms)"
+  overrides: {"controller": {"control_period": 0.008}, "station": {"actuation_delay": 0.008}}
   pass_if: standard
 - name: noise_filtered+remedy
   what: "sensor noise 0.2 N std, 10 ms low-pass filter, with a faster filter, 2 ms"
@@ -147,12 +159,4 @@ points:
 - name: bias_filtered+remedy
   what: "sensor bias (0.2, -0.1, 0.5) N, 10 ms low-pass filter, with a faster filter, 2 ms"
   overrides: {"station": {"force_sensor": {"bias": [0.2, -0.1, 0.5, 0.0, 0.0, 0.0], "filter_time_constant": 0.002}}}
-  pass_if: standard
-- name: rate_250Hz+remedy
-  what: "control at 250 Hz, with the experiment's softer gains (K_p σ / 2 = 2.6 kN/m) and a 10 ms sensor filter against aliasing"
-  overrides: {"controller": {"control_period": 0.004, "atjcm": {"K_p": [650, 650, 650, 450, 450, 450, 50], "sigma": [8, 8, 8, 15, 22, 22, 22], "K_v": [35, 35, 35, 25, 20, 15, 5], "task_damping": []}}, "station": {"force_sensor": {"filter_time_constant": 0.01}}}
-  pass_if: standard
-- name: rate_500Hz+remedy
-  what: "control at 500 Hz, with the experiment's softer gains (K_p σ / 2 = 2.6 kN/m)"
-  overrides: {"controller": {"control_period": 0.002, "atjcm": {"K_p": [650, 650, 650, 450, 450, 450, 50], "sigma": [8, 8, 8, 15, 22, 22, 22], "K_v": [35, 35, 35, 25, 20, 15, 5], "task_damping": []}}}
   pass_if: standard

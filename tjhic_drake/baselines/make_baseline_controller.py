@@ -10,7 +10,8 @@ The FKM and the CTGM are the paper's modules, unchanged, so every kind follows t
 plan (X_d, F_d, S) and is logged the same way. The law is one LeafSystem
 (raibert_craig.py, operational_space.py, cartesian_impedance.py), built on the
 controller's model of the arm (its masses, as TJ-HIC's gravity). Diagnostic outputs:
-tau_command (before saturation), X, Xdot, z, sigma_min, X_d, Xdot_d, F_d, S, z_d.
+tau_command (before saturation), X, Xdot, z, sigma_min, sigma_min_e, X_d, Xdot_d, F_d,
+S, z_d.
 """
 
 from pydrake.math import RotationMatrix
@@ -66,7 +67,7 @@ def make_baseline_controller(arm: ArmModel, config, task: TaskConfig,
         builder.Connect(ctgm.GetOutputPort(port), law.GetInputPort(port))
     builder.Connect(law.GetOutputPort("tau"), saturation.get_input_port())
     builder.ExportOutput(law.GetOutputPort("tau"), "tau_command")
-    for port in ("X", "Xdot", "z", "sigma_min"):
+    for port in ("X", "Xdot", "z", "sigma_min", "sigma_min_e"):
         builder.ExportOutput(fkm.GetOutputPort(port), port)
     for port in ("X_d", "Xdot_d", "F_d", "S", "z_d"):
         builder.ExportOutput(ctgm.GetOutputPort(port), port)

@@ -87,11 +87,14 @@ class ForwardKinematicsModule(LeafSystem):
         J_e = ∂X/∂q  (6 x n)                       rows [J_v_WE; J_ω_WE] (paper order)
         Z = g(q),  J_c = ∂g/∂q  (r x n)   (eq. 8)   the additional tasks, r = n − 6
         J = [J_e; J_c]  (n x n)            (eq. 11) the augmented Jacobian
-        σ_min(J)                                    its smallest singular value
+        σ_min(J), σ_min(J_e)                        their smallest singular values
 
     σ_min is in mixed units (its rows are m/rad and rad/rad); it is a monitor, not a
     control input: configuration control assumes J has full rank, and σ_min → 0 says that
-    assumption is failing. It is only computed when someone evaluates its port.
+    assumption is failing. σ_min(J_e) → 0 is a singularity of the end-effector's
+    Jacobian itself, which stresses the classical schemes' J⁺, Λ and J⁻ᵀ too (the
+    augmented J is then singular as well). Each is only computed when someone evaluates
+    its port.
 
     The kinematics come from ``plant`` (the controller's model of the arm, which may be a
     different MultibodyPlant from the simulated one) at the frame ``end_effector_frame``.
@@ -100,7 +103,8 @@ class ForwardKinematicsModule(LeafSystem):
     Ports (poses as 12-vectors [p; n; s; a], see tjhic_drake.task_space)::
 
         state (2n) ──▶ FKM ──▶ kinematics (abstract: Kinematics: q, v, X, Xdot, J_aug, z),
-                               and as vectors X (12), Xdot (6), z (r), sigma_min (1)
+                               and as vectors X (12), Xdot (6), z (r), sigma_min (1),
+                               sigma_min_e (1)
 
     Everything is computed once per new state into ``kinematics``, which the ATJCM reads
     (one value instead of five ports per control tick); the vector ports are views of it
@@ -136,6 +140,7 @@ class ForwardKinematicsModule(LeafSystem):
         self.DeclareVectorOutputPort("Xdot", TASK_DIM, self._calc_Xdot, deps)
         self.DeclareVectorOutputPort("z", r, self._calc_z, deps)
         self.DeclareVectorOutputPort("sigma_min", 1, self._calc_sigma_min, deps)
+        self.DeclareVectorOutputPort("sigma_min_e", 1, self._calc_sigma_min_e, deps)
 
     @property
     def num_joints(self) -> int:
@@ -177,4 +182,9 @@ class ForwardKinematicsModule(LeafSystem):
 
     def _calc_sigma_min(self, context, output) -> None:
         singular_values = np.linalg.svd(self._kin(context).J_aug, compute_uv=False)
+        output.SetAtIndex(0, singular_values[-1])
+
+    def _calc_sigma_min_e(self, context, output) -> None:
+        singular_values = np.linalg.svd(self._kin(context).J_aug[:TASK_DIM],
+                                        compute_uv=False)
         output.SetAtIndex(0, singular_values[-1])

@@ -129,7 +129,9 @@ class GainRuleConfig:
         mass_uncertainty: μ ≥ 1, the factor on every apparent mass the damping must
             tolerate (step 1).
         joint_damping_ratio: ζ_q of K_v (step 4).
-        contact_stiffness: [lowest, highest] N/m, the surfaces the check covers (step 6).
+        contact_stiffness: [lowest, highest] N/m, the surfaces the check covers (step 6);
+            empty: a task in free space (no surface in the check, no damper of step 3b,
+            and the design postures at the waypoints themselves: tjhic_drake.run.gains).
         min_damping_ratio: the least damping ratio of the checked loop below which the
             gains are refused (step 6).
     """
@@ -156,9 +158,11 @@ class GainRuleConfig:
         require_range(f"{field}.slow_damping_ratio", self.slow_damping_ratio, 0.0, 2.0)
         require_range(f"{field}.mass_uncertainty", self.mass_uncertainty, 1.0, 10.0)
         require_range(f"{field}.joint_damping_ratio", self.joint_damping_ratio, 0.0, 1.0)
-        require_vector(f"{field}.contact_stiffness", self.contact_stiffness, 2,
-                       positive=True, what="numbers [lowest, highest] in N/m")
-        if self.contact_stiffness[0] > self.contact_stiffness[1]:
+        if self.contact_stiffness:
+            require_vector(f"{field}.contact_stiffness", self.contact_stiffness, 2,
+                           positive=True, what="numbers [lowest, highest] in N/m (empty: "
+                           "a task in free space)")
+        if self.contact_stiffness and self.contact_stiffness[0] > self.contact_stiffness[1]:
             raise config_error(f"{field}.contact_stiffness", self.contact_stiffness,
                                "must be [lowest, highest] in N/m")
         require_range(f"{field}.min_damping_ratio", self.min_damping_ratio, -1.0, 0.9)
@@ -382,9 +386,13 @@ def derive_atjcm_gains(arm: ArmModel, postures: typing.Sequence[np.ndarray],
         D = given.damping_matrix()
     else:
         rayleigh = alpha * inertias[contact_posture] + beta * np.diag(stiffness)
-        D, normal_damping = _normal_damping(rayleigh, normal, inertias[contact_posture],
-                                            max(rule.contact_stiffness), check,
-                                            contact_posture)
+        if rule.contact_stiffness:
+            D, normal_damping = _normal_damping(rayleigh, normal,
+                                                inertias[contact_posture],
+                                                max(rule.contact_stiffness), check,
+                                                contact_posture)
+        else:
+            D = 0.5 * (rayleigh + rayleigh.T)
     atjcm = AtjcmConfig(potential=given.potential, K_p=bound.tolist(),
                         sigma=sigma.tolist(), K_v=K_v.tolist(), task_damping=[],
                         task_damping_matrix=D.tolist())

@@ -12,6 +12,7 @@ Ports::
     estimated_state (2n) ──▶ gravity compensation ──▶ actuation (n, saturated)
 
 and the diagnostics tau_command (n, g(q) before saturation), X, Xdot, z, sigma_min,
+sigma_min_e,
 X_d, Xdot_d, S, z_d. It has no measured_wrench input, and no F_d, X_r or y_err: it
 controls no force.
 """
@@ -41,7 +42,7 @@ def make_gravity_compensation_controller(arm: ArmModel, config, task: TaskConfig
     builder.Connect(gravity.get_output_port_generalized_force(),
                     saturation.get_input_port())
     builder.ExportOutput(gravity.get_output_port_generalized_force(), "tau_command")
-    for name in ("X", "Xdot", "z", "sigma_min"):
+    for name in ("X", "Xdot", "z", "sigma_min", "sigma_min_e"):
         builder.ExportOutput(fkm.GetOutputPort(name), name)
     for name in ("X_d", "Xdot_d", "S", "z_d"):
         builder.ExportOutput(ctgm.GetOutputPort(name), name)

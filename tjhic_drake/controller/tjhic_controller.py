@@ -21,7 +21,8 @@ Ports::
         ──▶ TJ-HIC ──▶ actuation (n, saturated)
 
 and, for loggers and monitors (read-only views of the modules' outputs): tau_command
-(n, before saturation), X (12), Xdot (6), z (r), sigma_min (1), X_d (12), Xdot_d (6),
+(n, before saturation), X (12), Xdot (6), z (r), sigma_min (1), sigma_min_e (1), X_d
+(12), Xdot_d (6),
 F_d (6), S (6), z_d (r), X_r (12), y_err (n). tau_command, y_err and X_r are those of
 one tick of the ATJCM: X_r is the reference the held torque was computed from (the
 HICM's own output is one period ahead of it, see the timeline below).
@@ -138,7 +139,7 @@ class ControllerConfig:
 DIAGNOSTICS = {
     "tau_command": ("ATJCM", "tau"), "y_err": ("ATJCM", "y_err"),
     "X": ("FKM", "X"), "Xdot": ("FKM", "Xdot"), "z": ("FKM", "z"),
-    "sigma_min": ("FKM", "sigma_min"),
+    "sigma_min": ("FKM", "sigma_min"), "sigma_min_e": ("FKM", "sigma_min_e"),
     "X_d": ("CTGM", "X_d"), "Xdot_d": ("CTGM", "Xdot_d"), "F_d": ("CTGM", "F_d"),
     "S": ("CTGM", "S"), "z_d": ("CTGM", "z_d"), "X_r": ("ATJCM", "X_r_used"),
 }

@@ -177,7 +177,7 @@ def _build_run(scenario, make_controller: ControllerFactory, out_dir) -> TjhicRu
                     contact.GetInputPort("contact_results"))
     ports = {name: controller.GetOutputPort(name) for name in (
         "F_d", "S", "X", "X_d", "Xdot_d", "X_r", "tau_command", "z", "z_d", "y_err",
-        "sigma_min") if controller.HasOutputPort(name)}
+        "sigma_min", "sigma_min_e") if controller.HasOutputPort(name)}
     ports.update({
         "F_e": station.GetOutputPort(WRENCH_PORT),
         "f_contact": contact.GetOutputPort("f_contact"),

@@ -26,6 +26,7 @@ from tjhic_drake.controller.ctgm import facing_orientation
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.controller.gain_rule import DerivedGains, NoStableGains, derive_atjcm_gains
 from tjhic_drake.errors import config_error
+from tjhic_drake.run.checks import MIN_START_SIGMA
 from tjhic_drake.models import find_body
 from tjhic_drake.task_space import TASK_DIM, pose_parts, pose_vector
 
@@ -196,8 +197,10 @@ def task_postures(scenario, arm: ArmModel, R_WC: RotationMatrix
     """(postures, the index of the first on the surface): the start, halfway down to
     the surface under the first waypoint, and on the surface under every waypoint (the
     pad facing the surface when task.face_surface), each by Newton's method on the
-    augmented task from the one before. A posture Newton's method cannot reach within
-    the joint limits is left out."""
+    augmented task from the one before; for a task in free space
+    (controller.gain_rule.contact_stiffness empty), the start and the waypoints' own
+    poses. A posture Newton's method cannot reach within the joint limits, or with a
+    singular augmented Jacobian, is left out."""
     n = arm.num_joints
     plant = arm.plant
     tasks = scenario.controller.additional_tasks
@@ -221,18 +224,21 @@ def task_postures(scenario, arm: ArmModel, R_WC: RotationMatrix
     p_T = p_T + np.array([0.0, 0.0, scenario.surface.height_offset])
     R_face = facing_orientation(RotationMatrix(R0), n_W).matrix() if task.face_surface \
         else R0
+    free_space = not scenario.controller.gain_rule.contact_stiffness
     targets = []
     for w in task.waypoints:
         p = (np.asarray(w.position, dtype=float) if w.position is not None
              else p0 + R_WC.matrix() @ np.asarray(w.offset, dtype=float))
         R = (RotationMatrix(RollPitchYaw(np.radians(w.rpy_deg))).matrix()
              if w.rpy_deg is not None else R_face)
-        on_surface = p - ((p - p_T) @ n_W) * n_W
-        if not targets or np.linalg.norm(on_surface - targets[-1][0]) > 1e-4:
-            targets.append((on_surface, R))
+        if not free_space:                 # where the pad meets the surface under it
+            p = p - ((p - p_T) @ n_W) * n_W
+        if not targets or np.linalg.norm(p - targets[-1][0]) > 1e-4 or \
+                np.linalg.norm(R - targets[-1][1]) > 1e-4:
+            targets.append((p, R))
     first = targets[0][0]
-    path = [(0.5 * (p0 + first), targets[0][1])] if np.linalg.norm(first - p0) > 1e-3 \
-        else []
+    path = [(0.5 * (p0 + first), targets[0][1])] \
+        if np.linalg.norm(first - p0) > 1e-3 and not free_space else []
     postures, q = [q0], q0
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
     contact = None
@@ -257,7 +263,8 @@ def _newton(evaluate, q: np.ndarray, X_target: np.ndarray, z_d: np.ndarray,
         X, z, J = evaluate(q)
         kernels.task_error(X_target, z_d, X, z, error)
         if np.max(np.abs(error)) < 1e-10:
-            return q
+            # A posture at a singularity has no finite task inertia to design with.
+            return q if np.linalg.svd(J, compute_uv=False)[-1] >= MIN_START_SIGMA else None
         try:
             step = np.linalg.solve(J, error)
         except np.linalg.LinAlgError:

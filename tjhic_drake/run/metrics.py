@@ -29,6 +29,8 @@ Definitions (all errors in the paper's convention):
   pose starts to move (or the end): the held force before any sliding (the steady
   window above runs on into a slide). None if it never settled or that window is empty.
 * ``torque_peak_Nm`` — the largest |τ| any joint was given (applied, after saturation).
+* ``sigma_min_min`` / ``sigma_min_e_min`` — the smallest σ_min of the augmented Jacobian
+  and of J_e over the run (the FKM's, in mixed units).
 * ``end_effector_z_min_m`` — the lowest height of E in W over the run;
   ``lateral_travel_max_m`` — the farthest E went from its start in W's x-y plane (the
   robustness campaign's edge case: does the pad stay near the table once it slides off).
@@ -96,7 +98,8 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
             "force_error_steady_rms_N", "force_error_moving_rms_N",
             "sensor_force_error_steady_max_N", "sensor_force_error_steady_rms_N",
             "position_error_max_m", "tracking_error_max_m", "orientation_error_max_rad",
-            "posture_error_max_rad", "sigma_min_min", "torque_saturated_fraction",
+            "posture_error_max_rad", "sigma_min_min", "sigma_min_e_min",
+            "torque_saturated_fraction",
             "force_settle_after_contact_s", "force_error_static_max_N",
             "end_effector_z_min_m", "lateral_travel_max_m", "torque_peak_Nm")
     metrics.update({key: None for key in keys})
@@ -152,6 +155,8 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
     if log["z"].shape[1]:
         metrics["posture_error_max_rad"] = float(np.max(np.abs(log["z"] - log["z_d"])))
     metrics["sigma_min_min"] = float(np.min(log["sigma_min"]))
+    if "sigma_min_e" in log:
+        metrics["sigma_min_e_min"] = float(np.min(log["sigma_min_e"]))
     p = log["X"][:, :3]
     metrics["end_effector_z_min_m"] = float(np.min(p[:, 2]))
     metrics["lateral_travel_max_m"] = float(np.max(np.linalg.norm(p[:, :2] - p[0, :2],

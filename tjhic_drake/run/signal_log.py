@@ -45,6 +45,8 @@ SIGNALS = {
     "z_d": ("rad or m", "additional-task references Z_d"),
     "y_err": ("m, rad", "augmented task error ỹ = Y_d − Y (ATJCM)"),
     "sigma_min": ("mixed", "smallest singular value of the augmented Jacobian (FKM)"),
+    "sigma_min_e": ("mixed", "smallest singular value of the end-effector Jacobian J_e "
+                    "(FKM)"),
 }
 
 
