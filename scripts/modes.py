@@ -167,6 +167,9 @@ def sweep(scenario, args) -> int:
 
 #: s, the control periods --rates analyses by default.
 RATES = (0.001, 0.002, 0.004, 0.008)
+#: the eigenvalue change on halving the linearization's steps above which a case's
+#: modes are not trusted (ModalAnalysis.step_check; its note's threshold)
+SMOOTH = 1e-3
 
 
 def rates(scenario, args) -> int:
@@ -180,6 +183,7 @@ def rates(scenario, args) -> int:
     R_WC = task_frame(scenario, arm)
     started = time.perf_counter()
     rows = []
+    failed = 0
     print(f"{'T (ms)':>7} {'delay (ms)':>10} {'least zeta':>10} {'at f (Hz)':>9} "
           f"{'rule predicts':>13} {'at f (Hz)':>9}  least damped mode's states")
     for T in periods:
@@ -191,28 +195,38 @@ def rates(scenario, args) -> int:
                 analysis = closed_loop_modes(case)
             except (AnalysisError, ConfigurationError) as e:
                 rows.append((T, delay, None, None))
+                failed += 1
                 print(f"{T * 1e3:>7g} {delay * 1e3:>10g}  {e}")
                 continue
             least = analysis.least_damped()
             predicted = derived.least if derived is not None else None
-            rows.append((T, delay, least, predicted))
+            smooth = not analysis.step_check > SMOOTH
+            rows.append((T, delay, least if smooth else None, predicted))
             states = ", ".join(f"{label} {100 * share:.0f}%"
                                for label, share in least.dominant[:3])
+            if not smooth:
+                states = (f"unreliable: the map is not smooth there (its eigenvalues "
+                          f"move by {analysis.step_check:.1e} when the steps are halved); "
+                          + states)
             print(f"{T * 1e3:>7g} {delay * 1e3:>10g} {least.damping_ratio:>10.4f} "
                   f"{least.frequency:>9.2f} "
                   + (f"{predicted.damping_ratio:>13.4f} {predicted.frequency:>9.2f}"
                      if predicted else f"{'-':>13} {'-':>9}") + f"  {states}", flush=True)
     print(f"rates: {len(rows)} cases in {time.perf_counter() - started:.1f} s")
     if args.figure is not None:
-        write_rates_figure(rows, args.figure, _title(scenario, args))
+        write_rates_figure(rows, args.figure, f"{args.scenario_file.name}: "
+                           f"h = {scenario.plant_config.time_step * 1e3:g} ms, "
+                           f"surface {scenario.surface.stiffness:g} N/m, gains derived "
+                           "at each T and delay")
         print(f"wrote {args.figure}")
-    return 0 if all(row[2] is not None for row in rows) else 1
+    return 0 if not failed else 1
 
 
 def write_rates_figure(rows, path: Path, title: str) -> None:
     """The least damping ratio against the control period, with and without a delay of
     one period: the simulated loop's (markers and lines) and the rule's prediction
-    (open markers)."""
+    (open markers); a case whose map is not smooth at the equilibrium (its modes
+    unreliable) is left out and named under the axes."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(6.4, 4.2), dpi=120)
@@ -226,6 +240,12 @@ def write_rates_figure(rows, path: Path, title: str) -> None:
         ax.plot(T, [r[3].damping_ratio for r in chosen if r[3] is not None], "s",
                 mfc="none", color=color, label=f"gain rule's model, {name}")
     ax.axhline(0.0, color="k", lw=0.8)
+    left_out = [f"T = {1e3 * r[0]:g} ms, delay {1e3 * r[1]:g} ms" for r in rows
+                if r[2] is None]
+    if left_out:
+        ax.text(0.01, 0.01, "not smooth at the equilibrium (modes unreliable), left "
+                "out: " + "; ".join(left_out), transform=ax.transAxes, fontsize=7,
+                va="bottom")
     ax.set_xscale("log", base=2)
     ax.set_xticks([1e3 * T for T in sorted({r[0] for r in rows})])
     ax.set_xticklabels([f"{1e3 * T:g}" for T in sorted({r[0] for r in rows})])
