@@ -151,15 +151,21 @@ class TaskConfig:
                     "of the force direction, or give a force direction along the "
                     "force-controlled axes")
 
+    def force_profile(self, desired_force: float) -> typing.Tuple[list, list]:
+        """(times, values): the knots of the piecewise-linear F_d(t) along the force
+        direction, N (constant after the last)."""
+        if self.force_breakpoints:
+            return ([t for t, _ in self.force_breakpoints],
+                    [f for _, f in self.force_breakpoints])
+        if self.force_ramp_time > 0:
+            return [0.0, self.force_ramp_time], [0.0, desired_force]
+        return [0.0], [desired_force]
+
     def max_force_between(self, start: float, end: float, desired_force: float) -> float:
         """max |F_d(t)| over [start, end): the profile is piecewise linear, so its
         breakpoints inside and the interval's ends bound it."""
-        if self.force_breakpoints:
-            times = [t for t, _ in self.force_breakpoints]
-            values = [f for _, f in self.force_breakpoints]
-        elif self.force_ramp_time > 0:
-            times, values = [0.0, self.force_ramp_time], [0.0, desired_force]
-        else:
+        times, values = self.force_profile(desired_force)
+        if len(times) == 1:
             return abs(desired_force)
         inside = [t for t in times if start <= t < end] + [start]
         if np.isfinite(end):

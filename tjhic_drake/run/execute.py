@@ -337,11 +337,16 @@ def execute_run(scenario, out_dir: Path, progress: bool = True, stream=sys.stdou
 
 
 def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
-                  stream=sys.stdout, writer: "OutputWriter | None" = None) -> dict:
+                  stream=sys.stdout, writer: "OutputWriter | None" = None,
+                  extra: "dict | None" = None,
+                  recording: "typing.Callable[[dict, Path], object] | None" = None) -> dict:
     """log.npz, recording.html, figures and, last, metrics.json of a finished (or
     stopped) run, each written whole or not at all; a file that cannot be written (a
     full disk, a figure that cannot be drawn) costs only itself, and metrics.json lists
-    what was written (``files``) and what was not (``files_not_written``)."""
+    what was written (``files``) and what was not (``files_not_written``); ``extra``:
+    more entries for metrics.json (the hardware loop's timing); ``recording``: (log,
+    path) → writes recording.html from the log (the hardware loop draws it after the
+    run, tjhic_drake.hardware.replay) instead of the run's live visualization."""
     out_dir = Path(out_dir)
     writer = writer if writer is not None else OutputWriter(out_dir)
     log = run.loggers.extract(context)
@@ -352,11 +357,14 @@ def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
         metrics = {"status": status.status, "reason": status.reason,
                    "sim_time_s": status.sim_time_s, "wall_time_s": status.wall_time_s,
                    "metrics_error": shorten(f"{type(e).__name__}: {e}", 300)}
-    if run.visualization is not None:
+    if recording is not None and log["t"].size:
+        writer.write("recording.html", lambda tmp: recording(log, tmp))
+    elif run.visualization is not None:
         writer.write("recording.html", run.visualization.write_html)
     figures = write_figures(log, run.scenario.figures, run.R_WC,
                             run.scenario.task.force_direction, out_dir, writer=writer) \
         if log["t"].size else []
+    metrics.update(extra or {})
     metrics["files"] = writer.written + ["metrics.json"]
     metrics["files_not_written"] = dict(writer.failed)
     writer.write("metrics.json", lambda tmp: tmp.write_text(metrics_json(metrics)))

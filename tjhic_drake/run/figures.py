@@ -65,7 +65,8 @@ def _plot_force(ax, log, n):
     t = log["t"]
     ax.plot(t, log["F_e"][:, :3] @ n, label="actual")
     ax.plot(t, log["F_d"][:, :3] @ n, "--", label="desired")
-    ax.plot(t, log["f_contact"] @ n, lw=0.6, alpha=0.6, label="true contact force")
+    if "f_contact" in log:        # (a hardware run has the sensor only)
+        ax.plot(t, log["f_contact"] @ n, lw=0.6, alpha=0.6, label="true contact force")
     ax.set_ylabel("Force (N)")
 
 

@@ -78,6 +78,52 @@ def surface_normal(scenario, R_WC) -> np.ndarray:
     return R_WC.matrix() @ np.asarray(scenario.task.force_direction, dtype=float)
 
 
+def force_metrics(t: np.ndarray, f: np.ndarray, f_sensor: np.ndarray,
+                  F_d: "np.ndarray | None", moving: "np.ndarray | None") -> dict:
+    """The force metrics of the module docstring from the normal force ``f`` (and the
+    sensor's ``f_sensor``) against the desired ``F_d`` (None: a controller without a
+    force task), samples at ``t``; ``moving``: where the desired pose moves (None:
+    it never does). Keys with no value are absent."""
+    out = {}
+    touching = np.abs(f) > CONTACT_THRESHOLD_N
+    if touching.any():
+        out["contact_time_s"] = float(t[int(np.argmax(touching))])
+    if F_d is None or not touching.any():
+        return out
+    moving = np.zeros(t.size, dtype=bool) if moving is None else moving
+    i_contact = int(np.argmax(touching))
+    final = F_d[-1]
+    reached = np.flatnonzero(np.abs(F_d - final) > 1e-9)
+    i_hold = max(i_contact, int(reached[-1]) + 1 if reached.size else 0)
+    if i_hold < t.size:
+        error = f[i_hold:] - F_d[i_hold:]
+        k = _first_index_staying_within(error, SETTLE_BAND * abs(final))
+        if k is not None:
+            t_settle = float(t[i_hold + k])
+            out["force_settle_time_s"] = t_settle
+            t_contact = float(t[i_contact])
+            t_steady = min(max(t_contact + 3 * (t_settle - t_contact), t_settle + 1.0),
+                           float(t[-1]))
+            out["steady_state_start_s"] = t_steady
+            s = min(int(np.searchsorted(t, t_steady)), t.size - 1)
+            steady = (f - F_d)[s:]
+            sensor = (f_sensor - F_d)[s:]
+            out["force_error_steady_max_N"] = float(np.max(np.abs(steady)))
+            out["force_error_steady_rms_N"] = float(np.sqrt(np.mean(steady**2)))
+            out["sensor_force_error_steady_max_N"] = float(np.max(np.abs(sensor)))
+            out["sensor_force_error_steady_rms_N"] = float(np.sqrt(np.mean(sensor**2)))
+            out["force_settle_after_contact_s"] = t_settle - t_contact
+            moves = np.flatnonzero(moving)
+            end = t[moves[0]] if moves.size else t[-1] + 1.0
+            static = (t >= t_settle + 1.0) & (t < end)
+            if static.any():
+                out["force_error_static_max_N"] = float(np.max(np.abs((f - F_d)[static])))
+    in_motion = touching & moving
+    if in_motion.any():
+        out["force_error_moving_rms_N"] = float(np.sqrt(np.mean((f - F_d)[in_motion] ** 2)))
+    return out
+
+
 def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
     """The metrics of a run (module docstring) as a JSON-ready dict; R_WC is the task
     frame's orientation (a RotationMatrix): forces are along its normal, position errors
@@ -93,7 +139,7 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
         # None for a controller that controls no force (its log has no F_d)
         "desired_force_N": scenario.desired_force if "F_d" in log else None,
     }
-    keys = ("contact_time_s", "force_settle_time_s", "steady_state_start_s",
+    keys = ("force_source", "contact_time_s", "force_settle_time_s", "steady_state_start_s",
             "force_error_steady_max_N",
             "force_error_steady_rms_N", "force_error_moving_rms_N",
             "sensor_force_error_steady_max_N", "sensor_force_error_steady_rms_N",
@@ -105,46 +151,14 @@ def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
     metrics.update({key: None for key in keys})
     if t.size == 0:
         return metrics
-    f = log["f_contact"] @ n                      # true normal force, F_e sign
+    # The true normal force (F_e's sign); a hardware run has no ContactResults and
+    # uses the sensor's (run_controller.py: force_source "sensor").
+    f = (log["f_contact"] if "f_contact" in log else log["F_e"][:, :3]) @ n
+    metrics["force_source"] = "contact" if "f_contact" in log else "sensor"
     f_sensor = log["F_e"][:, :3] @ n
-    touching = np.abs(f) > CONTACT_THRESHOLD_N
-    if touching.any():
-        metrics["contact_time_s"] = float(t[int(np.argmax(touching))])
-    if "F_d" in log and touching.any():     # (a controller without a force task has none)
-        F_d = log["F_d"][:, :3] @ n
-        i_contact = int(np.argmax(touching))
-        final = F_d[-1]
-        reached = np.flatnonzero(np.abs(F_d - final) > 1e-9)
-        i_hold = max(i_contact, int(reached[-1]) + 1 if reached.size else 0)
-        if i_hold < t.size:
-            error = f[i_hold:] - F_d[i_hold:]
-            k = _first_index_staying_within(error, SETTLE_BAND * abs(final))
-            if k is not None:
-                t_settle = float(t[i_hold + k])
-                metrics["force_settle_time_s"] = t_settle
-                t_contact = float(t[i_contact])
-                t_steady = min(max(t_contact + 3 * (t_settle - t_contact), t_settle + 1.0),
-                               float(t[-1]))
-                metrics["steady_state_start_s"] = t_steady
-                s = min(int(np.searchsorted(t, t_steady)), t.size - 1)
-                steady = (f - F_d)[s:]
-                sensor = (f_sensor - F_d)[s:]
-                metrics["force_error_steady_max_N"] = float(np.max(np.abs(steady)))
-                metrics["force_error_steady_rms_N"] = float(np.sqrt(np.mean(steady**2)))
-                metrics["sensor_force_error_steady_max_N"] = float(np.max(np.abs(sensor)))
-                metrics["sensor_force_error_steady_rms_N"] = float(
-                    np.sqrt(np.mean(sensor**2)))
-                metrics["force_settle_after_contact_s"] = t_settle - t_contact
-                moves = np.flatnonzero(np.linalg.norm(log["Xdot_d"][:, :3], axis=1) > 1e-6)
-                end = t[moves[0]] if moves.size else t[-1] + 1.0
-                static = (t >= t_settle + 1.0) & (t < end)
-                if static.any():
-                    metrics["force_error_static_max_N"] = float(
-                        np.max(np.abs((f - F_d)[static])))
-        moving = touching & (np.linalg.norm(log["Xdot_d"][:, :3], axis=1) > 1e-6)
-        if moving.any():
-            metrics["force_error_moving_rms_N"] = float(
-                np.sqrt(np.mean((f - F_d)[moving] ** 2)))
+    F_d = log["F_d"][:, :3] @ n if "F_d" in log else None
+    moving = np.linalg.norm(log["Xdot_d"][:, :3], axis=1) > 1e-6
+    metrics.update(force_metrics(t, f, f_sensor, F_d, moving))
     e_p, e_r, e_o = pose_errors(log, R_WC)
     position_axes = log["S"][:, :3] > 0.5
     if position_axes.any():

@@ -22,7 +22,7 @@ import json
 from pathlib import Path
 
 import numpy as np
-from pydrake.systems.framework import Context, DiagramBuilder
+from pydrake.systems.framework import Context, DiagramBuilder, TriggerType
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer
 
 #: name → (units, meaning), in the order they are saved.
@@ -76,11 +76,14 @@ class SignalLoggers:
         return out
 
 
-def add_signal_loggers(builder: DiagramBuilder, ports: dict, period: float) -> SignalLoggers:
+def add_signal_loggers(builder: DiagramBuilder, ports: dict, period: float,
+                       forced: bool = False) -> SignalLoggers:
     """Logs each port of ``ports`` (name → OutputPort; names from SIGNALS) at ``period``:
     Drake's Multiplexer stacks them into one vector, which one LogVectorOutput records.
     (One logger, not one per signal: the Simulator pays a few µs per step for every
-    system with a periodic event, whatever its period; docs/performance.md.)"""
+    system with a periodic event, whatever its period; docs/performance.md.) With
+    ``forced`` the logger records only when it is told to (its ForcedPublish: the
+    hardware loop logs after it has sent the tick's command)."""
     unknown = set(ports) - set(SIGNALS)
     if unknown:
         raise ValueError(f"no units/meaning declared for signals {sorted(unknown)}")
@@ -89,7 +92,8 @@ def add_signal_loggers(builder: DiagramBuilder, ports: dict, period: float) -> S
     mux = builder.AddNamedSystem("signals", Multiplexer(list(sizes.values())))
     for i, name in enumerate(names):
         builder.Connect(ports[name], mux.get_input_port(i))
-    logger = LogVectorOutput(mux.get_output_port(0), builder, period)
+    logger = (LogVectorOutput(mux.get_output_port(0), builder, {TriggerType.kForced})
+              if forced else LogVectorOutput(mux.get_output_port(0), builder, period))
     logger.set_name("signal_log")
     return SignalLoggers(logger, sizes, period)
 
