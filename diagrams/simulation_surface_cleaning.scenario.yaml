@@ -1,5 +1,5 @@
 # The paper's simulation (§III.1, Table 1, Figs. 2-4).
-simulation_surface_cleaning:
+simulation_surface_cleaning: &main
   simulation_duration: 150.0
   desired_force: -20.0          # N along the surface normal; negative presses down
   directives:
@@ -23,7 +23,7 @@ simulation_surface_cleaning:
     selection:
     - start_time: 0.0
       S: [1, 1, 0, 1, 1, 1]
-  controller:
+  controller: &main_controller
     control_period: 0.001
     hicm:                        # Table 1
       M_position: [477, 477, 477, 477, 477, 477]
@@ -119,3 +119,23 @@ ur5:
     # The ATJCM's gains: the gain rule's (controller.gains: derived, docs/rates.md).
     additional_tasks: []
   figures: *arm_figures
+
+# The main task over LCM, the station and the controller in two processes
+# (scripts/serve_station.py, scripts/run_controller.py; docs/hardware.md): 60 s (contact
+# at about 10.7 s), the Franka's driver messages, a transport delay of one control
+# period (the link's: a command is applied at the driver's tick after the status it
+# answers), for which the gains are derived.
+hardware:
+  <<: *main
+  simulation_duration: 60.0
+  station: {actuation_delay: 0.001}
+
+# The same at 500 Hz (a UR e-series' rate, or an iiwa's through FRI), its gains derived
+# for 2 ms and a delay of 2 ms.
+hardware_500hz:
+  <<: *main
+  simulation_duration: 60.0
+  station: {actuation_delay: 0.002}
+  controller:
+    <<: *main_controller
+    control_period: 0.002

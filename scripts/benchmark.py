@@ -54,6 +54,10 @@ the sweep tables.
 --baseline REV runs the A/B/C timings on the package as of git revision REV (exported
 to a temporary folder; it must have this API: make_station, make_tjhic_controller,
 build_run) and on this tree, alternately, and prints both.
+
+--hardware-loop [--duration S] times the hardware path instead: the station and the
+controller as two processes over LCM, 60 s of the main task at 1 kHz and at 500 Hz
+(scripts/hardware_benchmark.py; docs/hardware.md).
 """
 
 import argparse
@@ -681,7 +685,19 @@ def main() -> int:
     parser.add_argument("--baseline", metavar="REV",
                         help="also time git revision REV (which must have this API), "
                              "alternately")
+    parser.add_argument("--hardware-loop", action="store_true",
+                        help="instead: the hardware loop's timing, the station and the "
+                             "controller as two processes over LCM "
+                             "(scripts/hardware_benchmark.py)")
+    parser.add_argument("--duration", type=float, default=60.0,
+                        help="with --hardware-loop: simulated seconds per rate "
+                             "(default 60)")
     args = parser.parse_args()
+    if args.hardware_loop:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from hardware_benchmark import run as hardware_loop
+
+        return hardware_loop(args.duration, args.json)
     args.window = args.window or (12.0 if args.quick else 20.0)
     args.repeats = args.repeats or (1 if args.quick else 3)
     if args.baseline:

@@ -138,6 +138,12 @@ def _check_per_joint_lists(scenario, arm: ArmModel, n: int) -> None:
                                f"is empty, and with controller.gains: explicit the "
                                f"paper's gains fill it only for a 7-joint arm (this one "
                                f"has {n}): give it, or set controller.gains: derived")
+    safety = scenario.hardware.safety
+    for name in ("torque_limit", "velocity_limit"):
+        value = getattr(safety, name)
+        if value and len(value) != n:
+            raise config_error(f"hardware.safety.{name}", value,
+                               f"must be empty or have {n} entries, one per joint")
     friction = scenario.station.joint_friction
     for name in ("coulomb", "viscous"):
         value = getattr(friction, name)

@@ -28,6 +28,7 @@ from tjhic_drake.arms import ArmConfig
 from tjhic_drake.controller import ControllerConfig
 from tjhic_drake.controller.ctgm import TaskConfig
 from tjhic_drake.errors import ConfigurationError, config_error, shorten
+from tjhic_drake.hardware.hardware_config import HardwareConfig
 from tjhic_drake.run.figures import FigureSpec
 from tjhic_drake.run.watchdog import WatchdogConfig
 from tjhic_drake.station import StationConfig
@@ -116,6 +117,9 @@ class Scenario:
         logging: signal logging.
         figures: the paper's figures this run redraws (figures.FigureSpec).
         watchdog: the limits beyond which a run is stopped as "aborted".
+        hardware: the hardware path over LCM: the driver's messages and channels, the
+            station's driver watchdog, the safety layer's limits (scripts/serve_station.py,
+            scripts/run_controller.py; docs/hardware.md). A simulation run ignores it.
     """
 
     simulation_duration: float = 1.0
@@ -132,6 +136,7 @@ class Scenario:
     logging: LoggingConfig = dc.field(default_factory=LoggingConfig)
     figures: typing.List[FigureSpec] = dc.field(default_factory=list)
     watchdog: WatchdogConfig = dc.field(default_factory=WatchdogConfig)
+    hardware: HardwareConfig = dc.field(default_factory=HardwareConfig)
 
     def validate(self) -> None:
         """Checks every field, and every rule between fields, that can be checked
@@ -191,6 +196,7 @@ class Scenario:
                 raise config_error("figures[*].name", names, f"names {name!r} twice: each "
                                    "figure needs its own file name")
         self.watchdog.validate("watchdog")
+        self.hardware.validate("hardware")
         for period_field, period in (
                 ("logging.period", self.logging.period),
                 ("watchdog.period", self.watchdog.period),
