@@ -59,8 +59,10 @@ def report(scenario, arm, R_WC) -> str:
               f"# the spring's modes at each posture, rad/s: "
               + "; ".join(str(np.round(m, 1).tolist()) for m in d.modes),
               f"# Rayleigh task damping: alpha {d.alpha:.4g} 1/s, beta {d.beta:.4g} s; "
-              f"along the surface normal {d.contact_damping:.4g} N s/m",
-              "# check (the sampled loop's least damping ratio):"]
+              f"along the surface normal {d.contact_damping:.4g} N s/m"]
+    if d.backed_off:
+        lines.append(f"# the first design failed the check; backed off: {d.backed_off}")
+    lines += ["# check (the sampled loop's least damping ratio):"]
     for case in d.checks:
         where = "free space" if case.contact_stiffness == 0 else \
             f"{case.contact_stiffness:g} N/m"
@@ -85,7 +87,8 @@ def rates_table(scenario, arm, R_WC, periods) -> str:
             least = d.least
             lines.append(f"{T * 1e3:>7g} {delay * 1e3:>10g} {d.omega_max * T:>8.3f} "
                          f"{least.damping_ratio:>10.3f} {least.frequency:>8.1f}  "
-                         f"{np.round(d.stiffness, 0).tolist()}")
+                         f"{np.round(d.stiffness, 0).tolist()}"
+                         + (f"  (backed off: {d.backed_off})" if d.backed_off else ""))
     return "\n".join(lines)
 
 

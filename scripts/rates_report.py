@@ -3,7 +3,11 @@ task, control period and transport delay, the worst of each target metric over t
 study's surfaces and forces, how many of its points met every target, and which did
 not (with their numbers).
 
-    python3 scripts/rates_report.py out/rates [--write]
+    python3 scripts/rates_report.py out/rates [out/rates_again ...] [--write]
+
+With several folders, a point of a later one (same case, period, delay, surface and
+force) replaces the earlier one's row: a study run again on some of its points after a
+change, with the rows it replaced counted in the output.
 
 The study's own criteria (its pass_if_by sets) judge every point; this script only
 groups them. --write puts the tables into docs/rates.md (between its ``rates-table``
@@ -82,7 +86,9 @@ def misses_table(frame: pd.DataFrame) -> str:
 
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("folder", type=Path, help="the study's --out folder")
+    parser.add_argument("folders", type=Path, nargs="+",
+                        help="the study's --out folder, then any folders of points run "
+                             "again (a later one's row replaces an earlier one's)")
     parser.add_argument("--write", action="store_true",
                         help="write the tables into docs/rates.md, the rows into "
                              "docs/rates/results.csv")
@@ -91,8 +97,14 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(args) -> int:
-    rows = ResultsTable(args.folder).rows
-    frame = pd.DataFrame(rows)
+    key = ["case", PERIOD, DELAY, "surface.stiffness", "desired_force"]
+    frames = [pd.DataFrame(ResultsTable(folder).rows) for folder in args.folders]
+    frame = pd.concat(frames, ignore_index=True)
+    replaced = len(frame)
+    frame = frame.drop_duplicates(subset=key, keep="last")
+    replaced -= len(frame)
+    if replaced:
+        print(f"{replaced} rows of {args.folders[0]} replaced by the later folders' points")
     order = {name: i for i, name in enumerate(("rediestro", "panda", "ur5"))}
     frame = frame.sort_values(["task", "arm", PERIOD, DELAY, "surface.stiffness",
                                "desired_force"],

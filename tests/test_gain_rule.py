@@ -151,28 +151,49 @@ def test_derived_gains_follow_the_rate(main_arm):
 
 def test_a_rate_the_rule_cannot_make_stable_is_refused_with_the_slowest_that_works(
         main_arm):
-    """The Panda at 8 ms with no delay, asked for a least damping ratio of 0.1: refused
-    on controller.control_period, naming a slowest rate; the rule gives a stable loop
-    at that rate and not one plant step slower (checked here by deriving both)."""
-    scenario = load_scenario(MAIN, "panda", "{controller: {control_period: 0.008, "
-                             "gain_rule: {min_damping_ratio: 0.1}}}")
+    """The Panda at 4 ms with a delay of one period, asked for a least damping ratio of
+    0.2: refused on controller.control_period, naming a slowest rate (the delay kept at
+    one period); the rule, backing off as it must, gives a loop at least that damped at
+    that rate and not one plant step slower (checked here by deriving both)."""
+    rule = {"min_damping_ratio": 0.2}
+
+    def panda(T):
+        return load_scenario(MAIN, "panda", json.dumps({
+            "controller": {"control_period": T, "gain_rule": rule},
+            "station": {"actuation_delay": T}}))
+    scenario = panda(0.004)
     arm = scenario_arm_model(scenario)
     R_WC = task_frame(scenario, arm)
     with pytest.raises(ConfigurationError) as error:
         resolve_gains(scenario, arm, R_WC)
     message = str(error.value)
     assert error.value.field == "controller.control_period"
-    assert "0.008" in message and "slowest rate that works" in message
-    period = float(message.split("(control_period: ")[1].split(")")[0])
-    assert 0.001 <= period < 0.008
-    works = load_scenario(MAIN, "panda", json.dumps({"controller": {
-        "control_period": period, "gain_rule": {"min_damping_ratio": 0.1}}}))
-    assert resolve_gains(works, arm, R_WC).derived.least.damping_ratio >= 0.1
-    slower = load_scenario(MAIN, "panda", json.dumps({"controller": {
-        "control_period": round(period + 0.001, 6),
-        "gain_rule": {"min_damping_ratio": 0.1}}}))
+    assert "0.004" in message and "slowest rate that works" in message
+    period = float(message.split("(control_period: ")[1].split(",")[0].split(")")[0])
+    assert 0.001 <= period < 0.004
+    assert f"with actuation_delay {period:g}" in message
+    assert resolve_gains(panda(period), arm, R_WC).derived.least.damping_ratio >= 0.2
     with pytest.raises(ConfigurationError):
-        resolve_gains(slower, arm, R_WC)
+        resolve_gains(panda(round(period + 0.001, 6)), arm, R_WC)
+
+
+def test_a_design_the_check_refuses_backs_off_along_the_normal(main_arm):
+    """The Panda at 125 Hz with no delay and F_d = −10 N: the first design's loop has a
+    mode on 1 kN/m at ζ < 0.05 (step 6); the rule lowers the normal's target stiffness,
+    every other target kept, until the loop passes, and says so."""
+    scenario = load_scenario(MAIN, "panda", "{controller: {control_period: 0.008}, "
+                             "desired_force: -10}")
+    arm = scenario_arm_model(scenario)
+    R_WC = task_frame(scenario, arm)
+    derived = resolve_gains(scenario, arm, R_WC).derived
+    assert "along the surface normal" in derived.backed_off
+    assert derived.least.damping_ratio >= scenario.controller.gain_rule.min_damping_ratio
+    first = load_scenario(MAIN, "panda", "{controller: {control_period: 0.008, gain_rule: "
+                          "{min_damping_ratio: 0.0}}, desired_force: -10}")
+    before = resolve_gains(first, arm, R_WC).derived
+    assert before.backed_off == ""
+    assert before.least.damping_ratio < 0.05
+    assert derived.stiffness[2] < before.stiffness[2]        # z: the normal
 
 
 def test_a_delay_of_many_periods_is_refused(main_arm):

@@ -62,8 +62,13 @@ at t_k, held over T and applied ``delay`` later, on a plant that steps at h. So:
    pad through friction.)
 6. **The check.** The sampled loop of sampled_loop.one_period_map, with the HICM's
    impedance, the pad free and on surfaces of the ``contact_stiffness`` range (held by
-   stiction), at every design posture: its least damping ratio is reported, and a loop
-   whose least ζ is below ``min_damping_ratio`` is refused (tjhic_drake.run.gains).
+   stiction), at every design posture: its least damping ratio is reported. Below
+   ``min_damping_ratio`` the design backs off and steps 2-6 run again: the target
+   stiffness along the surface normal halved up to four times (the HICM sets the force
+   there; the inner loop only stands in series with the surface: the Panda at 125 Hz
+   with no delay, F_d −10 N, had a 9 Hz mode on 1 kN/m at ζ 0.031 with its normal's
+   25 kN/m), then ω_max lowered by 0.8 up to five times; if no design passes, the rate
+   is refused (tjhic_drake.run.gains).
 
 Gains the scenario gives (controller.atjcm) are kept: the rule derives the rest around
 them (K_p and σ both given fix K_t, uncapped), and step 6 checks the whole.
@@ -213,6 +218,7 @@ class DerivedGains:
         modes: rad/s, the spring's modes at each design posture (rows).
         checks: step 6's cases; ``least`` the least damped of them.
         postures: the design postures (rad).
+        backed_off: what the check's back-off lowered (step 6), "" if nothing.
     """
 
     atjcm: AtjcmConfig
@@ -228,6 +234,8 @@ class DerivedGains:
     postures: np.ndarray
     control_period: float
     delay: float
+    #: "" or what step 6's back-off lowered to pass the check
+    backed_off: str = ""
 
     @property
     def least(self) -> CheckedCase:
@@ -343,13 +351,54 @@ def derive_atjcm_gains(arm: ArmModel, postures: typing.Sequence[np.ndarray],
             f"with a transport delay of {delay / T:g} control periods no mode of the "
             f"sampled loop can be damped to controller.gain_rule.damping_ratio = "
             f"{rule.damping_ratio}")
+    fixed = bool(given.K_p and given.sigma)
+    design = functools.partial(
+        _design, arm, kinematics, inertias, rule, given, bound, T, delay, h, hicm,
+        selection, desired_force, hunt_crossley_dissipation, contact_posture, R_WC,
+        normal, postures, target)
+    derived = design(omega_max, target)
+    if fixed:
+        return derived
+    # Step 6 refused the design: lower the stiffness along the surface normal first
+    # (the force axis: the HICM sets the force there, the inner loop's stiffness only
+    # stands in series with the surface's), then every stiffness (ω_max), until it
+    # passes; the best design if none does.
+    along_normal = np.zeros(target.size)
+    along_normal[:3] = np.asarray(normal, dtype=float) ** 2
+    best = derived
+    attempts = [(omega_max, target * (1.0 - (1.0 - s) * along_normal), f"the target "
+                 f"stiffness along the surface normal × {s:g}") for s in BACK_OFF_NORMAL]
+    lowered = attempts[-1][1]
+    attempts += [(omega_max * s, lowered, f"the normal's target × {BACK_OFF_NORMAL[-1]:g}"
+                  f", ω_max × {s:g}") for s in BACK_OFF_OMEGA]
+    for omega, goal, why in attempts:
+        if best.least.damping_ratio >= rule.min_damping_ratio:
+            break
+        candidate = dc.replace(design(omega, goal), backed_off=why)
+        if candidate.least.damping_ratio > best.least.damping_ratio:
+            best = candidate
+    return best
+
+
+#: Step 6's back-off when the check refuses: factors on the normal's target stiffness,
+#: then on ω_max (every stiffness goes as its square).
+BACK_OFF_NORMAL = (0.5, 0.25, 0.125, 0.0625)
+BACK_OFF_OMEGA = (0.8, 0.64, 0.51, 0.41, 0.33)
+
+
+def _design(arm, kinematics, inertias, rule, given, bound, T, delay, h, hicm, selection,
+            desired_force, hunt_crossley_dissipation, contact_posture, R_WC, normal,
+            postures, target, omega_max, goal) -> DerivedGains:
+    """Steps 2-6 for the fastest mode ``omega_max`` and the target stiffness ``goal``
+    (``target``: the configured one, for DerivedGains.capped)."""
+    r = arm.num_joints - TASK_DIM
     if given.K_p and given.sigma:
         bound = np.asarray(given.K_p, dtype=float)
         stiffness = 0.5 * bound * np.asarray(given.sigma, dtype=float)
     else:
         if given.K_p:
             bound = np.asarray(given.K_p, dtype=float)
-        stiffness = cap_stiffness(inertias, target, omega_max, rule.priorities(r))
+        stiffness = cap_stiffness(inertias, goal, omega_max, rule.priorities(r))
         if given.sigma:
             bound = 2.0 * stiffness / np.asarray(given.sigma, dtype=float)
     sigma = (np.asarray(given.sigma, dtype=float) if given.sigma

@@ -55,7 +55,8 @@ class ResolvedGains:
                 f"{d.delay * 1e3:g} ms: stiffness K_p σ/2 = "
                 f"{np.round(d.stiffness, 0).tolist()}, task damping α {d.alpha:.3g} /s, "
                 f"β {d.beta:.3g} s; sampled loop's least ζ {least.damping_ratio:.3f} "
-                f"({least.frequency:.1f} Hz, {where})")
+                f"({least.frequency:.1f} Hz, {where})"
+                + (f"; backed off: {d.backed_off}" if d.backed_off else ""))
 
     def as_yaml(self) -> str:
         """The ATJCM's gains as a ``controller`` block with ``gains: explicit`` (to
@@ -71,6 +72,8 @@ class ResolvedGains:
                       f"# omega_max {d.omega_max:.2f} rad/s, alpha {d.alpha:.6g} 1/s, "
                       f"beta {d.beta:.6g} s; stiffness K_p sigma / 2: "
                       f"{_fmt(d.stiffness)}"]
+            if d.backed_off:
+                lines.append(f"# the check's back-off (gain_rule step 6): {d.backed_off}")
         lines += ["controller:", "  gains: explicit",
                   f"  control_period: {self.controller.control_period}", "  atjcm:",
                   f"    potential: {a.potential}",
