@@ -4,7 +4,7 @@ through singular configurations, through the study runner; writes docs/compariso
 and its figures (docs/comparison/).
 
     python3 scripts/compare_controllers.py [--out DIR] [--workers N] [--quick]
-        [--rates 1kHz 500Hz 250Hz]
+        [--full_paper_runs] [--rates 1kHz 500Hz 250Hz]
 
 Each case is a study (tjhic_drake.studies) whose points are the kinds, so a second call
 runs only what is missing (delete DIR to run everything again). Every kind is tuned for
@@ -14,7 +14,9 @@ dampable mode: tjhic_drake/run/gains.py). The Cartesian impedance gets the integ
 force action a user would add (the OSC's 0.5 and 2 /s); its plain form, without force
 feedback, runs on the model-mismatch cases too, for claim (b). --quick shortens the
 paper's runs to 30 s (for trying the script; the document is written from the full
-runs).
+runs). At 500 and 250 Hz the paper's runs run their first SLOWER_RATE_PAPER_RUN_S
+(touch-down, the hold, and the first slide's first 20 s), which keeps the whole
+comparison near two hours on two cores; --full_paper_runs runs them whole.
 """
 
 import argparse
@@ -45,6 +47,11 @@ IMPEDANCE_FORCE = {"force_gain": [0.5] * 6, "force_integral": [2.0] * 6}
 RATES = {"1kHz": 0.001, "500Hz": 0.002, "250Hz": 0.004}
 RATE_TITLES = {"1kHz": "1 kHz", "500Hz": "500 Hz", "250Hz": "250 Hz"}
 MAIN = "simulation_surface_cleaning"
+#: s of each paper's run at the rates other than 1 kHz (without --full_paper_runs).
+SLOWER_RATE_PAPER_RUN_S = 40.0
+#: s of wall time a point may run (a 150 s paper run of the OSC takes ~10 min on a
+#: loaded machine).
+TIME_LIMIT_S = 3600.0
 # The robustness campaign's window (scripts/studies/robustness.study.yaml): the pad
 # 5 cm above the table, touch down, hold F_d = -20 N, slide 0.1 m along y (4-8 s),
 # hold to 10 s.
@@ -149,6 +156,7 @@ def study_text(scenario_file: Path, scenario_name: str, base: dict, points: dict
     return json.dumps({
         "base": {"scenario_file": str(scenario_file), "scenario_name": scenario_name,
                  "overrides": base},
+        "time_limit": TIME_LIMIT_S,
         "points": [{"name": name, "overrides": overrides}
                    for name, overrides in points.items()]}, indent=1)
 
@@ -172,12 +180,21 @@ def kind_points(extra: dict, plain: bool = False) -> dict:
     return points
 
 
-def studies(rate: float, quick: bool) -> dict:
+def paper_run_duration(rate: float, quick: bool, full: bool) -> "float | None":
+    """s of the paper's runs at the control period ``rate``; None: their own."""
+    if quick:
+        return 30.0
+    return None if full or rate == 0.001 else SLOWER_RATE_PAPER_RUN_S
+
+
+def studies(rate: float, quick: bool, full: bool = False) -> dict:
     """case name → study text, at the control period ``rate``."""
     at_rate = {"controller": {"control_period": rate}}
     out = {}
+    duration = paper_run_duration(rate, quick, full)
     for name in PAPER_RUNS:
-        base = merge({"simulation_duration": 30.0} if quick else {}, at_rate)
+        base = merge({} if duration is None else {"simulation_duration": duration},
+                     at_rate)
         if name != MAIN:       # the paper's experimental gains: derived at other rates
             base = merge(base, {"controller": {"gains": "explicit"}} if rate == 0.001
                          else {"controller": {"gains": "derived", "atjcm": {
@@ -290,6 +307,7 @@ def main() -> int:
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "comparison")
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--full_paper_runs", action="store_true")
     parser.add_argument("--rates", nargs="+", default=list(RATES), choices=list(RATES))
     args = parser.parse_args()
     cluster = make_local_cluster(args.workers)
@@ -297,13 +315,14 @@ def main() -> int:
     with Client(cluster) as client:
         for rate in args.rates:
             table[rate] = {}
-            for case, text in studies(RATES[rate], args.quick).items():
+            for case, text in studies(RATES[rate], args.quick,
+                                      args.full_paper_runs).items():
                 folder = args.out / rate / case
                 folder.mkdir(parents=True, exist_ok=True)
                 (folder / "study.json.yaml").write_text(text)
                 study = load_study(folder / "study.json.yaml")
                 print(f"{rate} {case}: {len(study.points)} kinds", flush=True)
-                run_study(study, folder, client, progress=False)
+                run_study(study, folder, client, progress=False, retry_failed=True)
                 table[rate][case] = {r["label"]: r for r in ResultsTable(folder).rows}
     cluster.close()
     FIGURES.mkdir(parents=True, exist_ok=True)
@@ -318,8 +337,10 @@ def main() -> int:
     (args.out / "table.json").write_text(json.dumps(table, indent=1, default=str))
     from comparison_report import write_report
 
+    durations = {rate: paper_run_duration(RATES[rate], args.quick, args.full_paper_runs)
+                 for rate in args.rates}
     write_report(DOC, table, PAPER_RUNS, FAULTS, KINDS, NAMES, figures,
-                 RATE_TITLES, quick=args.quick)
+                 RATE_TITLES, durations)
     print(f"wrote {DOC}")
     return 0
 

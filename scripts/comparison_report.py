@@ -93,9 +93,13 @@ def fault_table(table: dict, faults: dict, kinds, names, metric: str, scale=1.0)
 
 
 def rate_section(table: dict, rate: str, title: str, paper_runs: dict, faults: dict,
-                 kinds, names) -> list:
-    """The tables and figures of one control rate."""
+                 kinds, names, duration: "float | None" = None) -> list:
+    """The tables and figures of one control rate; ``duration``: s the paper's runs
+    were shortened to (None: whole)."""
     lines = [f"## At {title}", "", "### The paper's runs", ""]
+    if duration is not None:
+        lines += [f"Each run's first {duration:g} s only (scripts/compare_controllers.py "
+                  "runs them whole with --full_paper_runs).", ""]
     for case, run_title in paper_runs.items():
         lines += [f"#### {run_title}", "", *case_table(table[case], kinds, names), "",
                   f"![{run_title}, {title}](comparison/{rate}_{case}.png)", ""]
@@ -148,7 +152,9 @@ def rate_section(table: dict, rate: str, title: str, paper_runs: dict, faults: d
 
 
 def write_report(doc: Path, table: dict, paper_runs: dict, faults: dict, kinds, names,
-                 figures, titles: dict, quick: bool = False) -> None:
+                 figures, titles: dict, durations: "dict | None" = None) -> None:
+    """``durations``: rate → s the paper's runs were shortened to (None: whole)."""
+    durations = durations or {}
     from comparison_claims import claims
 
     lines = ["# TJ-HIC against the classical schemes", "",
@@ -161,13 +167,12 @@ def write_report(doc: Path, table: dict, paper_runs: dict, faults: dict, kinds, 
              "force; definitions in `tjhic_drake/run/metrics.py`. Every kind's gains are "
              "derived for the rate, so the paper's experiments run with TJ-HIC's "
              "experimental gains at 1 kHz only, and with derived gains at 500 and "
-             "250 Hz." + (" **(--quick: the paper's runs shortened to 30 s.)**"
-                          if quick else ""),
+             "250 Hz.",
              "", TUNING, READING]
     for rate, title in titles.items():
         if rate in table:
             lines += rate_section(table[rate], rate, title, paper_runs, faults, kinds,
-                                  names)
+                                  names, durations.get(rate))
     lines += ["## The paper's claims, against the data", "",
               *claims(table, names, titles), ""]
     text = "\n".join(lines)

@@ -263,25 +263,26 @@ points:
 
 def test_a_point_past_its_time_limit_stops_cleanly_and_keeps_its_outputs(tmp_path,
                                                                           client, capsys):
-    """time_limit: the run stops at its next check, aborted with the reason, its folder
-    written; the summary counts it and exits 1."""
+    """time_limit: the run stops at its next check, its folder written (the run itself
+    aborted with the reason); its row is failed, so the summary counts it as failed and
+    exits 1, and --retry_failed would run it again."""
     from tjhic_drake.studies.summary import print_summary
 
     study = load_study(study_file(tmp_path, BASE + """\
-time_limit: 4.0
+time_limit: 10.0
 points:
 - {name: long, overrides: {simulation_duration: 60.0}}
 """))
     run_study(study, tmp_path / "out", client, progress=False)
     (row,) = ResultsTable(tmp_path / "out").rows
-    assert row["status"] == "aborted" and "time limit" in row["reason"]
-    assert 4.0 <= row["wall_s"] < 40.0
+    assert row["status"] == "failed" and "time limit" in row["reason"]
+    assert 10.0 <= row["wall_s"] < 60.0
     assert 0 < row["sim_time_s"] < 60.0
     metrics = json.loads((tmp_path / "out" / "runs" / row["id"] / "metrics.json").read_text())
     assert metrics["status"] == "aborted" and metrics["sim_time_s"] == row["sim_time_s"]
     capsys.readouterr()
     assert print_summary(tmp_path / "out") == 1
-    assert "1 points: 0 completed, 1 aborted, 0 failed" in capsys.readouterr().out
+    assert "1 points: 0 completed, 0 aborted, 1 failed" in capsys.readouterr().out
 
 
 def test_a_stopped_study_resumes_where_it_stopped(tmp_path):

@@ -8,8 +8,10 @@
 # Each arm runs two cases:
 #   main   the paper's main task (diagrams/simulation_surface_cleaning.py): approach
 #          along the force axis, touch down, hold F_d with the pose fixed;
-#   slide  the sliding task's first slide (diagrams/experiment_surface_cleaning.py,
-#          0-50 s): approach and hold (to 20 s), then slide 0.15 m along y in 30 s.
+#   slide  the sliding task's first slide (diagrams/experiment_surface_cleaning.py),
+#          at its speed (5 mm/s) but shorter: approach, touch down (near 2 s) and hold
+#          to 7 s, then slide 0.05 m along y in 10 s (the experiment: hold to 20 s,
+#          0.15 m in 30 s). docs/rates.md compares the two lengths on REDIESTRO.
 # REDIESTRO's sliding scenario carries the paper's experimental gains (gains:
 # explicit); here it gets derived gains like everything else.
 #
@@ -38,12 +40,12 @@ cases:
   scenario_name: experiment_surface_cleaning
   tags: {task: slide, arm: rediestro}
   overrides: &first_slide
-    simulation_duration: 50.0
+    simulation_duration: 17.0
     task:
       waypoints:
       - {time: 0.0}
-      - {time: 20.0}
-      - {time: 50.0, offset: [0.0, 0.15, 0.0]}
+      - {time: 7.0}
+      - {time: 17.0, offset: [0.0, 0.05, 0.0]}
     controller: {gains: derived, atjcm: {K_p: [], sigma: [], K_v: []}}
 - name: panda_slide
   scenario_file: ../../diagrams/experiment_surface_cleaning.scenario.yaml

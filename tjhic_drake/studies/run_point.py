@@ -16,7 +16,13 @@ from tjhic_drake.run.simulate import StopSignals
 class TimeLimit(StopSignals):
     """A StopSignals whose flag also rises once ``seconds`` of wall time have passed: the
     simulation stops at its next check (every 0.25 s of simulated time) and the run
-    writes its outputs, as for Ctrl-C, with the reason "time limit"."""
+    writes its outputs, as for Ctrl-C, with the reason "time limit". Its row is
+    ``failed``, not ``aborted``: the runner's limit, not the controller's outcome, ended
+    it, so ``--retry_failed`` (with a larger ``time_limit``) runs it again."""
+
+    @property
+    def expired(self) -> bool:
+        return not self._received and time.monotonic() >= self._deadline
 
     def __init__(self, seconds: float):
         super().__init__()
@@ -43,8 +49,8 @@ class TimeLimit(StopSignals):
 def run_point(point_id: str, scenario_yaml: str, out_dir: str, time_limit: float) -> dict:
     """Runs one point into ``out_dir`` and returns its row: id, status (completed,
     aborted, failed), reason, wall and CPU seconds, and every scalar of metrics.json.
-    A scenario that cannot be built, or anything the run raises, is a ``failed`` row
-    with the reason; the worker lives on."""
+    A scenario that cannot be built, anything the run raises, or a run stopped by the
+    time limit, is a ``failed`` row with the reason; the worker lives on."""
     from tjhic_drake.run.execute import execute_run   # pydrake, on the worker only
 
     wall, cpu = time.perf_counter(), time.process_time()
@@ -55,6 +61,8 @@ def run_point(point_id: str, scenario_yaml: str, out_dir: str, time_limit: float
             metrics = execute_run(scenario, Path(out_dir), progress=False,
                                   stream=io.StringIO(), stop=stop)
         row["status"], row["reason"] = metrics["status"], metrics["reason"]
+        if metrics["status"] == "aborted" and stop.expired:
+            row["status"] = "failed"
         row.update({key: _cell(value) for key, value in metrics.items()
                     if key not in ("status", "reason") and _is_scalar(value)})
     except TjhicDrakeError as e:
