@@ -179,7 +179,7 @@ def test_a_rate_the_rule_cannot_make_stable_is_refused_with_the_slowest_that_wor
 
 def test_a_design_the_check_refuses_backs_off_along_the_normal(main_arm):
     """The Panda at 125 Hz with no delay and F_d = −10 N: the first design's loop has a
-    mode on 1 kN/m at ζ < 0.05 (step 6); the rule lowers the normal's target stiffness,
+    mode at ζ < 0.05 on a surface of the range (step 6); the rule lowers the normal's target stiffness,
     every other target kept, until the loop passes, and says so."""
     scenario = load_scenario(MAIN, "panda", "{controller: {control_period: 0.008}, "
                              "desired_force: -10}")
@@ -189,7 +189,7 @@ def test_a_design_the_check_refuses_backs_off_along_the_normal(main_arm):
     assert "along the surface normal" in derived.backed_off
     assert derived.least.damping_ratio >= scenario.controller.gain_rule.min_damping_ratio
     first = load_scenario(MAIN, "panda", "{controller: {control_period: 0.008, gain_rule: "
-                          "{min_damping_ratio: 0.0}}, desired_force: -10}")
+                          "{min_damping_ratio: -1.0}}, desired_force: -10}")   # no back-off
     before = resolve_gains(first, arm, R_WC).derived
     assert before.backed_off == ""
     assert before.least.damping_ratio < 0.05
@@ -224,3 +224,45 @@ def test_gains_the_scenario_gives_are_kept(main_arm):
     assert explicit.derived is None
     assert explicit.controller.atjcm.K_p == [650.0, 650.0, 650.0, 450.0, 450.0, 450.0,
                                              50.0]
+
+
+def test_the_check_covers_the_whole_range_of_surfaces_not_only_its_ends(monkeypatch):
+    """The Panda at 4 ms with a delay of one period and F_d = −10 N. Checked on the
+    range's two ends alone (the rule before checked_surfaces), its gains passed, ζ above
+    0.05 on 1 and 100 kN/m, yet the loop's least ζ is below 0 between (its runs on 10
+    and 30 kN/m oscillated at 7 Hz, growing). The rule's gains keep every surface of a
+    grid seven times finer than its own (21 per decade) at ζ ≥ its bound, less 0.01
+    for the points between its own."""
+    from tjhic_drake.controller import gain_rule
+
+    scenario = load_scenario(MAIN, "panda", "{controller: {control_period: 0.004}, "
+                             "station: {actuation_delay: 0.004}, desired_force: -10}")
+    arm = scenario_arm_model(scenario)
+    R_WC = task_frame(scenario, arm)
+    assert gain_rule.checked_surfaces([1e3, 1e5]) == pytest.approx(
+        np.geomspace(1e3, 1e5, 7))
+    calls = []
+    original = gain_rule.check_sampled_loop
+
+    def spy(*args, **kwargs):
+        calls.append((args, kwargs))
+        return original(*args, **kwargs)
+
+    def least_on_a_fine_grid(derived) -> float:
+        args, kwargs = calls[-1]                 # the last check: the design returned
+        kwargs = dict(kwargs, contact_range=list(np.geomspace(1e3, 1e5, 43)),
+                      D=np.asarray(derived.atjcm.task_damping_matrix))
+        return min(c.damping_ratio for c in original(*args, **kwargs)
+                   if c.contact_stiffness > 0)
+
+    monkeypatch.setattr(gain_rule, "check_sampled_loop", spy)
+    with monkeypatch.context() as ends_only:
+        ends_only.setattr(gain_rule, "checked_surfaces", lambda r: list(r))
+        before = resolve_gains(scenario, arm, R_WC).derived
+        assert before.backed_off == ""
+        assert min(c.damping_ratio for c in before.checks) >= 0.05
+        assert least_on_a_fine_grid(before) < 0.0
+    calls.clear()
+    derived = resolve_gains(scenario, arm, R_WC).derived
+    assert derived.least.damping_ratio >= 0.05
+    assert least_on_a_fine_grid(derived) >= 0.04

@@ -61,8 +61,9 @@ at t_k, held over T and applied ``delay`` later, on a plant that steps at h. So:
    follows the rate. (Capping K_p instead would leave the spring too weak to push the
    pad through friction.)
 6. **The check.** The sampled loop of sampled_loop.one_period_map, with the HICM's
-   impedance, the pad free and on surfaces of the ``contact_stiffness`` range (held by
-   stiction), at every design posture: its least damping ratio is reported. Below
+   impedance, the pad free and on surfaces across the ``contact_stiffness`` range (its
+   ends and three per decade between: checked_surfaces; held by stiction), at every
+   design posture: its least damping ratio is reported. Below
    ``min_damping_ratio`` the design backs off and steps 2-6 run again: the target
    stiffness along the surface normal halved up to four times (the HICM sets the force
    there; the inner loop only stands in series with the surface: the Panda at 125 Hz
@@ -425,9 +426,12 @@ def _design(arm, kinematics, inertias, rule, given, bound, T, delay, h, hicm, se
         K_q = np.diag(J_c.T @ np.diag(stiffness) @ J_c)
         K_v = 2.0 * rule.joint_damping_ratio * np.sqrt(np.maximum(K_q, 0.0) * np.diag(M_c))
         K_v = np.maximum(K_v, 1e-6)                      # the ATJCM wants K_v > 0
+    # Steps 3b and 6 on the surfaces of checked_surfaces: across the range, not only at
+    # its two ends, where the least ζ can be far above what it is between.
     check = functools.partial(
         check_sampled_loop, arm, kinematics, stiffness, K_v=K_v, T=T, delay=delay, h=h,
-        hicm=hicm, selection=selection, contact_range=rule.contact_stiffness,
+        hicm=hicm, selection=selection,
+        contact_range=checked_surfaces(rule.contact_stiffness),
         desired_force=desired_force, hunt_crossley_dissipation=hunt_crossley_dissipation,
         R_WC=R_WC, normal=normal, first_on_surface=contact_posture)
     normal_damping = math.nan
@@ -489,6 +493,25 @@ def _normal_damping(rayleigh: np.ndarray, normal: typing.Sequence[float],
     return 0.5 * (D + D.T), d_n
 
 
+#: Step 6 checks the contact_stiffness range at this many surfaces per decade (and its
+#: two ends): the least ζ is not monotonic in the surface's stiffness. The Panda at
+#: 4 ms with a delay of 4 ms had ζ 0.066 on 1 kN/m and 0.072 on 100 kN/m, but −0.019
+#: at 16 kN/m (8.2 Hz), and its runs on 10 and 30 kN/m oscillated at 7 Hz, growing.
+SURFACES_PER_DECADE = 3
+
+
+def checked_surfaces(contact_range: typing.Sequence[float]) -> typing.List[float]:
+    """The surfaces (N/m) step 6 checks: the range's ends and SURFACES_PER_DECADE per
+    decade between them, evenly on a log scale; [] for none."""
+    if not contact_range:
+        return []
+    low, high = float(min(contact_range)), float(max(contact_range))
+    if high <= low:
+        return [low]
+    count = max(2, int(math.ceil(SURFACES_PER_DECADE * math.log10(high / low))) + 1)
+    return [float(k) for k in np.geomspace(low, high, count)]
+
+
 def joint_damping_of(arm: ArmModel) -> np.ndarray:
     """The arm model's own joint damping (N·m·s/rad per joint, from its file)."""
     plant = arm.plant
@@ -506,8 +529,8 @@ def check_sampled_loop(arm: ArmModel, kinematics: typing.Sequence[PostureKinemat
                        first_on_surface: int = 0) -> typing.List[CheckedCase]:
     """Step 6: the least damping ratio of the sampled loop (sampled_loop) at every
     posture in free space, and at the postures on the surface (from
-    ``first_on_surface`` on) on its lowest and highest stiffness (along ``normal``, in
-    W)."""
+    ``first_on_surface`` on) on each stiffness of ``contact_range`` (along ``normal``,
+    in W)."""
     gains = LoopGains(np.asarray(stiffness), np.asarray(D), np.asarray(K_v),
                       np.asarray(selection, dtype=float), hicm)
     B_j = joint_damping_of(arm)
