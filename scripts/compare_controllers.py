@@ -14,9 +14,9 @@ dampable mode: tjhic_drake/run/gains.py). The Cartesian impedance gets the integ
 force action a user would add (the OSC's 0.5 and 2 /s); its plain form, without force
 feedback, runs on the model-mismatch cases too, for claim (b). --quick shortens the
 paper's runs to 30 s (for trying the script; the document is written from the full
-runs). At 500 and 250 Hz the paper's runs run their first SLOWER_RATE_PAPER_RUN_S
-(touch-down, the hold, and the first slide's first 20 s), which keeps the whole
-comparison near two hours on two cores; --full_paper_runs runs them whole.
+runs). The paper's runs run their first PAPER_RUN_S at every rate (touch-down, the
+hold, and the first slide's first 20 s), which keeps the whole comparison near an hour
+and a half on two cores; --full_paper_runs runs them whole (150, 80 and 150 s).
 """
 
 import argparse
@@ -47,8 +47,8 @@ IMPEDANCE_FORCE = {"force_gain": [0.5] * 6, "force_integral": [2.0] * 6}
 RATES = {"1kHz": 0.001, "500Hz": 0.002, "250Hz": 0.004}
 RATE_TITLES = {"1kHz": "1 kHz", "500Hz": "500 Hz", "250Hz": "250 Hz"}
 MAIN = "simulation_surface_cleaning"
-#: s of each paper's run at the rates other than 1 kHz (without --full_paper_runs).
-SLOWER_RATE_PAPER_RUN_S = 40.0
+#: s of each paper's run (without --full_paper_runs).
+PAPER_RUN_S = 40.0
 #: s of wall time a point may run (a 150 s paper run of the OSC takes ~10 min on a
 #: loaded machine).
 TIME_LIMIT_S = 3600.0
@@ -184,7 +184,7 @@ def paper_run_duration(rate: float, quick: bool, full: bool) -> "float | None":
     """s of the paper's runs at the control period ``rate``; None: their own."""
     if quick:
         return 30.0
-    return None if full or rate == 0.001 else SLOWER_RATE_PAPER_RUN_S
+    return None if full else PAPER_RUN_S
 
 
 def studies(rate: float, quick: bool, full: bool = False) -> dict:
