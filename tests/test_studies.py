@@ -338,3 +338,41 @@ def test_a_noisy_point_repeats_whatever_ran_before_it_in_the_process(tmp_path):
         readings.append(load_log(tmp_path / str(i) / "log.npz")[0]["F_e"])
     assert np.std(readings[0][:, 2]) > 0.1                      # it is noisy
     np.testing.assert_array_equal(readings[0], readings[1])
+
+
+def test_figures_of_a_study_swept_over_names_draw_a_bar_per_name(tmp_path):
+    """A study of cases alone sweeps the column ``case`` (names, not numbers): one bar
+    per completed case, at its metric's value, in the table's order; a case and a number
+    make a heat map labelled with both (the runner drew nothing of the kind before: it
+    raised converting the names to numbers, after every point had run)."""
+    from tjhic_drake.studies.figures import draw_study_figures
+
+    frame = pd.DataFrame({"case": ["rediestro_3ms", "panda_4ms", "xarm7_2ms", "ur5"],
+                          "status": ["completed"] * 3 + ["failed"],
+                          "position_error_max_m": [1e-4, 1.6e-3, 1.8e-3, None],
+                          "desired_force": [-10.0, -30.0, -10.0, -30.0]})
+    from matplotlib.figure import Figure
+    drawn = []
+    original = Figure.savefig
+
+    def keep(self, *args, **kwargs):
+        drawn.append(self)
+        return original(self, *args, **kwargs)
+
+    Figure.savefig = keep
+    try:
+        (bars,) = draw_study_figures(frame, ["case"], ["position_error_max_m"],
+                                     tmp_path / "one")
+        (grid,) = draw_study_figures(frame, ["case", "desired_force"],
+                                     ["position_error_max_m"], tmp_path / "two")
+    finally:
+        Figure.savefig = original
+    assert bars.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and grid.stat().st_size > 0
+    ax = drawn[0].axes[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["rediestro_3ms", "panda_4ms",
+                                                           "xarm7_2ms"]
+    assert [p.get_height() for p in ax.patches] == pytest.approx([1e-4, 1.6e-3, 1.8e-3])
+    heat = drawn[1].axes[0]
+    assert [t.get_text() for t in heat.get_xticklabels()] == ["rediestro_3ms",
+                                                             "panda_4ms", "xarm7_2ms"]
+    assert [t.get_text() for t in heat.get_yticklabels()] == ["-30", "-10"]

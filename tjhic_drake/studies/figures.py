@@ -1,6 +1,7 @@
 """A study's pictures: each metric it names over the swept fields, a line plot for one
-field and a heat map for two, into ``DIR/figures/<metric>.png`` (each written whole).
-Points that did not complete are left out of lines and blank in maps."""
+numeric field (bars for one of names, such as a study's cases) and a heat map for two,
+into ``DIR/figures/<metric>.png`` (each written whole). Points that did not complete
+are left out of lines and bars, and blank in maps."""
 
 import math
 from pathlib import Path
@@ -34,13 +35,37 @@ def draw_study_figures(frame: pd.DataFrame, swept: list, metrics: list,
     return written
 
 
+def _numeric(values) -> bool:
+    try:
+        [float(v) for v in values]
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
 def _values(frame: pd.DataFrame, column: str) -> list:
-    return sorted(frame[column].dropna().unique().tolist(), key=float) \
-        if column in frame else []
+    """The column's distinct values: sorted if numbers, else in the table's order."""
+    if column not in frame:
+        return []
+    values = frame[column].dropna().unique().tolist()
+    return sorted(values, key=float) if _numeric(values) else values
+
+
+def _label(value) -> str:
+    return f"{value:g}" if isinstance(value, (int, float)) else str(value)
 
 
 def _line(ax, frame, x: str, metric: str) -> None:
-    data = frame[[x, metric]].dropna().sort_values(x)
+    data = frame[[x, metric]].dropna()
+    if not _numeric(data[x]):
+        ax.bar(range(len(data)), data[metric].astype(float))
+        ax.set_xticks(range(len(data)), [str(v) for v in data[x]], rotation=30,
+                      ha="right", fontsize=7)
+        ax.set_ylabel(metric)
+        ax.grid(True, lw=0.3, axis="y")
+        ax.set_title(f"{metric} per {x}", fontsize=9)
+        return
+    data = data.sort_values(x)
     ax.plot(data[x].astype(float), data[metric].astype(float), "o-")
     ax.set_xlabel(x)
     ax.set_ylabel(metric)
@@ -61,8 +86,8 @@ def _heat_map(fig, ax, frame, x: str, y: str, metric: str) -> None:
         grid[ys.index(row[y]), xs.index(row[x])] = float(value)
     image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
     fig.colorbar(image, ax=ax, label=metric)
-    ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs])
-    ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys])
+    ax.set_xticks(range(len(xs)), [_label(v) for v in xs])
+    ax.set_yticks(range(len(ys)), [_label(v) for v in ys])
     ax.set_xlabel(x)
     ax.set_ylabel(y)
     for i in range(len(ys)):
