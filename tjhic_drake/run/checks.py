@@ -138,18 +138,16 @@ def _check_per_joint_lists(scenario, arm: ArmModel, n: int) -> None:
                                f"is empty, and with controller.gains: explicit the "
                                f"paper's gains fill it only for a 7-joint arm (this one "
                                f"has {n}): give it, or set controller.gains: derived")
-    safety = scenario.hardware.safety
-    for name in ("torque_limit", "velocity_limit"):
-        value = getattr(safety, name)
-        if value and len(value) != n:
-            raise config_error(f"hardware.safety.{name}", value,
-                               f"must be empty or have {n} entries, one per joint")
-    friction = scenario.station.joint_friction
-    for name in ("coulomb", "viscous"):
-        value = getattr(friction, name)
-        if value and len(value) != n:
-            raise config_error(f"station.joint_friction.{name}", value,
-                               f"must be empty or {n} numbers >= 0, one per joint")
+    per_joint = (("hardware.safety", scenario.hardware.safety,
+                  ("torque_limit", "velocity_limit"), f"have {n} entries"),
+                 ("station.joint_friction", scenario.station.joint_friction,
+                  ("coulomb", "viscous"), f"{n} numbers >= 0"))
+    for where, section, names, what in per_joint:
+        for name in names:
+            value = getattr(section, name)
+            if value and len(value) != n:
+                raise config_error(f"{where}.{name}", value,
+                                   f"must be empty or {what}, one per joint")
 
 
 def _check_start(scenario, arm: ArmModel, q0: np.ndarray, R_WC: RotationMatrix) -> None:
