@@ -232,7 +232,15 @@ def test_the_check_covers_the_whole_range_of_surfaces_not_only_its_ends(monkeypa
     0.05 on 1 and 100 kN/m, yet the loop's least ζ is below 0 between (its runs on 10
     and 30 kN/m oscillated at 7 Hz, growing). The rule's gains keep every surface of a
     grid seven times finer than its own (21 per decade) at ζ ≥ its bound, less 0.01
-    for the points between its own."""
+    for the points between its own. Independently of the rule's model, the simulated
+    closed loop (tjhic_drake.analysis.closed_loop_modes: the station and the controller
+    linearized about their contact equilibrium) on 16 kN/m has a mode below ζ = 0 with
+    the ends-only gains (−0.013 at 8.3 Hz when written) and none below 0.04 with the
+    rule's (0.064 at 7.6 Hz)."""
+    import json
+
+    from tjhic_drake.analysis import closed_loop_modes
+    from tjhic_drake.run.scenario import apply_overrides
     from tjhic_drake.controller import gain_rule
 
     scenario = load_scenario(MAIN, "panda", "{controller: {control_period: 0.004}, "
@@ -266,3 +274,18 @@ def test_the_check_covers_the_whole_range_of_surfaces_not_only_its_ends(monkeypa
     derived = resolve_gains(scenario, arm, R_WC).derived
     assert derived.least.damping_ratio >= 0.05
     assert least_on_a_fine_grid(derived) >= 0.04
+
+    def simulated_least(gains) -> float:
+        on_16 = apply_overrides(scenario, "{surface: {stiffness: 16000}, "
+                                "visualization: {enabled: false}}")
+        a = gains.atjcm                        # these gains as the scenario's own
+        on_16 = apply_overrides(on_16, json.dumps({"controller": {
+            "gains": "explicit", "atjcm": {
+                "K_p": a.K_p, "sigma": a.sigma, "K_v": a.K_v,
+                "task_damping_matrix": a.task_damping_matrix}}}))
+        analysis = closed_loop_modes(on_16, settle_time=2.0)
+        assert analysis.step_check < 1e-3                  # the linearization is smooth
+        return min(m.damping_ratio for m in analysis.nontrivial())
+
+    assert simulated_least(before) < 0.0
+    assert simulated_least(derived) >= 0.04
