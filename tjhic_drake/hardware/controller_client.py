@@ -250,6 +250,8 @@ class ControllerLoop:
         self.client = make_controller_client(scenario)
         self.run = self.client.run
         self.period = scenario.controller.control_period
+        #: hardware.safety.message_timeout_periods, read on every tick
+        self._timeout_periods = scenario.hardware.safety.message_timeout_periods
         self.status = _Arrivals(bus, self.client.status_channel, self.client.status_type,
                                 "utime", _status_values(self.client.messages,
                                                         self.client.num_joints))
@@ -382,7 +384,7 @@ class ControllerLoop:
         """Blocks until a new status has come: "" then, else why the run stops (none
         within hardware.safety.message_timeout_periods control periods of the last:
         N − 1 statuses lost in a row are ridden through when the next is on time)."""
-        periods = self.scenario.hardware.safety.message_timeout_periods
+        periods = self._timeout_periods
         has_new = self.has_new_status
         deadline = self._last_arrival + periods * self.period
         while not has_new():
@@ -422,7 +424,7 @@ class ControllerLoop:
         self._quiet_sensor = (0 if self.sensor.count != self._sensor_seen
                               else self._quiet_sensor + 1)
         self._sensor_seen = self.sensor.count
-        periods = self.scenario.hardware.safety.message_timeout_periods
+        periods = self._timeout_periods
         if self._quiet_sensor > periods:
             return (f"hardware: no lcmt_force_torque on {self.client.force_torque_channel}"
                     f" for more than {periods} control periods "

@@ -17,6 +17,7 @@ What the station (which stands for the driver) and the controller need of either
 """
 
 import dataclasses as dc
+import struct
 import typing
 
 import drake
@@ -126,9 +127,6 @@ class CommandEncoder:
     period has no room for the generic encoder's 20 µs)."""
 
     def __init__(self, messages: DriverMessages, n: int):
-        import struct
-
-        self._messages, self._n = messages, n
         probe = [1.0 + 1e-3 * (j + 1) for j in range(n)]
         data = command_message(messages, probe, 0).encode()
         torques = struct.pack(f">{n}d", *probe)

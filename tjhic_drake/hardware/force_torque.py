@@ -8,9 +8,6 @@ room for that).
 import drake
 import numpy as np
 
-FIELDS = ("fx", "fy", "fz", "tx", "ty", "tz")
-
-
 def wrench_message(wrench: np.ndarray, t: float) -> drake.lcmt_force_torque:
     """The wrench as an lcmt_force_torque stamped ``t`` (s; the message's µs)."""
     message = drake.lcmt_force_torque()

@@ -192,7 +192,7 @@ class DriverWatchdog:
         self.malformed = 0
         self.late = 0
         self.last_command = None               # wall time (monotonic)
-        self._newest = None                    # the newest command's stamp, s
+        self._newest_stamp = None              # the newest command's stamp, s
         self.clock_offset = None               # station time − controller time, s
         self.events: typing.List[dict] = []
         self.held = False
@@ -208,7 +208,7 @@ class DriverWatchdog:
             return
         self.commands += 1
         self.last_command = time.monotonic()
-        self._newest = stamp
+        self._newest_stamp = stamp
         self.newest = data
         if self.clock_offset is None:
             self.clock_offset = stamp
@@ -229,7 +229,7 @@ class DriverWatchdog:
         """Once a period, after the commands that came have been taken."""
         t = root_context.get_time()
         if self.commands and not self.stopped and not self.held:
-            self.late += int(self._newest < t - 1.5 * self._period)
+            self.late += int(self._newest_stamp < t - 1.5 * self._period)
         if self.stopped:
             return
         if self.held and self.commands:
@@ -322,7 +322,7 @@ class StationServer:
         prepare_output_dir(out_dir)
         writer = OutputWriter(out_dir)
         write_scenario(scenario, writer)
-        writer.write("log.npz", lambda tmp: _save(save_log, log, tmp))
+        writer.write("log.npz", lambda tmp: save_log(log, tmp))
         if scenario.visualization.enabled and t.size:
             writer.write("recording.html", lambda tmp: write_replay(
                 scenario, t, log["q"], log["f_contact"], tmp))
@@ -336,10 +336,6 @@ class StationServer:
               + f"; wrote {out_dir}/", file=stream, flush=True)
         writer.report()
         return metrics
-
-
-def _save(save_log, log, tmp):
-    save_log(log, tmp)
 
 
 #: periods between two collections of Python's young objects (serve_station)
