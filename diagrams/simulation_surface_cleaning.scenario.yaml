@@ -40,6 +40,10 @@ simulation_surface_cleaning: &main
     # 27 kN·m/rad (orientation) and 20 kN·m/rad (posture), lowered where the sampled
     # loop could not damp them, with Rayleigh task damping. Change control_period alone
     # and they follow; the run's gains.yaml has what was used.
+    atjcm:
+      # The paper's eq. (12): REDIESTRO's own joint damping (0.5 N·m·s/rad in its
+      # model) is not given back (AtjcmConfig.joint_damping_compensation).
+      joint_damping_compensation: 0.0
     additional_tasks:
     - !PostureTask {joint: 2, target: 0.0}
   figures:

@@ -101,6 +101,29 @@ def test_task_damping_adds_J_transpose_D_times_the_error_rate(controller_model):
                                        atol=1e-9)
 
 
+def test_joint_damping_compensation_gives_back_the_model_files_damping(controller_model):
+    """With joint_damping_compensation c, τ = eq. (14) + c B_j q̇, B_j the <damping> of
+    each joint as REDIESTRO's model file writes it (read from its text here)."""
+    import re
+    from tjhic_drake.models import MODELS_DIR
+
+    text = (MODELS_DIR / "rediestro" / "rediestro.sdf").read_text()
+    B_file = np.array([float(b) for b in re.findall(r"<damping>([^<]+)</damping>", text)])
+    assert B_file.shape == (7,) and np.all(B_file > 0)
+    plant = controller_model[0]
+    for c in (0.0, 0.6, 1.0):
+        dut = AugmentedTransposeJacobianController(
+            plant, AtjcmConfig(**PAPER_GAINS, joint_damping_compensation=c))
+        for q in random_positions(plant, rng, 3):
+            v = rng.normal(size=7)
+            X, X_r = random_pose(), random_pose()
+            z, z_d = rng.normal(size=1), rng.normal(size=1)
+            J = rng.normal(size=(7, 7))
+            tau, _ = run_update(dut, q, v, X_r, X, z_d, z, J)
+            tau_hand, _ = hand_torque(plant, q, v, X_r, X, z_d, z, J)
+            np.testing.assert_allclose(tau, tau_hand + c * B_file * v, atol=1e-12)
+
+
 def test_custom_potential_is_used(controller_model):
     """A user potential (here quadratic) replaces eq. (13): τ = Jᵀ k ỹ − K_v q̇ + g."""
     plant = controller_model[0]

@@ -68,6 +68,8 @@ LOAD_CASES = [
      "controller.hicm.B_force", ["positive"]),
     ("impedance NaN", f"{{controller: {{hicm: {{M_force: [{NAN}, 5, 5, 5, 5, 5]}}}}}}",
      "controller.hicm.M_force[0]", ["finite"]),
+    ("force damping surface", "{controller: {gain_rule: {force_damping_surface: -1}}}",
+     "controller.gain_rule.force_damping_surface", ["must lie within [0.0"]),
     ("travel limit", "{controller: {hicm: {force_travel_limit: -0.1}}}",
      "controller.hicm.force_travel_limit", [">= 0"]),
     ("potential", "{controller: {atjcm: {potential: cubic}}}",

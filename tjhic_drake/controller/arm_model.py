@@ -59,6 +59,13 @@ class ArmModel:
         return self.plant.num_velocities()
 
 
+def model_joint_damping(plant: MultibodyPlant) -> np.ndarray:
+    """The model's own viscous joint damping B_j, N·m·s/rad per actuated joint (its
+    file's ``damping``; MultibodyPlant applies −B_j q̇ in the plant)."""
+    return np.array([float(plant.get_joint_actuator(i).joint().default_damping_vector()[0])
+                     for i in plant.GetJointActuatorIndices()])
+
+
 def make_arm_model(directives: list, end_effector_frame: str,
                    config: ControllerModelConfig, arm: "ArmConfig | None" = None,
                    robot_model: str = "") -> ArmModel:

@@ -11,6 +11,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from tjhic_drake.controller.arm_model import model_joint_damping
 from tjhic_drake.controller.fkm import Kinematics, require_arm_plant
 from tjhic_drake.controller.potentials import (
     PaperPotential,
@@ -20,7 +21,7 @@ from tjhic_drake.controller.potentials import (
 from tjhic_drake import kernels
 from tjhic_drake.task_space import TASK_DIM
 from tjhic_drake.errors import config_error
-from tjhic_drake.validation import require_one_of, require_vector
+from tjhic_drake.validation import require_one_of, require_range, require_vector
 
 
 @dc.dataclass
@@ -52,6 +53,18 @@ class AtjcmConfig:
             is diagonal in the arm's modes, not in the task coordinates, so that a
             coordinate with a light apparent mass is not over-damped for the control
             period (docs/rates.md).
+        joint_damping_compensation: c in [0, 1], the share of the arm model's own
+            viscous joint damping B_j (its file's ``damping``) that the ATJCM gives back,
+            τ gets + c B_j q̇: the joint damper is then K_v − c B_j on the controller's
+            side, and the arm's net one K_v + (1 − c) B_j. Not in the paper. An arm
+            whose file carries heavy damping (the xArm7's 2-10 N·m·s/rad) otherwise lags
+            its moving reference by J⁻ᵀ B_j q̇ / K_t, and the pad touches down that far
+            off and stays there, held by friction: at 500 Hz with a one-period delay,
+            1.76 mm against 0.35 mm compensated (docs/rates.md). Empty (the default):
+            1 in a simulation, where the station's arm is the model, and 0 against a
+            real arm (scripts/run_controller.py), whose friction the file does not
+            know; the run writes the value it used to gains.yaml. The paper's
+            scenarios set 0, the paper's eq. (12).
     """
 
     potential: str = "paper"
@@ -60,6 +73,7 @@ class AtjcmConfig:
     K_v: typing.List[float] = dc.field(default_factory=list)
     task_damping: typing.List[float] = dc.field(default_factory=list)
     task_damping_matrix: list[list[float]] = dc.field(default_factory=list)
+    joint_damping_compensation: typing.Optional[float] = None
 
     def validate(self, field: str) -> None:
         """Checks every field (called once, when the scenario loads); that each gain has
@@ -70,6 +84,9 @@ class AtjcmConfig:
                            ("K_v", "joint damping gains (N·m·s/rad)")):
             require_vector(f"{field}.{name}", getattr(self, name), positive=True,
                            what=what + " (empty: derived, or the paper's)")
+        if self.joint_damping_compensation is not None:
+            require_range(f"{field}.joint_damping_compensation",
+                          self.joint_damping_compensation, 0.0, 1.0)
         require_vector(f"{field}.task_damping", self.task_damping, nonnegative=True,
                        what="task damping gains, one per task coordinate (empty: none)")
         if self.task_damping_matrix:
@@ -137,7 +154,9 @@ class AugmentedTransposeJacobianController(LeafSystem):
         τ = Jᵀ(q) ∇U(ỹ) − K_v q̇ + g(q),     ỹ = Y_d − Y                  (eq. 12)
 
     (with an optional task damping D, not in the paper, τ = Jᵀ (∇U(ỹ) + D (Ẏ_r − J q̇))
-    − K_v q̇ + g(q), Ẏ_r = [Ẋ_r; 0]: still no inverse of J; AtjcmConfig.task_damping)
+    − K_v q̇ + g(q), Ẏ_r = [Ẋ_r; 0]: still no inverse of J; AtjcmConfig.task_damping;
+    and with a compensation c of the model's own joint damping B_j, also not in the
+    paper, K_v becomes K_v − c B_j: AtjcmConfig.joint_damping_compensation)
 
     with the augmented task Y = [X; Z] (eq. 9), its reference Y_d = [X_r; Z_d] (eq. 10),
     J = [J_e; J_c] the augmented Jacobian (eq. 11), and ỹ built as
@@ -205,6 +224,9 @@ class AugmentedTransposeJacobianController(LeafSystem):
         assert control_period > 0
         K_v = np.asarray(config.K_v, dtype=float)
         assert K_v.shape == (n,)
+        if config.joint_damping_compensation:                    # τ += c B_j q̇
+            K_v = K_v - config.joint_damping_compensation * model_joint_damping(
+                controller_plant)
         self._potential = potential if potential is not None else config.make_potential()
         self._plant = controller_plant
         self._model_source = controller_context

@@ -70,6 +70,18 @@ at t_k, held over T and applied ``delay`` later, on a plant that steps at h. So:
    with no delay, F_d −10 N, had a 9 Hz mode on 1 kN/m at ζ 0.031 with its normal's
    25 kN/m), then ω_max lowered by 0.8 up to five times; if no design passes, the rate
    is refused (tjhic_drake.run.gains).
+7. **The force row on a soft surface.** Table 1's force impedance (M_d 5 kg, B_d 450
+   N·s/m) is critically damped on Table 1's surface, K_c = 10 kN/m: with the inner loop
+   stiff, the force loop in contact is M_d s² + B_d s + K_c (eq. 1 with F_e = K_c x),
+   ζ = B_d / (2 √(M_d K_c)) = 1.0. On a softer surface the same B_d overdamps it, and
+   its slow pole, ≈ K_c / B_d, leaves the force to creep in: on REDIESTRO at 3 kN/m and
+   F_d −30 N (the pad, 11 mm deep, is softer still, 1.9 kN/m) it decayed at 3.2 /s and
+   left 0.050 N when the steady window opened, 1.7 s after contact, at 1 and 2 ms with
+   a one-period delay. So on a surface softer than ``force_damping_surface`` the
+   translational B_force is scaled by √(K_c / force_damping_surface) (force_damping),
+   keeping Table 1's ζ: 246 N·s/m at 3 kN/m, which left 0.027 N. It is never raised,
+   and Table 1's surface and every stiffer one keep Table 1's B_force unchanged. The
+   price is the free-space approach, F_d / B_d (eq. 2), 1.8 times faster at 3 kN/m.
 
 Gains the scenario gives (controller.atjcm) are kept: the rule derives the rest around
 them (K_p and σ both given fix K_t, uncapped), and step 6 checks the whole.
@@ -87,7 +99,7 @@ import typing
 import numpy as np
 from pydrake.solvers import MathematicalProgram, Solve
 
-from tjhic_drake.controller.arm_model import ArmModel
+from tjhic_drake.controller.arm_model import ArmModel, model_joint_damping
 from tjhic_drake.controller.atjcm import AtjcmConfig
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.controller.sampled_loop import (
@@ -140,6 +152,9 @@ class GainRuleConfig:
             and the design postures at the waypoints themselves: tjhic_drake.run.gains).
         min_damping_ratio: the least damping ratio of the checked loop below which the
             gains are refused (step 6).
+        force_damping_surface: N/m, the surface on which controller.hicm's B_force
+            gives the force loop the damping ratio it keeps on softer ones (step 7;
+            Table 1's K_c, 10 kN/m); 0: B_force as the scenario gives it.
     """
 
     stiffness: typing.List[float] = dc.field(default_factory=list)
@@ -151,6 +166,7 @@ class GainRuleConfig:
     joint_damping_ratio: float = 0.02
     contact_stiffness: typing.List[float] = dc.field(default_factory=lambda: [1e3, 1e5])
     min_damping_ratio: float = 0.05
+    force_damping_surface: float = 1e4
 
     def validate(self, field: str) -> None:
         for name in ("stiffness", "force_bound"):
@@ -172,6 +188,8 @@ class GainRuleConfig:
             raise config_error(f"{field}.contact_stiffness", self.contact_stiffness,
                                "must be [lowest, highest] in N/m")
         require_range(f"{field}.min_damping_ratio", self.min_damping_ratio, -1.0, 0.9)
+        require_range(f"{field}.force_damping_surface", self.force_damping_surface, 0.0,
+                      1e7, "N/m")
 
     def priorities(self, r: int) -> np.ndarray:
         """The weights of step 2 for r additional tasks, the defaults filled in."""
@@ -187,6 +205,20 @@ class GainRuleConfig:
         bound = np.array(self.force_bound or [DEFAULT_TARGETS[k][1] for k in kinds],
                          dtype=float)
         return stiffness, bound
+
+
+def force_damping(B_force: typing.Sequence[float], surface_stiffness: float,
+                  design_surface: float) -> typing.List[float]:
+    """Step 7: the HICM's B_force for a surface of ``surface_stiffness`` (N/m): the
+    translational entries (x y z) scaled by √(K_c / ``design_surface``) where the
+    surface is the softer, so that the force loop M_d s² + B_d s + K_c keeps the
+    damping ratio B_d / (2 √(M_d K_c)) it has on ``design_surface``; unchanged on it,
+    on stiffer surfaces, and with ``design_surface`` 0."""
+    B = [float(b) for b in B_force]
+    if design_surface <= 0 or surface_stiffness >= design_surface:
+        return B
+    scale = math.sqrt(surface_stiffness / design_surface)
+    return [b * scale for b in B[:3]] + B[3:]
 
 
 class NoStableGains(TjhicDrakeError):
@@ -428,8 +460,14 @@ def _design(arm, kinematics, inertias, rule, given, bound, T, delay, h, hicm, se
         K_v = np.maximum(K_v, 1e-6)                      # the ATJCM wants K_v > 0
     # Steps 3b and 6 on the surfaces of checked_surfaces: across the range, not only at
     # its two ends, where the least ζ can be far above what it is between.
+    # The ATJCM gives back the share of the arm's own damping B_j that the scenario
+    # compensates (AtjcmConfig.joint_damping_compensation): the check sees its net
+    # joint damper, K_v − c B_j, beside the plant's B_j.
+    compensated = K_v - (given.joint_damping_compensation or 0.0) * \
+        model_joint_damping(arm.plant)
     check = functools.partial(
-        check_sampled_loop, arm, kinematics, stiffness, K_v=K_v, T=T, delay=delay, h=h,
+        check_sampled_loop, arm, kinematics, stiffness, K_v=compensated, T=T,
+        delay=delay, h=h,
         hicm=hicm, selection=selection,
         contact_range=checked_surfaces(rule.contact_stiffness),
         desired_force=desired_force, hunt_crossley_dissipation=hunt_crossley_dissipation,
@@ -448,7 +486,8 @@ def _design(arm, kinematics, inertias, rule, given, bound, T, delay, h, hicm, se
             D = 0.5 * (rayleigh + rayleigh.T)
     atjcm = AtjcmConfig(potential=given.potential, K_p=bound.tolist(),
                         sigma=sigma.tolist(), K_v=K_v.tolist(), task_damping=[],
-                        task_damping_matrix=D.tolist())
+                        task_damping_matrix=D.tolist(),
+                        joint_damping_compensation=given.joint_damping_compensation)
     checks = check(D=D)
     return DerivedGains(atjcm, stiffness, stiffness < target * (1 - 1e-9), omega_max,
                         zeta_fast, alpha, beta, normal_damping, modes, checks,
@@ -512,13 +551,6 @@ def checked_surfaces(contact_range: typing.Sequence[float]) -> typing.List[float
     return [float(k) for k in np.geomspace(low, high, count)]
 
 
-def joint_damping_of(arm: ArmModel) -> np.ndarray:
-    """The arm model's own joint damping (N·m·s/rad per joint, from its file)."""
-    plant = arm.plant
-    return np.array([float(plant.get_joint_actuator(i).joint().default_damping_vector()[0])
-                     for i in plant.GetJointActuatorIndices()])
-
-
 def check_sampled_loop(arm: ArmModel, kinematics: typing.Sequence[PostureKinematics],
                        stiffness: np.ndarray, *, D: np.ndarray, K_v: np.ndarray, T: float,
                        delay: float, h: float, hicm: dict, selection: np.ndarray,
@@ -533,7 +565,7 @@ def check_sampled_loop(arm: ArmModel, kinematics: typing.Sequence[PostureKinemat
     in W)."""
     gains = LoopGains(np.asarray(stiffness), np.asarray(D), np.asarray(K_v),
                       np.asarray(selection, dtype=float), hicm)
-    B_j = joint_damping_of(arm)
+    B_j = model_joint_damping(arm.plant)
     surfaces = [0.0] + sorted(set(float(k) for k in contact_range))
     cases = []
     for j, (M, J) in enumerate(kinematics):

@@ -112,7 +112,7 @@ def make_controller_client(scenario) -> ControllerClient:
     arm = scenario_arm_model(scenario)
     R_WC = task_frame(scenario, arm)
     check_scenario_against_arm(scenario, arm, R_WC)
-    gains = resolve_gains(scenario, arm, R_WC)
+    gains = resolve_gains(scenario, arm, R_WC, real_arm=True)
     n = arm.num_joints
     T = scenario.controller.control_period
     builder = DiagramBuilder()
