@@ -36,7 +36,7 @@ experiment_surface_cleaning:
       K_p: [650, 650, 650, 450, 450, 450, 50]
       sigma: [8, 8, 8, 15, 22, 22, 22]
       K_v: [35, 35, 35, 25, 20, 15, 5]
-      joint_damping_compensation: 0.0  # eq. (12): the model's joint damping stays
+      joint_damping_compensation: [0.0]  # eq. (12): the model's joint damping stays
     additional_tasks:
     - !PostureTask {joint: 2, target: 0.0}
   figures:

@@ -43,7 +43,7 @@ simulation_surface_cleaning: &main
     atjcm:
       # The paper's eq. (12): REDIESTRO's own joint damping (0.5 N·m·s/rad in its
       # model) is not given back (AtjcmConfig.joint_damping_compensation).
-      joint_damping_compensation: 0.0
+      joint_damping_compensation: [0.0]
     additional_tasks:
     - !PostureTask {joint: 2, target: 0.0}
   figures:

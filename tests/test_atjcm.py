@@ -111,7 +111,7 @@ def test_joint_damping_compensation_gives_back_the_model_files_damping(controlle
     B_file = np.array([float(b) for b in re.findall(r"<damping>([^<]+)</damping>", text)])
     assert B_file.shape == (7,) and np.all(B_file > 0)
     plant = controller_model[0]
-    for c in (0.0, 0.6, 1.0):
+    for c in ([0.0], [0.6], [1.0, 0.5, 0.25, 0.0, 1.0, 0.3, 0.8]):
         dut = AugmentedTransposeJacobianController(
             plant, AtjcmConfig(**PAPER_GAINS, joint_damping_compensation=c))
         for q in random_positions(plant, rng, 3):
@@ -121,7 +121,7 @@ def test_joint_damping_compensation_gives_back_the_model_files_damping(controlle
             J = rng.normal(size=(7, 7))
             tau, _ = run_update(dut, q, v, X_r, X, z_d, z, J)
             tau_hand, _ = hand_torque(plant, q, v, X_r, X, z_d, z, J)
-            np.testing.assert_allclose(tau, tau_hand + c * B_file * v, atol=1e-12)
+            np.testing.assert_allclose(tau, tau_hand + np.asarray(c) * B_file * v, atol=1e-12)
 
 
 def test_custom_potential_is_used(controller_model):

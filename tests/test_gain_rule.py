@@ -149,59 +149,49 @@ def test_derived_gains_follow_the_rate(main_arm):
         previous = slow.stiffness
 
 
-def _pole_ratio(M: float, B: float, K: float) -> float:
-    """|fast pole| / |slow pole| of M s² + B s + K, from numpy's roots: a shape of the
-    second-order step response that depends only on its damping ratio."""
-    poles = np.sort(np.abs(np.roots([M, B, K])))
-    return float(poles[1] / poles[0])
+def test_the_model_joint_damping_is_given_back_as_far_as_the_sampled_loop_takes(main_arm):
+    """Step 4b. With joint_damping_compensation empty and derived gains in a simulation,
+    c_j = min(1, 0.1 M_jj / (B_j (T + delay))), M_jj the joint's lightest inertia over
+    the design postures (from MultibodyPlant's mass matrix here) and B_j the damping
+    REDIESTRO's file gives (read from its text here), unless the check refuses it; none
+    for a real arm and with explicit gains; the paper's scenario keeps eq. (12) (0); a
+    value given is kept. gains.yaml says which."""
+    import re
+    from tjhic_drake.models import MODELS_DIR
+    from tjhic_drake.run.gains import task_postures
 
-
-def test_on_a_soft_surface_the_force_row_keeps_table_1s_damping_ratio(main_arm):
-    """Step 7: on a surface softer than Table 1's 10 kN/m the translational B_force is
-    lowered so that the force loop M_d s² + B_d s + K_c has the same pole ratio (so the
-    same damping ratio) as Table 1's on its own surface, and its slow pole is faster;
-    on 10 kN/m and stiffer, with gains: explicit, and with force_damping_surface 0,
-    B_force stays as given. The HICM gets it, and gains.yaml says so."""
+    text = (MODELS_DIR / "rediestro" / "rediestro.sdf").read_text()
+    B_file = np.array([float(b) for b in re.findall(r"<damping>([^<]+)</damping>", text)])
     _, arm, R_WC = main_arm
-    table = HicmConfig()
-    M, B = table.M_force[2], table.B_force[2]
-    for K in (1000.0, 3000.0, 6000.0):
-        soft = resolve_gains(with_rate(json.dumps({"surface": {"stiffness": K}})),
-                             arm, R_WC)
-        B_soft = soft.controller.hicm.B_force
-        assert soft.force_damping == B_soft and B_soft[3:] == table.B_force[3:]
-        assert B_soft[0] == B_soft[1] == B_soft[2] < B
-        assert _pole_ratio(M, B_soft[2], K) == pytest.approx(
-            _pole_ratio(M, B, 1e4), rel=1e-6)
-        slow_before = np.min(np.abs(np.roots([M, B, K])))
-        slow_after = np.min(np.abs(np.roots([M, B_soft[2], K])))
-        assert slow_after > 1.5 * slow_before
-        assert "B_force" in soft.as_yaml() and "step 7" in soft.summary()
-    for text in ({"surface": {"stiffness": 1e4}}, {"surface": {"stiffness": 3e4}},
-                 {"surface": {"stiffness": 3000.0}, "controller": {"gains": "explicit"}},
-                 {"surface": {"stiffness": 3000.0},
-                  "controller": {"gain_rule": {"force_damping_surface": 0.0}}}):
-        kept = resolve_gains(with_rate(json.dumps(text)), arm, R_WC)
-        assert kept.controller.hicm.B_force == table.B_force, text
-        assert kept.force_damping is None and "B_force" not in kept.as_yaml()
-
-
-def test_the_model_joint_damping_is_given_back_in_simulation_not_on_a_real_arm(main_arm):
-    """joint_damping_compensation left empty is 1 in a simulation and 0 for a real arm;
-    the paper's scenario keeps eq. (12) (0); a value given is kept. gains.yaml says
-    which."""
-    _, arm, R_WC = main_arm
-    unset = "{controller: {atjcm: {joint_damping_compensation: null}}}"
-    for text, real_arm, expected in ((unset, False, 1.0), (unset, True, 0.0),
-                                     ("{}", False, 0.0), ("{}", True, 0.0),
-                                     ("{controller: {atjcm: {joint_damping_compensation: "
-                                      "0.5}}}", True, 0.5)):
-        for gains in ("derived", "explicit"):
-            scenario = with_rate(text)
-            scenario.controller.gains = gains
-            resolved = resolve_gains(scenario, arm, R_WC, real_arm=real_arm)
-            assert resolved.controller.atjcm.joint_damping_compensation == expected
-            assert f"joint_damping_compensation: {expected}" in resolved.as_yaml()
+    unset = "{controller: {atjcm: {joint_damping_compensation: []}}}"
+    for T in (0.001, 0.004):
+        scenario = with_rate(json.dumps({
+            "controller": {"control_period": T, "atjcm": {"joint_damping_compensation": []}},
+            "station": {"actuation_delay": T}}))
+        resolved = resolve_gains(scenario, arm, R_WC)
+        postures, _ = task_postures(scenario, arm, R_WC)
+        context = arm.plant.CreateDefaultContext()
+        lightest = np.full(7, np.inf)
+        for q in postures:
+            arm.plant.SetPositions(context, q)
+            lightest = np.minimum(lightest, np.diag(arm.plant.CalcMassMatrix(context)))
+        expected = np.minimum(1.0, 0.1 * lightest / (B_file * 2 * T))
+        share = np.array(resolved.controller.atjcm.joint_damping_compensation)
+        assert resolved.derived.least.damping_ratio >= 0.05
+        assert any(np.allclose(share, f * expected, rtol=1e-9) for f in (1, 0.5, 0.25)) \
+            or not share.any(), (T, share, expected)
+        assert "joint_damping_compensation: [" in resolved.as_yaml()
+    for text, real_arm, gains, expected in (
+            (unset, True, "derived", [0.0]), (unset, False, "explicit", [0.0]),
+            ("{}", False, "derived", [0.0]),
+            ("{controller: {atjcm: {joint_damping_compensation: [0.5]}}}", True,
+             "derived", [0.5])):
+        scenario = with_rate(text)
+        scenario.controller.gains = gains
+        resolved = resolve_gains(scenario, arm, R_WC, real_arm=real_arm)
+        np.testing.assert_array_equal(np.broadcast_to(
+            resolved.controller.atjcm.joint_damping_compensation, (7,)),
+            np.broadcast_to(expected, (7,)))
 
 
 def test_a_rate_the_rule_cannot_make_stable_is_refused_with_the_slowest_that_works(

@@ -53,18 +53,19 @@ class AtjcmConfig:
             is diagonal in the arm's modes, not in the task coordinates, so that a
             coordinate with a light apparent mass is not over-damped for the control
             period (docs/rates.md).
-        joint_damping_compensation: c in [0, 1], the share of the arm model's own
-            viscous joint damping B_j (its file's ``damping``) that the ATJCM gives back,
-            τ gets + c B_j q̇: the joint damper is then K_v − c B_j on the controller's
-            side, and the arm's net one K_v + (1 − c) B_j. Not in the paper. An arm
-            whose file carries heavy damping (the xArm7's 2-10 N·m·s/rad) otherwise lags
-            its moving reference by J⁻ᵀ B_j q̇ / K_t, and the pad touches down that far
-            off and stays there, held by friction: at 500 Hz with a one-period delay,
-            1.76 mm against 0.35 mm compensated (docs/rates.md). Empty (the default):
-            1 in a simulation, where the station's arm is the model, and 0 against a
+        joint_damping_compensation: c_j in [0, 1], one per joint (or one for all), the
+            share of the arm model's own viscous joint damping B_j (its file's
+            ``damping``) that the ATJCM gives back, τ gets + c_j B_j q̇_j: the joint
+            damper is then K_v − c B_j on the controller's side, the arm's net one
+            K_v + (1 − c) B_j. Not in the paper. An arm whose file carries heavy damping
+            (the xArm7's 2-10 N·m·s/rad) otherwise lags its moving reference by
+            J⁻ᵀ B_j q̇ / K_t, and the pad touches down that far off and stays there,
+            held by friction (docs/rates.md). Empty (the default): with
+            ``controller.gains: derived`` in a simulation, the gain rule's (step 4b:
+            as much as the sampled loop takes); none with explicit gains and against a
             real arm (scripts/run_controller.py), whose friction the file does not
-            know; the run writes the value it used to gains.yaml. The paper's
-            scenarios set 0, the paper's eq. (12).
+            know. The run writes what it used to gains.yaml. The paper's scenarios set
+            0, the paper's eq. (12).
     """
 
     potential: str = "paper"
@@ -73,7 +74,7 @@ class AtjcmConfig:
     K_v: typing.List[float] = dc.field(default_factory=list)
     task_damping: typing.List[float] = dc.field(default_factory=list)
     task_damping_matrix: list[list[float]] = dc.field(default_factory=list)
-    joint_damping_compensation: typing.Optional[float] = None
+    joint_damping_compensation: typing.List[float] = dc.field(default_factory=list)
 
     def validate(self, field: str) -> None:
         """Checks every field (called once, when the scenario loads); that each gain has
@@ -84,9 +85,8 @@ class AtjcmConfig:
                            ("K_v", "joint damping gains (N·m·s/rad)")):
             require_vector(f"{field}.{name}", getattr(self, name), positive=True,
                            what=what + " (empty: derived, or the paper's)")
-        if self.joint_damping_compensation is not None:
-            require_range(f"{field}.joint_damping_compensation",
-                          self.joint_damping_compensation, 0.0, 1.0)
+        for i, c in enumerate(self.joint_damping_compensation):
+            require_range(f"{field}.joint_damping_compensation[{i}]", c, 0.0, 1.0)
         require_vector(f"{field}.task_damping", self.task_damping, nonnegative=True,
                        what="task damping gains, one per task coordinate (empty: none)")
         if self.task_damping_matrix:
@@ -224,9 +224,9 @@ class AugmentedTransposeJacobianController(LeafSystem):
         assert control_period > 0
         K_v = np.asarray(config.K_v, dtype=float)
         assert K_v.shape == (n,)
-        if config.joint_damping_compensation:                    # τ += c B_j q̇
-            K_v = K_v - config.joint_damping_compensation * model_joint_damping(
-                controller_plant)
+        share = np.asarray(config.joint_damping_compensation or [0.0], dtype=float)
+        if share.any():                                          # τ += c B_j q̇
+            K_v = K_v - share * model_joint_damping(controller_plant)
         self._potential = potential if potential is not None else config.make_potential()
         self._plant = controller_plant
         self._model_source = controller_context

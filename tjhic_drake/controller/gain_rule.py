@@ -56,6 +56,17 @@ at t_k, held over T and applied ``delay`` later, on a plant that steps at h. So:
    0.86 at 1 ms and 1.71 at 2 ms on REDIESTRO, past the explicit damper's limit of 2.
 4. **K_v**, the paper's joint damping, light: 2 ζ_q √(K_q,jj M_jj) with K_q = Jᵀ K_t J
    and ζ_q = 0.02 (``joint_damping_ratio``).
+   4b. **The arm's own joint damping** B_j (its file's), which MultibodyPlant applies,
+   drags the pad behind a moving reference by J⁻ᵀ B_j q̇ / K_t; at the slower rates,
+   where K_t is low, that is millimetres on an arm like the xArm7 (B_j 2-10
+   N·m·s/rad). The ATJCM can give it back, τ += c_j B_j q̇ (not in the paper;
+   AtjcmConfig.joint_damping_compensation). Given back through a sampled, delayed
+   measurement, that is a negative damper acting late, which a light joint cannot
+   take: fully compensated, the xArm7's wrist had a 250 Hz mode at ζ 0.044 at 2 ms with
+   a delay. So c_j = min(1, 0.1 M_jj / (B_j (T + delay))) (``COMPENSATION_STEP``, M_jj
+   the joint's lightest inertia over the design postures), halved twice while the check
+   (step 6) refuses it, then none, before any stiffness is lowered; the check always
+   sees the net joint damper K_v − c B_j beside the plant's B_j.
 5. **σ = 2 K_t / K_p**, with K_p the potential's bound (``force_bound``), kept from the
    targets: the saturating spring keeps its force limit, and only its small-error slope
    follows the rate. (Capping K_p instead would leave the spring too weak to push the
@@ -70,19 +81,6 @@ at t_k, held over T and applied ``delay`` later, on a plant that steps at h. So:
    with no delay, F_d −10 N, had a 9 Hz mode on 1 kN/m at ζ 0.031 with its normal's
    25 kN/m), then ω_max lowered by 0.8 up to five times; if no design passes, the rate
    is refused (tjhic_drake.run.gains).
-7. **The force row on a soft surface.** Table 1's force impedance (M_d 5 kg, B_d 450
-   N·s/m) is critically damped on Table 1's surface, K_c = 10 kN/m: with the inner loop
-   stiff, the force loop in contact is M_d s² + B_d s + K_c (eq. 1 with F_e = K_c x),
-   ζ = B_d / (2 √(M_d K_c)) = 1.0. On a softer surface the same B_d overdamps it, and
-   its slow pole, ≈ K_c / B_d, leaves the force to creep in: on REDIESTRO at 3 kN/m and
-   F_d −30 N (the pad, 11 mm deep, is softer still, 1.9 kN/m) it decayed at 3.2 /s and
-   left 0.050 N when the steady window opened, 1.7 s after contact, at 1 and 2 ms with
-   a one-period delay. So on a surface softer than ``force_damping_surface`` the
-   translational B_force is scaled by √(K_c / force_damping_surface) (force_damping),
-   keeping Table 1's ζ: 246 N·s/m at 3 kN/m, which left 0.027 N. It is never raised,
-   and Table 1's surface and every stiffer one keep Table 1's B_force unchanged. The
-   price is the free-space approach, F_d / B_d (eq. 2), 1.8 times faster at 3 kN/m.
-
 Gains the scenario gives (controller.atjcm) are kept: the rule derives the rest around
 them (K_p and σ both given fix K_t, uncapped), and step 6 checks the whole.
 
@@ -152,9 +150,6 @@ class GainRuleConfig:
             and the design postures at the waypoints themselves: tjhic_drake.run.gains).
         min_damping_ratio: the least damping ratio of the checked loop below which the
             gains are refused (step 6).
-        force_damping_surface: N/m, the surface on which controller.hicm's B_force
-            gives the force loop the damping ratio it keeps on softer ones (step 7;
-            Table 1's K_c, 10 kN/m); 0: B_force as the scenario gives it.
     """
 
     stiffness: typing.List[float] = dc.field(default_factory=list)
@@ -166,7 +161,6 @@ class GainRuleConfig:
     joint_damping_ratio: float = 0.02
     contact_stiffness: typing.List[float] = dc.field(default_factory=lambda: [1e3, 1e5])
     min_damping_ratio: float = 0.05
-    force_damping_surface: float = 1e4
 
     def validate(self, field: str) -> None:
         for name in ("stiffness", "force_bound"):
@@ -188,8 +182,6 @@ class GainRuleConfig:
             raise config_error(f"{field}.contact_stiffness", self.contact_stiffness,
                                "must be [lowest, highest] in N/m")
         require_range(f"{field}.min_damping_ratio", self.min_damping_ratio, -1.0, 0.9)
-        require_range(f"{field}.force_damping_surface", self.force_damping_surface, 0.0,
-                      1e7, "N/m")
 
     def priorities(self, r: int) -> np.ndarray:
         """The weights of step 2 for r additional tasks, the defaults filled in."""
@@ -205,20 +197,6 @@ class GainRuleConfig:
         bound = np.array(self.force_bound or [DEFAULT_TARGETS[k][1] for k in kinds],
                          dtype=float)
         return stiffness, bound
-
-
-def force_damping(B_force: typing.Sequence[float], surface_stiffness: float,
-                  design_surface: float) -> typing.List[float]:
-    """Step 7: the HICM's B_force for a surface of ``surface_stiffness`` (N/m): the
-    translational entries (x y z) scaled by √(K_c / ``design_surface``) where the
-    surface is the softer, so that the force loop M_d s² + B_d s + K_c keeps the
-    damping ratio B_d / (2 √(M_d K_c)) it has on ``design_surface``; unchanged on it,
-    on stiffer surfaces, and with ``design_surface`` 0."""
-    B = [float(b) for b in B_force]
-    if design_surface <= 0 or surface_stiffness >= design_surface:
-        return B
-    scale = math.sqrt(surface_stiffness / design_surface)
-    return [b * scale for b in B[:3]] + B[3:]
 
 
 class NoStableGains(TjhicDrakeError):
@@ -385,13 +363,28 @@ def derive_atjcm_gains(arm: ArmModel, postures: typing.Sequence[np.ndarray],
             f"sampled loop can be damped to controller.gain_rule.damping_ratio = "
             f"{rule.damping_ratio}")
     fixed = bool(given.K_p and given.sigma)
-    design = functools.partial(
-        _design, arm, kinematics, inertias, rule, given, bound, T, delay, h, hicm,
-        selection, desired_force, hunt_crossley_dissipation, contact_posture, R_WC,
-        normal, postures, target)
-    derived = design(omega_max, target)
-    if fixed:
-        return derived
+    B_j = model_joint_damping(arm.plant)
+    if given.joint_damping_compensation or not B_j.any():
+        shares = [np.broadcast_to(np.asarray(given.joint_damping_compensation or [0.0],
+                                             dtype=float), (n,))]
+    else:
+        # Step 4b: the share of the arm's own damping given back, per joint, no more
+        # than a sampled, delayed damper on that joint's lightest inertia can take
+        # (c_j B_j (T + delay) / M_jj ≤ COMPENSATION_STEP); halved while the check
+        # refuses it, and none before the stiffness is lowered.
+        lightest = np.min([np.diag(M) for M, _ in kinematics], axis=0)
+        first = np.minimum(1.0, COMPENSATION_STEP * lightest /
+                           np.maximum(B_j * (T + delay), 1e-300))
+        shares = [first * f for f in (1.0, 0.5, 0.25)] + [np.zeros(n)]
+    for share in shares:
+        design = functools.partial(
+            _design, arm, kinematics, inertias, rule,
+            dc.replace(given, joint_damping_compensation=[float(c) for c in share]),
+            bound, T, delay, h, hicm, selection, desired_force,
+            hunt_crossley_dissipation, contact_posture, R_WC, normal, postures, target)
+        derived = design(omega_max, target)
+        if fixed or derived.least.damping_ratio >= rule.min_damping_ratio:
+            return derived
     # Step 6 refused the design: lower the stiffness along the surface normal first
     # (the force axis: the HICM sets the force there, the inner loop's stiffness only
     # stands in series with the surface's), then every stiffness (ω_max), until it
@@ -412,6 +405,9 @@ def derive_atjcm_gains(arm: ArmModel, postures: typing.Sequence[np.ndarray],
             best = candidate
     return best
 
+
+#: Step 4b's bound on the compensated joint damper per step: c_j B_j (T + delay) / M_jj.
+COMPENSATION_STEP = 0.1
 
 #: Step 6's back-off when the check refuses: factors on the normal's target stiffness,
 #: then on ω_max (every stiffness goes as its square).
@@ -463,7 +459,7 @@ def _design(arm, kinematics, inertias, rule, given, bound, T, delay, h, hicm, se
     # The ATJCM gives back the share of the arm's own damping B_j that the scenario
     # compensates (AtjcmConfig.joint_damping_compensation): the check sees its net
     # joint damper, K_v − c B_j, beside the plant's B_j.
-    compensated = K_v - (given.joint_damping_compensation or 0.0) * \
+    compensated = K_v - np.asarray(given.joint_damping_compensation, dtype=float) * \
         model_joint_damping(arm.plant)
     check = functools.partial(
         check_sampled_loop, arm, kinematics, stiffness, K_v=compensated, T=T,

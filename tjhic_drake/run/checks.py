@@ -114,6 +114,11 @@ def _check_per_joint_lists(scenario, arm: ArmModel, n: int) -> None:
                     f"x y z, three orientation, then {n - TASK_DIM} additional task(s)")
             raise config_error(f"controller.atjcm.{name}", value,
                                f"must have {n} entries ({what}), or be empty")
+    share = controller.atjcm.joint_damping_compensation
+    if len(share) not in (0, 1, n):
+        raise config_error("controller.atjcm.joint_damping_compensation", share,
+                           f"must have 1 entry (every joint) or {n} (one per joint), or "
+                           "be empty (the gain rule's, with gains: derived)")
     damping = controller.atjcm.task_damping
     if damping and len(damping) != n:
         raise config_error("controller.atjcm.task_damping", damping,

@@ -24,12 +24,7 @@ from tjhic_drake.baselines.baseline_config import RaibertCraigConfig
 from tjhic_drake.controller import ArmModel, ControllerConfig
 from tjhic_drake.controller.ctgm import facing_orientation
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
-from tjhic_drake.controller.gain_rule import (
-    DerivedGains,
-    NoStableGains,
-    derive_atjcm_gains,
-    force_damping,
-)
+from tjhic_drake.controller.gain_rule import DerivedGains, NoStableGains, derive_atjcm_gains
 from tjhic_drake.errors import config_error
 from tjhic_drake.run.checks import MIN_START_SIGMA
 from tjhic_drake.models import find_body
@@ -42,13 +37,10 @@ class ResolvedGains:
     Attributes:
         controller: ``scenario.controller`` with every ATJCM gain filled in.
         derived: the gain rule's result (None with ``gains: explicit``).
-        force_damping: the HICM's B_force when the rule's step 7 lowered it for a soft
-            surface (None: controller.hicm.B_force as given).
     """
 
     controller: ControllerConfig
     derived: typing.Optional[DerivedGains] = None
-    force_damping: typing.Optional[typing.List[float]] = None
 
     def summary(self) -> str:
         """One line for the console: where the gains came from and the check."""
@@ -64,9 +56,7 @@ class ResolvedGains:
                 f"{np.round(d.stiffness, 0).tolist()}, task damping α {d.alpha:.3g} /s, "
                 f"β {d.beta:.3g} s; sampled loop's least ζ {least.damping_ratio:.3f} "
                 f"({least.frequency:.1f} Hz, {where})"
-                + (f"; backed off: {d.backed_off}" if d.backed_off else "")
-                + (f"; B_force {_fmt(self.force_damping)} N·s/m for the soft surface "
-                   f"(gain_rule step 7)" if self.force_damping else ""))
+                + (f"; backed off: {d.backed_off}" if d.backed_off else ""))
 
     def as_yaml(self) -> str:
         """The ATJCM's gains as a ``controller`` block with ``gains: explicit`` (to
@@ -89,16 +79,12 @@ class ResolvedGains:
                   f"    potential: {a.potential}",
                   f"    K_p: {_fmt(a.K_p)}", f"    sigma: {_fmt(a.sigma)}",
                   f"    K_v: {_fmt(a.K_v)}",
-                  f"    joint_damping_compensation: {a.joint_damping_compensation}"]
+                  f"    joint_damping_compensation: {_fmt(a.joint_damping_compensation)}"]
         if a.task_damping:
             lines.append(f"    task_damping: {_fmt(a.task_damping)}")
         if a.task_damping_matrix:
             lines.append("    task_damping_matrix:")
             lines += [f"    - {_fmt(row)}" for row in a.task_damping_matrix]
-        if self.force_damping:
-            lines += ["  hicm:", "    # Table 1's B_force kept at its damping ratio on this "
-                      "softer surface (gain_rule step 7)",
-                      f"    B_force: {_fmt(self.force_damping)}"]
         return "\n".join(lines) + "\n"
 
 
@@ -110,23 +96,17 @@ def resolve_gains(scenario, arm: ArmModel, R_WC: RotationMatrix,
                   real_arm: bool = False) -> ResolvedGains:
     """The gains of ``scenario`` (module docstring) for the task frame R_WC; ``real_arm``
     for a controller driving an arm over LCM (scripts/run_controller.py), where the
-    default compensation of the model's joint damping is none
-    (AtjcmConfig.joint_damping_compensation)."""
+    model's joint damping is not compensated unless the scenario says so
+    (AtjcmConfig.joint_damping_compensation; with explicit gains neither)."""
     controller = scenario.controller
-    if controller.atjcm.joint_damping_compensation is None:
+    if not controller.atjcm.joint_damping_compensation and (
+            real_arm or controller.gains == "explicit"):
         controller = dc.replace(controller, atjcm=dc.replace(
-            controller.atjcm, joint_damping_compensation=0.0 if real_arm else 1.0))
+            controller.atjcm, joint_damping_compensation=[0.0]))
         scenario = dc.replace(scenario, controller=controller)
     if controller.gains == "explicit":
         return ResolvedGains(dc.replace(controller,
                                         atjcm=controller.atjcm.with_paper_gains()))
-    B_force = force_damping(controller.hicm.B_force, scenario.surface.stiffness,
-                            controller.gain_rule.force_damping_surface)
-    lowered = B_force != [float(b) for b in controller.hicm.B_force]
-    if lowered:
-        controller = dc.replace(controller, hicm=dc.replace(controller.hicm,
-                                                            B_force=B_force))
-        scenario = dc.replace(scenario, controller=controller)
     postures, contact = task_postures(scenario, arm, R_WC)
     T = controller.control_period
     try:
@@ -147,7 +127,7 @@ def resolve_gains(scenario, arm: ArmModel, R_WC: RotationMatrix,
     if controller.kind == "raibert_craig":
         resolved = dc.replace(resolved, raibert_craig=_raibert_craig_for_rate(
             controller.raibert_craig or RaibertCraigConfig(), derived))
-    return ResolvedGains(resolved, derived, B_force if lowered else None)
+    return ResolvedGains(resolved, derived)
 
 
 def _raibert_craig_for_rate(section: RaibertCraigConfig,
