@@ -34,10 +34,11 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RotationMatrix
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus
 
 from tjhic_drake.controller.arm_model import ArmModel
 from tjhic_drake.controller.fkm import Kinematics
+from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.task_space import TASK_DIM, orientation_error
 
 #: N, the force along a force axis above which a force integral runs (OSC,
@@ -75,7 +76,7 @@ class ArmState:
     Jdot_v: np.ndarray       # J̇_e q̇, paper order
 
 
-class TaskSpaceController(LeafSystem):
+class TaskSpaceController(PythonLeafSystem):
     """The base of the baseline laws (module docstring). A subclass gives
     ``law(state, plan, gains, states) -> (τ, states)`` and, if it has gains derived at
     the start or states of its own (integrators), ``gain_sizes`` and

@@ -9,7 +9,7 @@ import typing
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus
 
 from tjhic_drake.controller.arm_model import model_joint_damping
 from tjhic_drake.controller.fkm import Kinematics, require_arm_plant
@@ -21,6 +21,7 @@ from tjhic_drake.controller.potentials import (
 from tjhic_drake import kernels
 from tjhic_drake.task_space import TASK_DIM
 from tjhic_drake.errors import config_error
+from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.validation import require_one_of, require_range, require_vector
 
 
@@ -148,7 +149,7 @@ PAPER_GAINS = {
 POTENTIALS = ("paper", "quadratic")
 
 
-class AugmentedTransposeJacobianController(LeafSystem):
+class AugmentedTransposeJacobianController(PythonLeafSystem):
     """ATJCM: the transpose-Jacobian inner loop with an artificial potential (eq. 12)
 
         τ = Jᵀ(q) ∇U(ỹ) − K_v q̇ + g(q),     ỹ = Y_d − Y                  (eq. 12)

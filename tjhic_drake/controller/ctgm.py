@@ -11,10 +11,10 @@ import typing
 import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
-from pydrake.systems.framework import LeafSystem
 from pydrake.trajectories import PiecewisePolynomial, PiecewisePose
 
 from tjhic_drake.errors import config_error
+from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.task_space import TASK_DIM, paper_order, rigid_transform
 from tjhic_drake.validation import (
     require_increasing,
@@ -238,7 +238,7 @@ def _within(intervals, t: float, margin: float) -> bool:
     return any(a <= t <= b + margin for a, b in intervals)
 
 
-class CartesianTrajectoryGenerator(LeafSystem):
+class CartesianTrajectoryGenerator(PythonLeafSystem):
     """CTGM: desired pose, velocity and acceleration X_d, Ẋ_d, Ẍ_d, the desired force
     F_d(t), the selection S(t), and the additional tasks' references Z_d (§II.1.2).
 

@@ -9,10 +9,10 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, JacobianWrtVariable
-from pydrake.systems.framework import LeafSystem
 
 from tjhic_drake import kernels
 from tjhic_drake.controller.additional_tasks import AdditionalTask
+from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.models import find_frame
 from tjhic_drake.task_space import TASK_DIM
 
@@ -77,7 +77,7 @@ def require_arm_plant(plant: MultibodyPlant, num_tasks: "int | None" = None) -> 
     return n
 
 
-class ForwardKinematicsModule(LeafSystem):
+class ForwardKinematicsModule(PythonLeafSystem):
     """FKM: end-effector pose, velocity, Jacobians and the additional tasks (§II.1.3).
 
     Given the joint state x = [q; q̇] of an n-joint arm, computes

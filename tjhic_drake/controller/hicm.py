@@ -9,7 +9,6 @@ import typing
 import numpy as np
 from pydrake.math import RotationMatrix
 from pydrake.systems.analysis import DiscreteTimeApproximation
-from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import LinearSystem
 
 from tjhic_drake.task_space import (
@@ -19,6 +18,7 @@ from tjhic_drake.task_space import (
     rotation_log,
 )
 from tjhic_drake import kernels
+from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.validation import require_nonnegative, require_vector
 
 
@@ -64,7 +64,7 @@ class HicmConfig:
 _GAINS = ("M_position", "B_position", "K_position", "M_force", "B_force")
 
 
-class HybridImpedanceModule(LeafSystem):
+class HybridImpedanceModule(PythonLeafSystem):
     """HICM: the hybrid impedance outer loop, eqs. (1)-(5).
 
     Generates the reference trajectory X_r that the inner loop tracks, from the desired

@@ -27,10 +27,11 @@ Ports::
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem
+
+from tjhic_drake.leaf_system import PythonLeafSystem
 
 
-class SafetyLayer(LeafSystem):
+class SafetyLayer(PythonLeafSystem):
     """The checks of the module docstring, at the control period T."""
 
     def __init__(self, control_period: float, torque_limit: np.ndarray,

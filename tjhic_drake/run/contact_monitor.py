@@ -8,10 +8,11 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.multibody.tree import RigidBody
-from pydrake.systems.framework import LeafSystem
+
+from tjhic_drake.leaf_system import PythonLeafSystem
 
 
-class PadContactForce(LeafSystem):
+class PadContactForce(PythonLeafSystem):
     """f_contact: the force the pad exerts on everything it touches (N, in W): the paper's
     F_e sign, so pressing down on a table gives f_contact,z < 0. It is minus the sum of
     the hydroelastic and point contact forces acting on the pad's body.

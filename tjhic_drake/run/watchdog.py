@@ -9,9 +9,10 @@ import dataclasses as dc
 import typing
 
 import numpy as np
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus
 
 from tjhic_drake.errors import config_error
+from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.validation import require_nonnegative, require_positive, require_vector
 
 
@@ -52,7 +53,7 @@ class WatchdogConfig:
                                "must be two 3-vectors with min < max on every axis")
 
 
-class Watchdog(LeafSystem):
+class Watchdog(PythonLeafSystem):
     """Ends the simulation at the first of:
 
     * NaN or Inf in the arm's state, the commanded torque, F_e or the end-effector pose;

@@ -16,8 +16,8 @@ import dataclasses as dc
 import typing
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
+from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.validation import require_positive, require_vector
 
 
@@ -53,7 +53,7 @@ class JointFrictionConfig:
                      for name in ("coulomb", "viscous"))
 
 
-class JointFriction(LeafSystem):
+class JointFriction(PythonLeafSystem):
     """τ_f = −c tanh(q̇ / v_s) − b q̇ (module docstring).
 
     Ports::

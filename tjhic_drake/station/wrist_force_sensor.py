@@ -15,9 +15,9 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, Joint
-from pydrake.systems.framework import LeafSystem
 
 from tjhic_drake import kernels
+from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.task_space import TASK_DIM
 from tjhic_drake.validation import require_nonnegative, require_positive, require_vector
 
@@ -65,7 +65,7 @@ class ForceSensorConfig:
         return bool(np.any(np.asarray(self.bias) != 0))
 
 
-class WristForceSensor(LeafSystem):
+class WristForceSensor(PythonLeafSystem):
     """The wrench the end-effector exerts on the environment as a calibrated wrist F/T
     sensor reports it (the paper's F_e, ideal: the station adds bias, noise and the
     filter), from the reaction force of the weld between arm and tool.
