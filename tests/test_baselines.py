@@ -53,7 +53,8 @@ def law_at(setup, law, seed=0):
     scenario, arm = setup
     builder = DiagramBuilder()
     fkm = builder.AddSystem(ForwardKinematicsModule(
-        arm.plant, arm.end_effector_frame, scenario.controller.additional_tasks, arm.context))
+        arm.plant, arm.end_effector_frame, scenario.controller.additional_tasks, arm.context,
+        compiled=False))
     law = builder.AddSystem(law)
     builder.Connect(fkm.GetOutputPort("kinematics"), law.GetInputPort("kinematics"))
     diagram = builder.Build()

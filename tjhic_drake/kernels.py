@@ -234,3 +234,105 @@ def wrist_wrench(R_WB, R_BS, f_S, tau_S, p_SE_B, p_EC_B, weight, F_e):
     F_e[3] = t[0] - (p[1] * f[2] - p[2] * f[1]) + (c[1] * weight[2] - c[2] * weight[1])
     F_e[4] = t[1] - (p[2] * f[0] - p[0] * f[2]) + (c[2] * weight[0] - c[0] * weight[2])
     F_e[5] = t[2] - (p[0] * f[1] - p[1] * f[0]) + (c[0] * weight[1] - c[1] * weight[0])
+
+
+@_jit
+def _compose(A, B, out):
+    """out = A B for 4x4 homogeneous transforms (written out, no BLAS)."""
+    for i in range(3):
+        for j in range(4):
+            total = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
+            out[i, j] = total + (A[i, 3] if j == 3 else 0.0)
+    out[3, 0] = out[3, 1] = out[3, 2] = 0.0
+    out[3, 3] = 1.0
+
+
+@_jit
+def serial_chain_kinematics(q, v, position_index, velocity_index, prismatic,
+                            X_LF, axis_F, X_ML, X_LE, mass, com_L, gravity,
+                            X, J_aug, Xdot, tau_g):
+    """The FKM's X, J_e, Ẋ (as end_effector_kinematics) and Drake's gravity generalized
+    forces τ_g(q) (the ATJCM's g(q) = −τ_g), for a serial chain of n one-dof joints
+    (tjhic_drake.controller.serial_chain, which builds the arrays from the plant).
+
+    Link i (the body joint i moves, with whatever is welded to it) is posed as
+    X_WLi = X_WL(i−1) X_LF,i X_FM,i(q) X_ML,i (X_WL(−1) = I): X_FM is a rotation by q about
+    the joint's unit axis (Rodrigues) or a translation q along it. With the joint's axis
+    a_i and origin o_i in W, the end-effector E at p_E: a revolute joint's Jacobian
+    column is [a_i × (p_E − o_i); a_i], a prismatic one's [a_i; 0]. Gravity: with m_k and
+    c_k the mass and centre of mass of link k, τ_g,i = a_i · Σ_{k ≥ i} m_k (c_k − o_i) × g
+    (revolute) or a_i · Σ_{k ≥ i} m_k g (prismatic)."""
+    n = q.size
+    T = np.eye(4)
+    F = np.empty((4, 4))
+    M = np.empty((4, 4))
+    joint_axis = np.empty((n, 3))
+    joint_origin = np.empty((n, 3))
+    link_com = np.empty((n, 3))
+    for i in range(n):
+        _compose(T, X_LF[i], F)                       # X_WF of joint i
+        a = np.empty(3)
+        for r in range(3):
+            a[r] = F[r, 0] * axis_F[i, 0] + F[r, 1] * axis_F[i, 1] + F[r, 2] * axis_F[i, 2]
+            joint_axis[i, r] = a[r]
+            joint_origin[i, r] = F[r, 3]
+        qi = q[position_index[i]]
+        J = np.eye(4)
+        if prismatic[i]:
+            for r in range(3):
+                J[r, 3] = axis_F[i, r] * qi
+        else:
+            w = np.empty(3)
+            for r in range(3):
+                w[r] = axis_F[i, r] * qi
+            R = rotation_exp(w)
+            for r in range(3):
+                for c in range(3):
+                    J[r, c] = R[r, c]
+        _compose(F, J, M)                              # X_WM
+        _compose(M, X_ML[i], T)                        # X_WL of link i
+        for r in range(3):
+            link_com[i, r] = (T[r, 0] * com_L[i, 0] + T[r, 1] * com_L[i, 1]
+                              + T[r, 2] * com_L[i, 2] + T[r, 3])
+    E = np.empty((4, 4))
+    _compose(T, X_LE, E)
+    for r in range(3):
+        X[r] = E[r, 3]
+        for c in range(3):
+            X[3 + 3 * c + r] = E[r, c]
+    for row in range(6):
+        for col in range(J_aug.shape[1]):
+            J_aug[row, col] = 0.0
+    # Gravity: the mass and first moment of links i..n−1, accumulated from the tip.
+    total_mass = 0.0
+    moment = np.zeros(3)
+    for i in range(n - 1, -1, -1):
+        total_mass += mass[i]
+        for r in range(3):
+            moment[r] += mass[i] * link_com[i, r]
+        a0, a1, a2 = joint_axis[i, 0], joint_axis[i, 1], joint_axis[i, 2]
+        j = velocity_index[i]
+        if prismatic[i]:
+            J_aug[0, j], J_aug[1, j], J_aug[2, j] = a0, a1, a2
+            tau_g[j] = total_mass * (a0 * gravity[0] + a1 * gravity[1] + a2 * gravity[2])
+        else:
+            d0 = E[0, 3] - joint_origin[i, 0]
+            d1 = E[1, 3] - joint_origin[i, 1]
+            d2 = E[2, 3] - joint_origin[i, 2]
+            J_aug[0, j] = a1 * d2 - a2 * d1
+            J_aug[1, j] = a2 * d0 - a0 * d2
+            J_aug[2, j] = a0 * d1 - a1 * d0
+            J_aug[3, j], J_aug[4, j], J_aug[5, j] = a0, a1, a2
+            # (S − M o) × g, S the first moment, M the mass of links i..n−1
+            s0 = moment[0] - total_mass * joint_origin[i, 0]
+            s1 = moment[1] - total_mass * joint_origin[i, 1]
+            s2 = moment[2] - total_mass * joint_origin[i, 2]
+            c0 = s1 * gravity[2] - s2 * gravity[1]
+            c1 = s2 * gravity[0] - s0 * gravity[2]
+            c2 = s0 * gravity[1] - s1 * gravity[0]
+            tau_g[j] = a0 * c0 + a1 * c1 + a2 * c2
+    for row in range(6):
+        total = 0.0
+        for col in range(v.size):
+            total += J_aug[row, col] * v[col]
+        Xdot[row] = total

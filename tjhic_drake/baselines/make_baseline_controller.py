@@ -49,7 +49,7 @@ def make_baseline_controller(arm: ArmModel, config, task: TaskConfig,
     T = config.control_period
     builder = DiagramBuilder()
     fkm, ctgm, saturation = add_plan_and_limits(builder, arm, config, task, desired_force,
-                                                R_WC)
+                                                R_WC, posed_model=True)
     if config.kind == "raibert_craig":
         law = RaibertCraigController(arm, section, section.force_damping or
                                      config.hicm.B_force, r, T, R_WC)

@@ -116,6 +116,11 @@ class TaskSpaceController(PythonLeafSystem):
         the dynamics on the FKM's model Context, which it has posed at (q, q̇)."""
         kin = self._kinematics.Eval(context)
         plant, ctx = self._arm.plant, kin.model_context
+        if ctx is None:
+            raise RuntimeError(
+                f"{type(self).__name__} evaluates the dynamics on the FKM's posed model "
+                "Context: build its ForwardKinematicsModule with compiled=False "
+                "(add_plan_and_limits(..., posed_model=True) does)")
         world = plant.world_frame()
         bias = plant.CalcBiasSpatialAcceleration(ctx, JacobianWrtVariable.kV,
                                                  self._arm.end_effector_frame,

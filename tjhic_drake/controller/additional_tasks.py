@@ -88,6 +88,9 @@ AdditionalTask = typing.Union[PostureTask, FramePositionTask]
 
 
 class _PostureEvaluator:
+    #: φ and ∂φ/∂q from q alone (the FKM may then skip posing its model Context)
+    needs_context = False
+
     def __init__(self, index: int, n: int):
         self._index = index
         self._J_c = np.zeros(n)
@@ -98,6 +101,8 @@ class _PostureEvaluator:
 
 
 class _FramePositionEvaluator:
+    needs_context = True                  # reads the frame's pose in the posed Context
+
     def __init__(self, plant, frame, u: np.ndarray):
         self._frame = frame
         self._world = plant.world_frame()

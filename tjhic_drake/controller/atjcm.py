@@ -276,12 +276,15 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
         whose position kinematics g(q) then reuses); default: pose the ATJCM's own."""
         return self._torque(y_err, J_aug, q, v, Ydot_r, posed_context)[0]
 
-    def _torque(self, y_err, J_aug, q, v, Ydot_r, posed_context) -> tuple:
-        """(τ, whether every entry is finite)."""
-        if posed_context is None:
-            posed_context = self._plant_context
-            self._plant.SetPositions(posed_context, q)
-        tau_g = self._plant.CalcGravityGeneralizedForces(posed_context)
+    def _torque(self, y_err, J_aug, q, v, Ydot_r, posed_context,
+                tau_g: "np.ndarray | None" = None) -> tuple:
+        """(τ, whether every entry is finite); ``tau_g``: τ_g(q) already computed
+        (the FKM's compiled chain, on the same model)."""
+        if tau_g is None:
+            if posed_context is None:
+                posed_context = self._plant_context
+                self._plant.SetPositions(posed_context, q)
+            tau_g = self._plant.CalcGravityGeneralizedForces(posed_context)
         tau = np.empty(self._n)
         damped = Ydot_r is not None and self._D is not None
         finite = kernels.transpose_jacobian_torque(
@@ -300,11 +303,13 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
         if self._D is not None:
             Ydot_r = np.zeros(self._n)
             Ydot_r[:TASK_DIM] = kin.Xdot if Xdot_r is None else Xdot_r
-        # The FKM's model Context, already at q, when it was cloned from the same model
-        # Context as the ATJCM's own (the same masses, make_tjhic_controller).
-        shared = (kin.model_context if kin.model_source is not None
-                  and kin.model_source is self._model_source else None)
-        tau, finite = self._torque(y_err, kin.J_aug, kin.q, kin.v, Ydot_r, shared)
+        # The FKM's gravity or its model Context, already at q, when it was cloned from
+        # the same model Context as the ATJCM's own (the same masses,
+        # make_tjhic_controller).
+        same = kin.model_source is not None and kin.model_source is self._model_source
+        tau, finite = self._torque(
+            y_err, kin.J_aug, kin.q, kin.v, Ydot_r, kin.model_context if same else None,
+            kin.tau_g if same and kin.has_gravity else None)
         if not finite:
             # Never command a non-finite torque: stop the run, saying where it came from.
             return EventStatus.ReachedTermination(self, (

@@ -12,6 +12,7 @@ from pydrake.multibody.tree import Frame, JacobianWrtVariable
 
 from tjhic_drake import kernels
 from tjhic_drake.controller.additional_tasks import AdditionalTask
+from tjhic_drake.controller.serial_chain import serial_chain
 from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.models import find_frame
 from tjhic_drake.task_space import TASK_DIM
@@ -26,15 +27,21 @@ class Kinematics:
         Xdot: [v_WE; ω_WE].
         J_aug: the augmented Jacobian [J_e; J_c] (n x n, eq. 11).
         z: the additional tasks' values Z = g(q) (eq. 8).
-        model_context: the FKM's Context of the controller's model, posed at (q, v),
-            and ``model_source`` the Context it was cloned from: a module built on the
-            same model Context (the ATJCM, for g(q)) may evaluate it there instead of
+        tau_g: Drake's gravity generalized forces τ_g(q) of the controller's model
+            (the ATJCM's g(q) = −τ_g), when ``has_gravity`` (the FKM's compiled
+            serial chain computes them with the kinematics).
+        model_context: the FKM's Context of the controller's model, posed at (q, v)
+            (None when the compiled chain left it unposed), and ``model_source`` the
+            Context it was cloned from: a module built on the same model Context (the
+            ATJCM, for g(q)) may use ``tau_g`` or evaluate this Context instead of
             posing its own (None when unknown, e.g. from_values).
     """
 
     def __init__(self, n: int, r: int):
         self.model_context = None
         self.model_source = None
+        self.has_gravity = False
+        self.tau_g = np.zeros(n)
         self.q = np.zeros(n)
         self.v = np.zeros(n)
         self.X = np.zeros(12)
@@ -98,7 +105,11 @@ class ForwardKinematicsModule(PythonLeafSystem):
 
     The kinematics come from ``plant`` (the controller's model of the arm, which may be a
     different MultibodyPlant from the simulated one) at the frame ``end_effector_frame``.
-    Works for any finalized plant with n actuated joints and no floating base.
+    Works for any finalized plant with n actuated joints and no floating base. For a
+    serial chain (tjhic_drake.controller.serial_chain) whose additional tasks need q
+    alone, X, J_e, Ẋ and the gravity τ_g(q) that the ATJCM needs are one compiled loop
+    over the joints (``compiled``, the default; the same numbers as Drake's to 1e-15,
+    and 1e-13 N·m for τ_g); otherwise Drake's calls on a posed model Context.
 
     Ports (poses as 12-vectors [p; n; s; a], see tjhic_drake.task_space)::
 
@@ -113,10 +124,13 @@ class ForwardKinematicsModule(PythonLeafSystem):
 
     def __init__(self, plant: MultibodyPlant, end_effector_frame: "Frame | str",
                  additional_tasks: typing.Sequence[AdditionalTask],
-                 plant_context=None):
+                 plant_context=None, compiled: bool = True):
         """``plant_context``: a Context of ``plant`` holding the controller's model
         parameters (arm_model.make_arm_model; cloned here), which the Kinematics it
-        outputs carries for the ATJCM; default: the plant's default Context."""
+        outputs carries for the ATJCM; default: the plant's default Context.
+        ``compiled``: use the compiled serial chain where the arm is one (class
+        docstring); False always poses the model Context (a module that evaluates the
+        dynamics there, the baselines, needs it posed)."""
         super().__init__()
         n = require_arm_plant(plant, len(additional_tasks))
         evaluators = [task.make_evaluator(plant) for task in additional_tasks]
@@ -130,6 +144,13 @@ class ForwardKinematicsModule(PythonLeafSystem):
         self._evaluators = evaluators
         self._n, self._r = n, r
         self._origin = np.zeros(3)
+        self._chain, self.why_not_compiled = None, "compiled is False"
+        if compiled:
+            if any(e.needs_context for e in evaluators):
+                self.why_not_compiled = "an additional task reads the posed model Context"
+            else:
+                self._chain, self.why_not_compiled = serial_chain(
+                    plant, self._plant_context, self._frame)
 
         self._state = self.DeclareVectorInputPort("state", 2 * n)
         self._kinematics = self.DeclareAbstractOutputPort(
@@ -156,6 +177,13 @@ class ForwardKinematicsModule(PythonLeafSystem):
         n = self._n
         kin.q[:] = q = x[:n]
         kin.v[:] = v = x[n:]
+        kin.model_source = self._model_source
+        if self._chain is not None:                                   # eqs. (7), (8)
+            self._chain.compute(q, v, kin.X, kin.J_aug, kin.Xdot, kin.tau_g)
+            kin.has_gravity, kin.model_context = True, None
+            for i, evaluator in enumerate(self._evaluators):
+                kin.z[i], kin.J_aug[TASK_DIM + i] = evaluator.calc(None, None, q)
+            return
         plant, ctx = self._plant, self._plant_context
         plant.SetPositionsAndVelocities(ctx, x)
         M = self._frame.CalcPoseInWorld(ctx).GetAsMatrix34()          # eq. (7)
@@ -166,7 +194,7 @@ class ForwardKinematicsModule(PythonLeafSystem):
         kernels.end_effector_kinematics(M, J_V_WE, v, kin.X, kin.J_aug, kin.Xdot)
         for i, evaluator in enumerate(self._evaluators):              # eq. (8)
             kin.z[i], kin.J_aug[TASK_DIM + i] = evaluator.calc(plant, ctx, q)
-        kin.model_context, kin.model_source = ctx, self._model_source
+        kin.model_context = ctx
 
     def _kin(self, context) -> Kinematics:
         return self._kinematics.Eval(context)
