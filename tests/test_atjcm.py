@@ -45,6 +45,14 @@ def hand_torque(plant, q, v, X_r, X, z_d, z, J):
     return J.T @ grad - K_V * v - plant.CalcGravityGeneralizedForces(context), y
 
 
+def random_inputs(plant, count):
+    """``count`` random (q, v, X_r, X, z_d, z, J), in run_update's order: q within the
+    limits, the rest anything."""
+    for q in random_positions(plant, rng, count):
+        yield (q, rng.normal(size=7), random_pose(), random_pose(), rng.normal(size=1),
+               rng.normal(size=1), rng.normal(size=(7, 7)))
+
+
 def run_update(dut, q, v, X_r, X, z_d, z, J, context=None):
     context = context or dut.CreateDefaultContext()
     dut.GetInputPort("X_r").FixValue(context, pose_vector(X_r))
@@ -68,13 +76,9 @@ def test_port_sizes(controller_model):
 def test_torque_is_eq_14_at_random_inputs(controller_model):
     plant = controller_model[0]
     dut = AugmentedTransposeJacobianController(plant, AtjcmConfig(**PAPER_GAINS))
-    for q in random_positions(plant, rng, 20):
-        v = rng.normal(size=7)
-        X, X_r = random_pose(), random_pose()
-        z, z_d = rng.normal(size=1), rng.normal(size=1)
-        J = rng.normal(size=(7, 7))
-        tau, y_err = run_update(dut, q, v, X_r, X, z_d, z, J)
-        tau_hand, y_hand = hand_torque(plant, q, v, X_r, X, z_d, z, J)
+    for inputs in random_inputs(plant, 20):
+        tau, y_err = run_update(dut, *inputs)
+        tau_hand, y_hand = hand_torque(plant, *inputs)
         np.testing.assert_allclose(y_err, y_hand, atol=1e-12)
         np.testing.assert_allclose(tau, tau_hand, atol=1e-12)
 
@@ -86,16 +90,13 @@ def test_task_damping_adds_J_transpose_D_times_the_error_rate(controller_model):
     plant = controller_model[0]
     D = np.array([300.0, 500.0, 1300.0, 40.0, 50.0, 10.0, 40.0])
     dut = AugmentedTransposeJacobianController(plant, AtjcmConfig(**PAPER_GAINS, task_damping=list(D)))
-    for q in random_positions(plant, rng, 5):
-        v, Xdot_r = rng.normal(size=7), rng.normal(size=6)
-        X, X_r = random_pose(), random_pose()
-        z, z_d = rng.normal(size=1), rng.normal(size=1)
-        J = rng.normal(size=(7, 7))
-        for rate in (Xdot_r, (J @ v)[:6]):
+    for inputs in random_inputs(plant, 5):
+        v, J = inputs[1], inputs[-1]
+        for rate in (rng.normal(size=6), (J @ v)[:6]):
             context = dut.CreateDefaultContext()
             dut.GetInputPort("Xdot_r").FixValue(context, rate)
-            tau, _ = run_update(dut, q, v, X_r, X, z_d, z, J, context)
-            tau_hand, _ = hand_torque(plant, q, v, X_r, X, z_d, z, J)
+            tau, _ = run_update(dut, *inputs, context)
+            tau_hand, _ = hand_torque(plant, *inputs)
             Ydot_r = np.concatenate((rate, [0.0]))
             np.testing.assert_allclose(tau, tau_hand + J.T @ (D * (Ydot_r - J @ v)),
                                        atol=1e-9)
@@ -114,14 +115,11 @@ def test_joint_damping_compensation_gives_back_the_model_files_damping(controlle
     for c in ([0.0], [0.6], [1.0, 0.5, 0.25, 0.0, 1.0, 0.3, 0.8]):
         dut = AugmentedTransposeJacobianController(
             plant, AtjcmConfig(**PAPER_GAINS, joint_damping_compensation=c))
-        for q in random_positions(plant, rng, 3):
-            v = rng.normal(size=7)
-            X, X_r = random_pose(), random_pose()
-            z, z_d = rng.normal(size=1), rng.normal(size=1)
-            J = rng.normal(size=(7, 7))
-            tau, _ = run_update(dut, q, v, X_r, X, z_d, z, J)
-            tau_hand, _ = hand_torque(plant, q, v, X_r, X, z_d, z, J)
-            np.testing.assert_allclose(tau, tau_hand + np.asarray(c) * B_file * v, atol=1e-12)
+        for inputs in random_inputs(plant, 3):
+            tau, _ = run_update(dut, *inputs)
+            tau_hand, _ = hand_torque(plant, *inputs)
+            np.testing.assert_allclose(tau, tau_hand + np.asarray(c) * B_file * inputs[1],
+                                       atol=1e-12)
 
 
 def test_custom_potential_is_used(controller_model):

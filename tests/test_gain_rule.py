@@ -150,37 +150,52 @@ def test_derived_gains_follow_the_rate(main_arm):
 
 
 def test_the_model_joint_damping_is_given_back_as_far_as_the_sampled_loop_takes(main_arm):
-    """Step 4b. With joint_damping_compensation empty and derived gains in a simulation,
-    c_j = min(1, 0.1 M_jj / (B_j (T + delay))), M_jj the joint's lightest inertia over
-    the design postures (from MultibodyPlant's mass matrix here) and B_j the damping
-    REDIESTRO's file gives (read from its text here), unless the check refuses it; none
-    for a real arm and with explicit gains; the paper's scenario keeps eq. (12) (0); a
-    value given is kept. gains.yaml says which."""
+    """Step 4b on the xArm7 at 500 Hz with a one-period delay, whose file gives its joints
+    2-10 N·m·s/rad: with joint_damping_compensation empty and derived gains in a
+    simulation, c_j = min(1, 0.1 M_jj / (B_j (T + delay))), M_jj the joint's lightest
+    inertia over the design postures (from MultibodyPlant's mass matrix here) and B_j
+    the URDF's <dynamics damping> (read from its text here); the wrist's shares are
+    below 1, and full compensation is refused (the check finds its late negative damper
+    unstable). None for a real arm and with explicit gains; the paper's scenario keeps
+    eq. (12) (0); a value given is kept. gains.yaml says which."""
     import re
-    from tjhic_drake.models import MODELS_DIR
+    from tjhic_drake.models import example_robot_data_dir
     from tjhic_drake.run.gains import task_postures
 
-    text = (MODELS_DIR / "rediestro" / "rediestro.sdf").read_text()
-    B_file = np.array([float(b) for b in re.findall(r"<damping>([^<]+)</damping>", text)])
+    T = 0.002
+    xarm7 = MAIN.parent.parent / "scripts" / "studies" / "rates_variants_xarm7.scenario.yaml"
+
+    def scenario_with(compensation):
+        return load_scenario(xarm7, "xarm7", json.dumps({
+            "controller": {"control_period": T,
+                           "atjcm": {"joint_damping_compensation": compensation}},
+            "station": {"actuation_delay": T}}))
+
+    urdf = (example_robot_data_dir() / "robots" / "xarm_description" / "urdf" /
+            "xarm7.urdf").read_text()
+    B_file = np.array([float(b) for b in re.findall(r'damping="([^"]+)"', urdf)])
+    assert B_file.shape == (7,) and B_file.max() == 10.0
+    scenario = scenario_with([])
+    arm = scenario_arm_model(scenario)
+    R_WC = task_frame(scenario, arm)
+    resolved = resolve_gains(scenario, arm, R_WC)
+    postures, _ = task_postures(scenario, arm, R_WC)
+    context = arm.plant.CreateDefaultContext()
+    lightest = np.full(7, np.inf)
+    for q in postures:
+        arm.plant.SetPositions(context, q)
+        lightest = np.minimum(lightest, np.diag(arm.plant.CalcMassMatrix(context)))
+    expected = np.minimum(1.0, 0.1 * lightest / (B_file * 2 * T))
+    assert np.sum(expected < 1.0) >= 3                       # the wrist's, at least
+    np.testing.assert_allclose(resolved.controller.atjcm.joint_damping_compensation,
+                               expected, rtol=1e-9)
+    assert resolved.derived.least.damping_ratio >= 0.05
+    assert "joint_damping_compensation: [" in resolved.as_yaml()
+    with pytest.raises(ConfigurationError, match="least damping ratio"):
+        resolve_gains(scenario_with([1.0]), arm, R_WC)
+
     _, arm, R_WC = main_arm
     unset = "{controller: {atjcm: {joint_damping_compensation: []}}}"
-    for T in (0.001, 0.004):
-        scenario = with_rate(json.dumps({
-            "controller": {"control_period": T, "atjcm": {"joint_damping_compensation": []}},
-            "station": {"actuation_delay": T}}))
-        resolved = resolve_gains(scenario, arm, R_WC)
-        postures, _ = task_postures(scenario, arm, R_WC)
-        context = arm.plant.CreateDefaultContext()
-        lightest = np.full(7, np.inf)
-        for q in postures:
-            arm.plant.SetPositions(context, q)
-            lightest = np.minimum(lightest, np.diag(arm.plant.CalcMassMatrix(context)))
-        expected = np.minimum(1.0, 0.1 * lightest / (B_file * 2 * T))
-        share = np.array(resolved.controller.atjcm.joint_damping_compensation)
-        assert resolved.derived.least.damping_ratio >= 0.05
-        assert any(np.allclose(share, f * expected, rtol=1e-9) for f in (1, 0.5, 0.25)) \
-            or not share.any(), (T, share, expected)
-        assert "joint_damping_compensation: [" in resolved.as_yaml()
     for text, real_arm, gains, expected in (
             (unset, True, "derived", [0.0]), (unset, False, "explicit", [0.0]),
             ("{}", False, "derived", [0.0]),

@@ -6,7 +6,7 @@ System.GetWitnessFunctions."""
 
 import inspect
 
-from pydrake.systems.framework import Diagram, LeafSystem, WitnessFunctionDirection
+from pydrake.systems.framework import Diagram, WitnessFunctionDirection
 
 from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.run.cli import DIAGRAMS_DIR
@@ -74,4 +74,3 @@ def test_a_python_witness_function_is_still_honoured():
 
     system = WithWitness()
     assert len(system.GetWitnessFunctions(system.CreateDefaultContext())) == 1
-    assert not issubclass(LeafSystem, PythonLeafSystem)

@@ -266,29 +266,28 @@ def serial_chain_kinematics(q, v, position_index, velocity_index, prismatic,
     T = np.eye(4)
     F = np.empty((4, 4))
     M = np.empty((4, 4))
+    J = np.eye(4)                                      # X_FM of joint i
     joint_axis = np.empty((n, 3))
     joint_origin = np.empty((n, 3))
     link_com = np.empty((n, 3))
     for i in range(n):
         _compose(T, X_LF[i], F)                       # X_WF of joint i
-        a = np.empty(3)
         for r in range(3):
-            a[r] = F[r, 0] * axis_F[i, 0] + F[r, 1] * axis_F[i, 1] + F[r, 2] * axis_F[i, 2]
-            joint_axis[i, r] = a[r]
+            joint_axis[i, r] = (F[r, 0] * axis_F[i, 0] + F[r, 1] * axis_F[i, 1]
+                                + F[r, 2] * axis_F[i, 2])
             joint_origin[i, r] = F[r, 3]
         qi = q[position_index[i]]
-        J = np.eye(4)
         if prismatic[i]:
             for r in range(3):
+                for c in range(3):
+                    J[r, c] = 1.0 if r == c else 0.0
                 J[r, 3] = axis_F[i, r] * qi
         else:
-            w = np.empty(3)
-            for r in range(3):
-                w[r] = axis_F[i, r] * qi
-            R = rotation_exp(w)
+            R = rotation_exp(axis_F[i] * qi)
             for r in range(3):
                 for c in range(3):
                     J[r, c] = R[r, c]
+                J[r, 3] = 0.0
         _compose(F, J, M)                              # X_WM
         _compose(M, X_ML[i], T)                        # X_WL of link i
         for r in range(3):

@@ -81,6 +81,7 @@ at t_k, held over T and applied ``delay`` later, on a plant that steps at h. So:
    with no delay, F_d −10 N, had a 9 Hz mode on 1 kN/m at ζ 0.031 with its normal's
    25 kN/m), then ω_max lowered by 0.8 up to five times; if no design passes, the rate
    is refused (tjhic_drake.run.gains).
+
 Gains the scenario gives (controller.atjcm) are kept: the rule derives the rest around
 them (K_p and σ both given fix K_t, uncapped), and step 6 checks the whole.
 

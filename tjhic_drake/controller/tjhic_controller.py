@@ -152,9 +152,10 @@ def add_plan_and_limits(builder: DiagramBuilder, arm: ArmModel, config: Controll
     """What every controller in the slot shares (TJ-HIC, the baselines, gravity
     compensation): the paper's FKM on the controller's model, fed by the exported input
     ``estimated_state`` (``posed_model``: its model Context posed at every state, for a
-    law that evaluates the dynamics there; else the compiled chain where it applies); the CTGM's plan, started from the FKM's pose; and Drake's
-    Saturation at the effort limits, exported as ``actuation``. Returns (FKM, CTGM,
-    saturation); the caller connects its torque to the saturation's input."""
+    law that evaluates the dynamics there; else the compiled chain where it applies);
+    the CTGM's plan, started from the FKM's pose; and Drake's Saturation at the effort
+    limits, exported as ``actuation``. Returns (FKM, CTGM, saturation); the caller
+    connects its torque to the saturation's input."""
     fkm = builder.AddNamedSystem("FKM", ForwardKinematicsModule(
         arm.plant, arm.end_effector_frame, config.additional_tasks, arm.context,
         compiled=not posed_model))
