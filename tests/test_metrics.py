@@ -53,3 +53,47 @@ def test_the_held_force_and_the_end_effector_s_extent():
                                                             rel=1e-6)
     assert metrics["force_error_moving_rms_N"] == pytest.approx(0.3 / np.sqrt(2), rel=0.02)
     assert metrics["torque_peak_Nm"] == pytest.approx(3.5)
+
+
+def test_depth_and_travel_are_taken_along_a_tilted_surface_s_normal():
+    """On a surface tilted by θ about x, a pad that slides in the surface's plane at a
+    constant distance d from it (along n = R_x(θ) e_z) has n · p = d at every sample and
+    travels the slide's length in that plane: the closed form, where W's z and x-y
+    would see the path climb."""
+    theta, d, length = np.radians(20.0), 0.05, 0.1
+    R_WC = RotationMatrix.MakeXRotation(theta)
+    n, along = R_WC.matrix()[:, 2], R_WC.matrix()[:, 1]
+    log = synthetic_log()
+    t = log["t"]
+    s = np.clip((t - T_SLIDE) / 4.0, 0.0, 1.0) * length
+    log["X"][:, :3] = d * n + np.outer(s, along)
+    log["X_d"] = log["X"].copy()
+    metrics = compute_metrics(log, Scenario(), RunStatus("completed", "", 10.0, 5.0), R_WC)
+    assert metrics["end_effector_z_min_m"] == pytest.approx(d, abs=1e-12)
+    assert metrics["lateral_travel_max_m"] == pytest.approx(s.max(), abs=1e-12)
+    # W's z would have reported the start's height, d cos θ, not the depth
+    assert abs(np.min(log["X"][:, 2]) - d) > 1e-3
+
+
+def test_every_metric_is_registered_once_with_its_definition_and_unit():
+    """compute_metrics' keys are the registry's, in its order; each metric has a
+    definition (its docstring); a metric added to the registry appears in the output
+    with the value its function computes from the log."""
+    from tjhic_drake.run import metrics as m
+    log = synthetic_log()
+    status = RunStatus("completed", "", 10.0, 5.0)
+    assert list(compute_metrics(log, Scenario(), status, RotationMatrix())) == list(m.METRICS)
+    assert all(entry.definition for entry in m.METRICS.values())
+
+    @m.metric("test_peak_sensor_force_N", "N", signals=("F_e",))
+    def _peak(run):
+        """The largest |F_e,z|."""
+        return float(np.max(np.abs(run.log["F_e"][:, 2])))
+    try:
+        out = compute_metrics(log, Scenario(), status, RotationMatrix())
+        assert out["test_peak_sensor_force_N"] == pytest.approx(
+            np.max(np.abs(log["f_contact"][:, 2])), rel=1e-12)
+        with pytest.raises(AssertionError, match="registered twice"):
+            m.metric("test_peak_sensor_force_N", "N")(_peak)
+    finally:
+        del m.METRICS["test_peak_sensor_force_N"]

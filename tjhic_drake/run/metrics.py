@@ -1,46 +1,44 @@
-"""metrics.json: what a run achieved, computed from its log.
+"""metrics.json: what a run achieved, computed from its log, one registered function per
+metric (:data:`METRICS`; each function's docstring is that metric's definition).
 
-Definitions (all errors in the paper's convention):
+:func:`compute_metrics` runs every entry of the registry in order, and that order is the
+JSON's. A new metric is one decorated function here::
 
-* ``contact_time_s`` — first time the true contact force (ContactResults) exceeds
-  CONTACT_THRESHOLD_N; None if the pad never touched.
-* hold phase — from max(first contact, the time F_d reaches its final value) to the end.
-* ``force_settle_time_s`` — the first time in the hold phase after which
-  |f − F_d| ≤ 5 % |F_d| for the rest of it, f the true normal contact force (signed as
-  F_e) along the force direction n = R_WC n_C (the surface's normal). None if it never
-  settles.
-* ``force_error_steady_max_N`` / ``_rms_N`` — |f − F_d| in steady state: from
-  ``steady_state_start_s`` = max(t_c + 3 (t_s − t_c), t_s + 1 s) to the end, t_c the
-  first contact and t_s the settle time: once the transient has had twice as long again
-  as it took to enter the 5 % band, and at least a second. (Right at t_s the error is
-  5 % of F_d by definition, 1 N at 20 N, which says nothing about the plateau the
-  paper's ±0.05 N refers to.)
-* ``force_error_moving_rms_N`` — RMS of f − F_d while in contact and while the desired
-  pose moves (the sliding segment of a cleaning task); None if it never moves in contact.
-* ``position_error_max_m`` — max |p_d − p| (eq. 6) over the position-controlled
-  translational axes (S = 1) of the task frame C (the surface's plane, for a surface
-  task) and the whole run; ``tracking_error_max_m`` the same for p_r − p (how well the
-  inner loop tracks the HICM's reference).
-* ``orientation_error_max_rad`` — max over the run and the three components, in C, of
-  the equivalent angle-axis error e_o(R_d, R).
-* ``posture_error_max_rad`` — max |z − z_d| of the additional tasks.
-* ``force_settle_after_contact_s`` — force_settle_time_s − contact_time_s.
-* ``force_error_static_max_N`` — max |f − F_d| from 1 s after settling until the desired
-  pose starts to move (or the end): the held force before any sliding (the steady
-  window above runs on into a slide). None if it never settled or that window is empty.
-* ``torque_peak_Nm`` — the largest |τ| any joint was given (applied, after saturation).
-* ``sigma_min_min`` / ``sigma_min_e_min`` — the smallest σ_min of the augmented Jacobian
-  and of J_e over the run (the FKM's, in mixed units).
-* ``end_effector_z_min_m`` — the lowest height of E in W over the run;
-  ``lateral_travel_max_m`` — the farthest E went from its start in W's x-y plane (the
-  robustness campaign's edge case: does the pad stay near the table once it slides off).
+    @metric("my_metric_N", "N", signals=("F_e",), window="the whole run")
+    def _my_metric(run: RunRecord):
+        # its docstring: what it is, in the paper's convention
+        return float(np.max(np.abs(run.log["F_e"][:, 2])))
 
-The force metrics use the true contact force, not the sensor, so a noisy or biased
-sensor is judged by what the arm really did to the surface; ``sensor_force_error_*``
-give the same on the sensor's reading.
+It reads the log through ``run`` (a :class:`RunRecord`, whose cached properties hold
+what several metrics share: the normal force, the force windows, the pose errors) and
+returns a number, a string or None (no value: the window is empty, or the log lacks
+the signal).
+
+All errors are in the paper's convention. The force metrics use the true contact force
+(ContactResults), not the sensor, so a noisy or biased sensor is judged by what the arm
+really did to the surface; ``sensor_force_error_*`` give the same on the sensor's
+reading. A hardware run, with no ContactResults, uses the sensor's
+(``force_source: "sensor"``). Forces are along the surface normal n = R_WC n_C, the task
+frame's force direction; position errors are on the task frame's axes.
+
+The force windows (:class:`ForceWindows`):
+
+* first contact t_c: the first sample where |f| > CONTACT_THRESHOLD_N;
+* the hold phase: from max(t_c, the time F_d reaches its final value) to the end;
+* the settle time t_s: the first time in the hold phase after which |f − F_d| ≤ 5 % |F_d|
+  for the rest of it;
+* the steady window: from max(t_c + 3 (t_s − t_c), t_s + 1 s) to the end: once the
+  transient has had twice as long again as it took to enter the 5 % band, and at least
+  a second (right at t_s the error is 5 % of F_d by definition, 1 N at 20 N, which says
+  nothing about the plateau the paper's ±0.05 N refers to);
+* the static window: from t_s + 1 s until the desired pose starts to move (or the end):
+  the held force before any sliding (the steady window runs on into a slide).
 """
 
+import dataclasses as dc
+import functools
 import json
+import typing
 
 import numpy as np
 
@@ -61,7 +59,8 @@ def _first_index_staying_within(error: np.ndarray, band: float):
 
 def pose_errors(log: dict, R_WC=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(p_d − p, p_r − p, e_o(R_d, R)), each (N, 3) (p_r − p None when the log has no
-    X_r), from a log, expressed in the task frame C (R_WC, a RotationMatrix; default W), whose axes S refers to."""
+    X_r), from a log, expressed in the task frame C (R_WC, a RotationMatrix; default
+    W), whose axes S refers to."""
     e_p = log["X_d"][:, :3] - log["X"][:, :3]
     e_r = log["X_r"][:, :3] - log["X"][:, :3] if "X_r" in log else None
     e_o = np.array([orientation_error(x_d, x)
@@ -78,107 +77,350 @@ def surface_normal(scenario, R_WC) -> np.ndarray:
     return R_WC.matrix() @ np.asarray(scenario.task.force_direction, dtype=float)
 
 
-def force_metrics(t: np.ndarray, f: np.ndarray, f_sensor: np.ndarray,
-                  F_d: "np.ndarray | None", moving: "np.ndarray | None") -> dict:
-    """The force metrics of the module docstring from the normal force ``f`` (and the
-    sensor's ``f_sensor``) against the desired ``F_d`` (None: a controller without a
-    force task), samples at ``t``; ``moving``: where the desired pose moves (None:
-    it never does). Keys with no value are absent."""
-    out = {}
+@dc.dataclass(frozen=True)
+class ForceWindows:
+    """The sample indices of the module docstring's force windows (None where a window
+    does not exist: no contact, no force task, never settled)."""
+
+    contact: typing.Optional[int] = None           # first contact
+    settle: typing.Optional[int] = None            # t_s
+    steady: typing.Optional[int] = None            # the steady window's first sample
+    t_steady: typing.Optional[float] = None
+    static: typing.Optional[np.ndarray] = None     # mask of the static window
+
+
+def force_windows(t: np.ndarray, f: np.ndarray,
+                  F_d: "np.ndarray | None") -> ForceWindows:
+    """The force windows of the normal force ``f`` against ``F_d`` (None: no force
+    task), samples at ``t`` (module docstring)."""
     touching = np.abs(f) > CONTACT_THRESHOLD_N
-    if touching.any():
-        out["contact_time_s"] = float(t[int(np.argmax(touching))])
-    if F_d is None or not touching.any():
-        return out
-    moving = np.zeros(t.size, dtype=bool) if moving is None else moving
+    if not touching.any():
+        return ForceWindows()
     i_contact = int(np.argmax(touching))
+    if F_d is None:
+        return ForceWindows(i_contact)
     final = F_d[-1]
     reached = np.flatnonzero(np.abs(F_d - final) > 1e-9)
     i_hold = max(i_contact, int(reached[-1]) + 1 if reached.size else 0)
-    if i_hold < t.size:
-        error = f[i_hold:] - F_d[i_hold:]
-        k = _first_index_staying_within(error, SETTLE_BAND * abs(final))
-        if k is not None:
-            t_settle = float(t[i_hold + k])
-            out["force_settle_time_s"] = t_settle
-            t_contact = float(t[i_contact])
-            t_steady = min(max(t_contact + 3 * (t_settle - t_contact), t_settle + 1.0),
-                           float(t[-1]))
-            out["steady_state_start_s"] = t_steady
-            s = min(int(np.searchsorted(t, t_steady)), t.size - 1)
-            steady = (f - F_d)[s:]
-            sensor = (f_sensor - F_d)[s:]
-            out["force_error_steady_max_N"] = float(np.max(np.abs(steady)))
-            out["force_error_steady_rms_N"] = float(np.sqrt(np.mean(steady**2)))
-            out["sensor_force_error_steady_max_N"] = float(np.max(np.abs(sensor)))
-            out["sensor_force_error_steady_rms_N"] = float(np.sqrt(np.mean(sensor**2)))
-            out["force_settle_after_contact_s"] = t_settle - t_contact
-            moves = np.flatnonzero(moving)
-            end = t[moves[0]] if moves.size else t[-1] + 1.0
-            static = (t >= t_settle + 1.0) & (t < end)
-            if static.any():
-                out["force_error_static_max_N"] = float(np.max(np.abs((f - F_d)[static])))
-    in_motion = touching & moving
-    if in_motion.any():
-        out["force_error_moving_rms_N"] = float(np.sqrt(np.mean((f - F_d)[in_motion] ** 2)))
-    return out
+    if i_hold >= t.size:
+        return ForceWindows(i_contact)
+    k = _first_index_staying_within(f[i_hold:] - F_d[i_hold:], SETTLE_BAND * abs(final))
+    if k is None:
+        return ForceWindows(i_contact)
+    t_settle, t_contact = float(t[i_hold + k]), float(t[i_contact])
+    t_steady = min(max(t_contact + 3 * (t_settle - t_contact), t_settle + 1.0),
+                   float(t[-1]))
+    steady = min(int(np.searchsorted(t, t_steady)), t.size - 1)
+    return ForceWindows(i_contact, i_hold + k, steady, t_steady, None)
+
+
+class RunRecord:
+    """A run's log as the metrics read it: the log and, computed once, what several
+    metrics share. Built from a whole run (:meth:`from_run`) or from the force signals
+    alone (the station server's metrics: ``log`` None)."""
+
+    def __init__(self, t: np.ndarray, f: np.ndarray, f_sensor: np.ndarray,
+                 F_d: "np.ndarray | None", moving: "np.ndarray | None",
+                 log: "dict | None" = None, scenario=None, status=None, R_WC=None,
+                 normal: "np.ndarray | None" = None, force_source: "str | None" = None):
+        self.t, self.f, self.f_sensor, self.F_d = t, f, f_sensor, F_d
+        self.moving = np.zeros(t.size, dtype=bool) if moving is None else moving
+        self.log, self.scenario, self.status, self.R_WC = log, scenario, status, R_WC
+        self.normal, self.force_source = normal, force_source
+
+    @classmethod
+    def from_run(cls, log: dict, scenario, status, R_WC) -> "RunRecord":
+        t = log["t"]
+        n = surface_normal(scenario, R_WC)
+        # The true normal force (F_e's sign); a hardware run has no ContactResults and
+        # uses the sensor's (run_controller.py).
+        contact = "f_contact" in log
+        f = (log["f_contact"] if contact else log["F_e"][:, :3]) @ n
+        F_d = log["F_d"][:, :3] @ n if "F_d" in log else None
+        moving = np.linalg.norm(log["Xdot_d"][:, :3], axis=1) > 1e-6
+        return cls(t, f, log["F_e"][:, :3] @ n, F_d, moving, log, scenario, status,
+                   R_WC, n, "contact" if contact else "sensor")
+
+    @functools.cached_property
+    def windows(self) -> ForceWindows:
+        return force_windows(self.t, self.f, self.F_d)
+
+    @functools.cached_property
+    def pose_errors(self):
+        return pose_errors(self.log, self.R_WC)
+
+    @functools.cached_property
+    def position_axes(self) -> np.ndarray:
+        return self.log["S"][:, :3] > 0.5
+
+    def steady(self, signal: np.ndarray) -> "np.ndarray | None":
+        """signal − F_d over the steady window, or None."""
+        w = self.windows
+        return None if w.steady is None else (signal - self.F_d)[w.steady:]
+
+
+@dc.dataclass(frozen=True)
+class Metric:
+    """One entry of metrics.json: its name, unit ("" for none), the log's signals it
+    reads, the window it is taken over, and the function that computes it (whose
+    docstring defines it)."""
+
+    name: str
+    unit: str
+    signals: typing.Tuple[str, ...]
+    window: str
+    compute: typing.Callable[[RunRecord], object]
+
+    @property
+    def definition(self) -> str:
+        return " ".join((self.compute.__doc__ or "").split())
+
+
+#: Every metric, in metrics.json's order.
+METRICS: typing.Dict[str, Metric] = {}
+
+#: The windows of the metrics that need only the force signals (force_metrics).
+FORCE_WINDOWS = ("first contact", "settling", "steady", "static", "sliding in contact")
+
+
+def metric(name: str, unit: str, signals: typing.Sequence[str] = (),
+           window: str = "the whole run"):
+    """Registers the decorated function as the metric ``name`` (module docstring)."""
+    def register(compute):
+        assert name not in METRICS, f"metric {name} registered twice"
+        METRICS[name] = Metric(name, unit, tuple(signals), window, compute)
+        return compute
+    return register
+
+
+@metric("status", "", window="the run's end")
+def _status(run):
+    """completed, aborted (the watchdog, a fault) or stopped."""
+    return run.status.status
+
+
+@metric("reason", "", window="the run's end")
+def _reason(run):
+    """Why the run did not complete ("" if it did)."""
+    return run.status.reason
+
+
+@metric("sim_time_s", "s", window="the run's end")
+def _sim_time(run):
+    """Simulated time reached."""
+    return run.status.sim_time_s
+
+
+@metric("wall_time_s", "s", window="the run's end")
+def _wall_time(run):
+    """Wall-clock time of the simulation."""
+    return run.status.wall_time_s
+
+
+@metric("realtime_factor", "", window="the run's end")
+def _realtime_factor(run):
+    """Simulated time over wall time."""
+    return run.status.realtime_factor
+
+
+@metric("desired_force_N", "N", signals=("F_d",), window="the scenario")
+def _desired_force(run):
+    """The scenario's F_d; None for a controller that controls no force (its log has no
+    F_d)."""
+    return run.scenario.desired_force if "F_d" in run.log else None
+
+
+@metric("force_source", "", signals=("f_contact", "F_e"), window="the whole run")
+def _force_source(run):
+    """"contact" (the true force, from ContactResults) or "sensor" (a hardware run)."""
+    return run.force_source
+
+
+@metric("contact_time_s", "s", signals=("f_contact",), window="first contact")
+def _contact_time(run):
+    """The first time the normal contact force exceeds CONTACT_THRESHOLD_N; None if the
+    pad never touched."""
+    w = run.windows
+    return None if w.contact is None else float(run.t[w.contact])
+
+
+@metric("force_settle_time_s", "s", signals=("f_contact", "F_d"), window="settling")
+def _settle_time(run):
+    """t_s (module docstring); None if it never settles."""
+    w = run.windows
+    return None if w.settle is None else float(run.t[w.settle])
+
+
+@metric("steady_state_start_s", "s", signals=("f_contact", "F_d"), window="steady")
+def _steady_start(run):
+    """The steady window's start (module docstring)."""
+    return run.windows.t_steady
+
+
+@metric("force_error_steady_max_N", "N", signals=("f_contact", "F_d"), window="steady")
+def _steady_max(run):
+    """max |f − F_d| over the steady window."""
+    e = run.steady(run.f)
+    return None if e is None else float(np.max(np.abs(e)))
+
+
+@metric("force_error_steady_rms_N", "N", signals=("f_contact", "F_d"), window="steady")
+def _steady_rms(run):
+    """RMS of f − F_d over the steady window."""
+    e = run.steady(run.f)
+    return None if e is None else float(np.sqrt(np.mean(e ** 2)))
+
+
+@metric("force_error_moving_rms_N", "N", signals=("f_contact", "F_d", "Xdot_d"),
+        window="sliding in contact")
+def _moving_rms(run):
+    """RMS of f − F_d while in contact and while the desired pose moves (the sliding
+    segment of a cleaning task); None if it never moves in contact."""
+    if run.F_d is None:
+        return None
+    in_motion = (np.abs(run.f) > CONTACT_THRESHOLD_N) & run.moving
+    if not in_motion.any():
+        return None
+    return float(np.sqrt(np.mean((run.f - run.F_d)[in_motion] ** 2)))
+
+
+@metric("sensor_force_error_steady_max_N", "N", signals=("F_e", "F_d"), window="steady")
+def _sensor_steady_max(run):
+    """max |F_e,n − F_d| over the steady window, on the sensor's reading."""
+    e = run.steady(run.f_sensor)
+    return None if e is None else float(np.max(np.abs(e)))
+
+
+@metric("sensor_force_error_steady_rms_N", "N", signals=("F_e", "F_d"), window="steady")
+def _sensor_steady_rms(run):
+    """RMS of F_e,n − F_d over the steady window, on the sensor's reading."""
+    e = run.steady(run.f_sensor)
+    return None if e is None else float(np.sqrt(np.mean(e ** 2)))
+
+
+@metric("position_error_max_m", "m", signals=("X_d", "X", "S"))
+def _position_error(run):
+    """max |p_d − p| (eq. 6) over the position-controlled translational axes (S = 1) of
+    the task frame C (the surface's plane, for a surface task)."""
+    axes = run.position_axes
+    return float(np.max(np.abs(run.pose_errors[0][axes]))) if axes.any() else None
+
+
+@metric("tracking_error_max_m", "m", signals=("X_r", "X", "S"))
+def _tracking_error(run):
+    """max |p_r − p| on the same axes: how well the inner loop tracks the HICM's
+    reference."""
+    axes, e_r = run.position_axes, run.pose_errors[1]
+    return float(np.max(np.abs(e_r[axes]))) if axes.any() and e_r is not None else None
+
+
+@metric("orientation_error_max_rad", "rad", signals=("X_d", "X"))
+def _orientation_error(run):
+    """max over the run and the three components, in C, of the equivalent angle-axis
+    error e_o(R_d, R)."""
+    return float(np.max(np.abs(run.pose_errors[2])))
+
+
+@metric("posture_error_max_rad", "rad", signals=("z", "z_d"))
+def _posture_error(run):
+    """max |z − z_d| of the additional tasks; None without any."""
+    z = run.log["z"]
+    return float(np.max(np.abs(z - run.log["z_d"]))) if z.shape[1] else None
+
+
+@metric("sigma_min_min", "", signals=("sigma_min",))
+def _sigma_min(run):
+    """The smallest σ_min of the augmented Jacobian over the run (the FKM's, in mixed
+    units)."""
+    return float(np.min(run.log["sigma_min"]))
+
+
+@metric("sigma_min_e_min", "", signals=("sigma_min_e",))
+def _sigma_min_e(run):
+    """The smallest σ_min of J_e over the run."""
+    return float(np.min(run.log["sigma_min_e"])) if "sigma_min_e" in run.log else None
+
+
+@metric("torque_saturated_fraction", "", signals=("tau_command", "tau_applied"))
+def _saturated(run):
+    """The fraction of samples at which some joint's torque was saturated (applied ≠
+    commanded)."""
+    log = run.log
+    saturated = np.any(np.abs(log["tau_command"] - log["tau_applied"]) > 1e-9, axis=1)
+    return float(np.mean(saturated))
+
+
+@metric("force_settle_after_contact_s", "s", signals=("f_contact", "F_d"),
+        window="settling")
+def _settle_after_contact(run):
+    """t_s − t_c."""
+    w = run.windows
+    return None if w.settle is None else float(run.t[w.settle]) - float(run.t[w.contact])
+
+
+@metric("force_error_static_max_N", "N", signals=("f_contact", "F_d", "Xdot_d"),
+        window="static")
+def _static_max(run):
+    """max |f − F_d| over the static window (module docstring); None if it never
+    settled or that window is empty."""
+    w = run.windows
+    if w.settle is None:
+        return None
+    t = run.t
+    moves = np.flatnonzero(run.moving)
+    end = t[moves[0]] if moves.size else t[-1] + 1.0
+    static = (t >= float(t[w.settle]) + 1.0) & (t < end)
+    return float(np.max(np.abs((run.f - run.F_d)[static]))) if static.any() else None
+
+
+@metric("end_effector_z_min_m", "m", signals=("X",))
+def _depth(run):
+    """The lowest coordinate of E along the surface normal n (from W's origin, n · p):
+    on a level table its lowest height in W, on a tilted one its depth along the tilted
+    normal (the robustness campaign's edge case: does the pad stay near the surface
+    once it slides off)."""
+    return float(np.min(run.log["X"][:, :3] @ run.normal))
+
+
+@metric("lateral_travel_max_m", "m", signals=("X",))
+def _lateral_travel(run):
+    """The farthest E went from its start in the surface's plane (the displacement's
+    part normal to n removed)."""
+    d = run.log["X"][:, :3] - run.log["X"][0, :3]
+    d = d - np.outer(d @ run.normal, run.normal)
+    return float(np.max(np.linalg.norm(d, axis=1)))
+
+
+@metric("torque_peak_Nm", "N·m", signals=("tau_applied",))
+def _torque_peak(run):
+    """The largest |τ| any joint was given (applied, after saturation)."""
+    return float(np.max(np.abs(run.log["tau_applied"])))
+
+
+#: The windows of the metrics that need no log sample (the rest are None for a run
+#: that stopped before its first).
+_NO_SAMPLES = ("the run's end", "the scenario")
+
+
+def force_metrics(t: np.ndarray, f: np.ndarray, f_sensor: np.ndarray,
+                  F_d: "np.ndarray | None", moving: "np.ndarray | None") -> dict:
+    """The force metrics (those of FORCE_WINDOWS) from the normal force ``f`` (and the
+    sensor's ``f_sensor``) against the desired ``F_d`` (None: a controller without a
+    force task), samples at ``t``; ``moving``: where the desired pose moves (None: it
+    never does). Keys with no value are absent."""
+    run = RunRecord(t, f, f_sensor, F_d, moving)
+    values = {m.name: m.compute(run) for m in METRICS.values() if m.window in FORCE_WINDOWS}
+    return {name: value for name, value in values.items() if value is not None}
 
 
 def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
-    """The metrics of a run (module docstring) as a JSON-ready dict; R_WC is the task
+    """The metrics of a run (:data:`METRICS`) as a JSON-ready dict; R_WC is the task
     frame's orientation (a RotationMatrix): forces are along its normal, position errors
     on its axes."""
-    t = log["t"]
-    n = surface_normal(scenario, R_WC)
-    metrics = {
-        "status": status.status,
-        "reason": status.reason,
-        "sim_time_s": status.sim_time_s,
-        "wall_time_s": status.wall_time_s,
-        "realtime_factor": status.realtime_factor,
-        # None for a controller that controls no force (its log has no F_d)
-        "desired_force_N": scenario.desired_force if "F_d" in log else None,
-    }
-    keys = ("force_source", "contact_time_s", "force_settle_time_s", "steady_state_start_s",
-            "force_error_steady_max_N",
-            "force_error_steady_rms_N", "force_error_moving_rms_N",
-            "sensor_force_error_steady_max_N", "sensor_force_error_steady_rms_N",
-            "position_error_max_m", "tracking_error_max_m", "orientation_error_max_rad",
-            "posture_error_max_rad", "sigma_min_min", "sigma_min_e_min",
-            "torque_saturated_fraction",
-            "force_settle_after_contact_s", "force_error_static_max_N",
-            "end_effector_z_min_m", "lateral_travel_max_m", "torque_peak_Nm")
-    metrics.update({key: None for key in keys})
-    if t.size == 0:
-        return metrics
-    # The true normal force (F_e's sign); a hardware run has no ContactResults and
-    # uses the sensor's (run_controller.py: force_source "sensor").
-    f = (log["f_contact"] if "f_contact" in log else log["F_e"][:, :3]) @ n
-    metrics["force_source"] = "contact" if "f_contact" in log else "sensor"
-    f_sensor = log["F_e"][:, :3] @ n
-    F_d = log["F_d"][:, :3] @ n if "F_d" in log else None
-    moving = np.linalg.norm(log["Xdot_d"][:, :3], axis=1) > 1e-6
-    metrics.update(force_metrics(t, f, f_sensor, F_d, moving))
-    e_p, e_r, e_o = pose_errors(log, R_WC)
-    position_axes = log["S"][:, :3] > 0.5
-    if position_axes.any():
-        metrics["position_error_max_m"] = float(np.max(np.abs(e_p[position_axes])))
-        if e_r is not None:
-            metrics["tracking_error_max_m"] = float(np.max(np.abs(e_r[position_axes])))
-    metrics["orientation_error_max_rad"] = float(np.max(np.abs(e_o)))
-    if log["z"].shape[1]:
-        metrics["posture_error_max_rad"] = float(np.max(np.abs(log["z"] - log["z_d"])))
-    metrics["sigma_min_min"] = float(np.min(log["sigma_min"]))
-    if "sigma_min_e" in log:
-        metrics["sigma_min_e_min"] = float(np.min(log["sigma_min_e"]))
-    p = log["X"][:, :3]
-    metrics["end_effector_z_min_m"] = float(np.min(p[:, 2]))
-    metrics["lateral_travel_max_m"] = float(np.max(np.linalg.norm(p[:, :2] - p[0, :2],
-                                                                  axis=1)))
-    saturated = np.any(np.abs(log["tau_command"] - log["tau_applied"]) > 1e-9, axis=1)
-    metrics["torque_saturated_fraction"] = float(np.mean(saturated))
-    metrics["torque_peak_Nm"] = float(np.max(np.abs(log["tau_applied"])))
-    return metrics
+    run = RunRecord.from_run(log, scenario, status, R_WC)
+    empty = log["t"].size == 0
+    return {m.name: None if empty and m.window not in _NO_SAMPLES else m.compute(run)
+            for m in METRICS.values()}
 
 
 def metrics_json(metrics: dict) -> str:
