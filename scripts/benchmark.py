@@ -619,13 +619,12 @@ def export_revision(revision: str, folder: Path) -> Path:
     def git(*command) -> subprocess.CompletedProcess:
         return subprocess.run(["git", "-C", str(ROOT), *command], capture_output=True)
 
-    needed = ("tjhic_drake/station/make_station.py",
-              "tjhic_drake/controller/tjhic_controller.py")
+    needed = ("tjhic_drake/station/make_station.py", "tjhic_drake/run/execute.py")
     if git("rev-parse", "--verify", "--quiet", f"{revision}^{{commit}}").returncode:
         raise SystemExit(f"benchmark.py: --baseline {revision}: not a git revision")
     if any(git("cat-file", "-e", f"{revision}:{path}").returncode for path in needed):
         raise SystemExit(f"benchmark.py: --baseline {revision}: that revision predates the "
-                         "station/controller API (make_station, make_tjhic_controller, "
+                         "station/controller API (make_station, add_closed_loop, "
                          "build_run) this benchmark measures through; pick a later one")
     archive = git("archive", "--format=tar", revision, "tjhic_drake", "models", "diagrams")
     tarfile.open(fileobj=io.BytesIO(archive.stdout)).extractall(folder, filter="data")

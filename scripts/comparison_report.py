@@ -4,7 +4,7 @@ verdict come from the runs by the rules stated in it."""
 
 from pathlib import Path
 
-from tjhic_drake.run.output_folder import write_atomically
+from tjhic_drake.atomic_files import write_atomically
 from tjhic_drake.studies.summary import format_cell
 
 TUNING = """\

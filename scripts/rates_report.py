@@ -18,11 +18,10 @@ import argparse
 import json
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from tjhic_drake.run.cli import run_main
-from tjhic_drake.run.output_folder import write_atomically
+from tjhic_drake.atomic_files import write_atomically
 from tjhic_drake.studies.results_table import ResultsTable
 from tjhic_drake.studies.summary import format_cell, write_into_doc
 

@@ -10,7 +10,6 @@ second call runs only what changed or did not finish.
 """
 
 import argparse
-import sys
 from pathlib import Path
 
 from distributed import Client

@@ -18,7 +18,6 @@ stopped.
 """
 
 import argparse
-import sys
 from pathlib import Path
 
 from tjhic_drake.errors import ConfigurationError

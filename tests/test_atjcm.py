@@ -53,12 +53,20 @@ def random_inputs(plant, count):
                rng.normal(size=1), rng.normal(size=(7, 7)))
 
 
+def kinematics_of(q, v, X, z, J_aug) -> Kinematics:
+    """A Kinematics holding the given values, as the FKM's port would carry them."""
+    kin = Kinematics(len(q), len(z))
+    kin.q[:], kin.v[:], kin.X[:], kin.z[:] = q, v, X, z
+    kin.J_aug[:] = J_aug
+    return kin
+
+
 def run_update(dut, q, v, X_r, X, z_d, z, J, context=None):
     context = context or dut.CreateDefaultContext()
     dut.GetInputPort("X_r").FixValue(context, pose_vector(X_r))
     dut.GetInputPort("z_d").FixValue(context, z_d)
     dut.GetInputPort("kinematics").FixValue(context, AbstractValue.Make(
-        Kinematics.from_values(q, v, pose_vector(X), z, J)))
+        kinematics_of(q, v, pose_vector(X), z, J)))
     context.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(context))
     return (dut.GetOutputPort("tau").Eval(context),
             dut.GetOutputPort("y_err").Eval(context))

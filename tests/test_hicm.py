@@ -316,7 +316,7 @@ def test_left_jacobian_is_the_derivative_of_exp(scale):
     branch (|w| < 1e-4)."""
     from pydrake.common.eigen_geometry import AngleAxis
 
-    from tjhic_drake.controller.hicm import left_jacobian
+    from tjhic_drake.task_space import left_jacobian
 
     def exp(v):
         angle = np.linalg.norm(v)

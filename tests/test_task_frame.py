@@ -12,7 +12,8 @@ from tjhic_drake.run.cli import DIAGRAMS_DIR
 from tjhic_drake.run.execute import execute_run, task_frame
 from tjhic_drake.run.scenario import load_scenario
 from tjhic_drake.run.signal_log import load_log
-from tjhic_drake.station import make_station, surface_frame
+from tjhic_drake.models import find_body
+from tjhic_drake.station import make_station
 from tjhic_drake.task_space import pose_parts
 
 NAME = "simulation_surface_cleaning"   # contact near 9.3-10.6 s, depending on the tilt
@@ -29,6 +30,13 @@ def tilted_run(request, tmp_path_factory):
     return tilt, scenario, metrics, log
 
 
+def table_frame(station, table_body: str) -> np.ndarray:
+    """R_WT of the table body in the built station's plant (its default Context)."""
+    plant = station.GetSubsystemByName("plant")
+    body = find_body(plant, table_body, "station.table_body")
+    return plant.EvalBodyPoseInWorld(plant.CreateDefaultContext(), body).rotation().matrix()
+
+
 def test_the_task_frame_is_the_tilted_surface_s():
     """The controller's task frame (from its model of the arm and the tilt) is the
     station's table frame as built: W's x rotated by tilt_deg."""
@@ -36,8 +44,7 @@ def test_the_task_frame_is_the_tilted_surface_s():
     arm = scenario_arm_model(scenario)
     R_WC = task_frame(scenario, arm).matrix()
     np.testing.assert_allclose(
-        R_WC, surface_frame(make_station(scenario), scenario.station.table_body).matrix(),
-        atol=1e-12)
+        R_WC, table_frame(make_station(scenario), scenario.station.table_body), atol=1e-12)
     np.testing.assert_allclose(R_WC, RotationMatrix.MakeXRotation(np.radians(25.0)).matrix(),
                                atol=1e-12)
 

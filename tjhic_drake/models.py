@@ -11,7 +11,14 @@ from pathlib import Path
 
 from pydrake.multibody.parsing import ModelDirectives, Parser, ProcessModelDirectives
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import BodyIndex, Frame, FrameIndex, ModelInstanceIndex, RigidBody
+from pydrake.multibody.tree import (
+    BodyIndex,
+    Frame,
+    FrameIndex,
+    Joint,
+    ModelInstanceIndex,
+    RigidBody,
+)
 
 from tjhic_drake.errors import ConfigurationError, config_error
 
@@ -87,3 +94,18 @@ def _find(plant, scoped: str, field: str, kind: str, get_by_name, candidates):
         plural = "bodies" if kind == "body" else f"{kind}s"
         raise ConfigurationError(field, f"{field} = '{scoped}': no such {kind} in the "
                                  f"plant; {plural} there are: {', '.join(names)}") from None
+
+
+def find_weld_joint(plant: MultibodyPlant, child_frame: Frame,
+                    field: str = "station.sensor_child_frame") -> Joint:
+    """The weld joint whose child body is ``child_frame``'s body (the wrist sensor's:
+    it reads that weld's reaction); a ConfigurationError on ``field`` if there is none."""
+    body = child_frame.body()
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.child_body().index() == body.index() and joint.num_velocities() == 0:
+            return joint
+    raise config_error(
+        field, child_frame.scoped_name().get_full(),
+        "is not welded to anything: the sensor reading is the reaction force of the weld "
+        "that attaches the tool to the arm; add an add_weld directive whose child is it")

@@ -22,6 +22,10 @@ with θ, k the angle and axis of R_d Rᵀ (expressed in W), computed as written 
 order, and vanishes again at θ = π: a controller driven by it has no restoring torque at a
 180° error. Start the desired trajectory at the measured pose (the CTGM's default) and the
 error stays small.
+
+SO(3). The helpers on rotations live here, and only here: :func:`rotation_exp`,
+:func:`rotation_log`, :func:`left_jacobian` (and :func:`orientation_error` above); the
+per-tick ones are compiled in tjhic_drake.kernels.
 """
 
 
@@ -32,6 +36,8 @@ from tjhic_drake import kernels
 
 #: Number of task-space coordinates of an end-effector pose (m in the paper).
 TASK_DIM = 6
+#: The size of a pose on a vector port: [p (3); R (9)] (module docstring).
+POSE_DIM = 12
 
 
 def paper_order(drake_spatial: np.ndarray) -> np.ndarray:
@@ -41,7 +47,7 @@ def paper_order(drake_spatial: np.ndarray) -> np.ndarray:
 
 def pose_vector(X: RigidTransform) -> np.ndarray:
     """X_WE → the 12-vector [p; n; s; a] (module docstring)."""
-    out = np.empty(12)
+    out = np.empty(POSE_DIM)
     out[:3] = X.translation()
     out[3:] = X.rotation().matrix().reshape(9, order="F")
     return out
@@ -72,6 +78,12 @@ def rotation_exp(w: np.ndarray) -> np.ndarray:
     """exp([w]×): the rotation by angle |w| about w / |w| (Rodrigues, compiled:
     tjhic_drake.kernels.rotation_exp, which the HICM's tick uses too)."""
     return kernels.rotation_exp(np.asarray(w, dtype=float))
+
+
+def left_jacobian(phi: np.ndarray) -> np.ndarray:
+    """J_l(φ) of SO(3): d/dt exp([φ]×) = [J_l(φ) φ̇]× exp([φ]×) (compiled:
+    tjhic_drake.kernels.left_jacobian, which the HICM's tick uses too)."""
+    return kernels.left_jacobian(np.asarray(phi, dtype=float))
 
 
 def rotation_log(R: np.ndarray) -> np.ndarray:

@@ -649,11 +649,6 @@ class Mode:
     def trivial(self) -> bool:
         return abs(self.z) < TRIVIAL_MAGNITUDE
 
-    @property
-    def time_constant(self) -> float:
-        """s, 1 / (−Re s) (inf for a neutral mode, negative when unstable)."""
-        return math.inf if self.s.real == 0 else -1.0 / self.s.real
-
 
 def compute_modes(A: np.ndarray, C: np.ndarray, period: float,
                   states: typing.Sequence[StateInfo], num_dominant: int = 3,

@@ -1,6 +1,6 @@
 """An arm's model file, made usable by Drake: located, and rewritten into a cache.
 
-Published arm models need three changes before Drake's hydroelastic station can use them:
+Published arm models need five changes before Drake's hydroelastic station can use them:
 
 * **STL meshes.** Drake's parser builds convex hulls only of .obj, .vtk and .gltf meshes
   ("MakeConvexHull only applies to .obj, .vtk, and .gltf meshes"), and Meshcat shows no
@@ -34,7 +34,7 @@ from pathlib import Path
 from pydrake.multibody.parsing import PackageMap
 
 from tjhic_drake.errors import ConfigurationError
-from tjhic_drake.run.output_folder import write_atomically
+from tjhic_drake.atomic_files import write_atomically
 
 #: The version of the rewrite below; part of every cache key.
 REWRITE_VERSION = "2"

@@ -39,7 +39,7 @@ from pydrake.systems.framework import EventStatus
 from tjhic_drake.controller.arm_model import ArmModel
 from tjhic_drake.controller.fkm import Kinematics
 from tjhic_drake.leaf_system import PythonLeafSystem
-from tjhic_drake.task_space import TASK_DIM, orientation_error
+from tjhic_drake.task_space import POSE_DIM, TASK_DIM, orientation_error
 
 #: N, the force along a force axis above which a force integral runs (OSC,
 #: Raibert-Craig): in free space it would wind up and speed the approach.
@@ -97,7 +97,7 @@ class TaskSpaceController(PythonLeafSystem):
         self._kinematics = self.DeclareAbstractInputPort(
             "kinematics", AbstractValue.Make(Kinematics(n, r)))
         self._inputs = {name: self.DeclareVectorInputPort(name, size) for name, size in (
-            ("F_e", TASK_DIM), ("X_d", 12), ("Xdot_d", TASK_DIM), ("Xddot_d", TASK_DIM),
+            ("F_e", TASK_DIM), ("X_d", POSE_DIM), ("Xdot_d", TASK_DIM), ("Xddot_d", TASK_DIM),
             ("F_d", TASK_DIM), ("S", TASK_DIM), ("z_d", r))}
         self._tau = self.DeclareDiscreteState(n)
         self.DeclareStateOutputPort("tau", self._tau)

@@ -19,7 +19,7 @@ from tjhic_drake.controller.potentials import (
     QuadraticPotential,
 )
 from tjhic_drake import kernels
-from tjhic_drake.task_space import TASK_DIM
+from tjhic_drake.task_space import POSE_DIM, TASK_DIM
 from tjhic_drake.errors import config_error
 from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.validation import require_one_of, require_range, require_vector
@@ -241,14 +241,14 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
         self._n = n
         self.control_period = control_period
 
-        self._X_r = self.DeclareVectorInputPort("X_r", 12)
+        self._X_r = self.DeclareVectorInputPort("X_r", POSE_DIM)
         self._z_d = self.DeclareVectorInputPort("z_d", r)
         self._Xdot_r = self.DeclareVectorInputPort("Xdot_r", TASK_DIM)  # read with D only
         self._kinematics = self.DeclareAbstractInputPort(
             "kinematics", AbstractValue.Make(Kinematics(n, r)))
         tau_state = self.DeclareDiscreteState(n)
         y_err_state = self.DeclareDiscreteState(n)
-        X_r_state = self.DeclareDiscreteState(12)
+        X_r_state = self.DeclareDiscreteState(POSE_DIM)
         self.DeclareStateOutputPort("tau", tau_state)
         self.DeclareStateOutputPort("y_err", y_err_state)
         self.DeclareStateOutputPort("X_r_used", X_r_state)

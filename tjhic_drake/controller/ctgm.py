@@ -15,7 +15,7 @@ from pydrake.trajectories import PiecewisePolynomial, PiecewisePose
 
 from tjhic_drake.errors import config_error
 from tjhic_drake.leaf_system import PythonLeafSystem
-from tjhic_drake.task_space import TASK_DIM, paper_order, rigid_transform
+from tjhic_drake.task_space import POSE_DIM, TASK_DIM, paper_order, rigid_transform
 from tjhic_drake.validation import (
     require_increasing,
     require_nonnegative,
@@ -98,7 +98,8 @@ class TaskConfig:
     force_direction: typing.List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
     force_ramp_time: float = 0.0
     # list[list[float]], not typing.List[typing.List[float]]: Drake's yaml_load_typed
-    # cannot instantiate the nested typing.List (tests/test_scenario_yaml.py).
+    # cannot instantiate the nested typing.List (the YAML round trip of every field:
+    # tests/test_scenario_input.py).
     force_breakpoints: list[list[float]] = dc.field(default_factory=list)
     selection: typing.List[SelectionSegment] = dc.field(
         default_factory=lambda: [SelectionSegment()])
@@ -220,7 +221,7 @@ class _Sample:
     """X_d, Ẋ_d, Ẍ_d, F_d, S and Z_d at one time."""
 
     def __init__(self, r: int):
-        self.X_d = np.zeros(12)
+        self.X_d = np.zeros(POSE_DIM)
         self.Xdot_d = np.zeros(TASK_DIM)
         self.Xddot_d = np.zeros(TASK_DIM)
         self.F_d = np.zeros(TASK_DIM)
@@ -327,7 +328,7 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
                                   task.align_time]
                                  + [end for _, end in self._force_changing])
 
-        self._X = self.DeclareVectorInputPort("X", 12)
+        self._X = self.DeclareVectorInputPort("X", POSE_DIM)
         self._z = self.DeclareVectorInputPort("z", r)
         # The measured start (X, z) in numeric state; the plan built from it is derived
         # data, memoized by value (a Python object in abstract state would be deep-copied
@@ -335,9 +336,9 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         self._start = self.DeclareDiscreteState(12 + r)
         self._plans = {}
         self._groups = {}
-        for name, size in (("X_d", 12), ("Xdot_d", TASK_DIM), ("Xddot_d", TASK_DIM),
+        for name, size in (("X_d", POSE_DIM), ("Xdot_d", TASK_DIM), ("Xddot_d", TASK_DIM),
                            ("F_d", TASK_DIM), ("S", TASK_DIM), ("z_d", r),
-                           ("X_d_next", 12), ("Xdot_d_next", TASK_DIM),
+                           ("X_d_next", POSE_DIM), ("Xdot_d_next", TASK_DIM),
                            ("Xddot_d_next", TASK_DIM)):
             self._groups[name] = self.DeclareDiscreteState(size)
             if name != "Xddot_d_next":

@@ -15,7 +15,7 @@ from tjhic_drake.controller.additional_tasks import AdditionalTask
 from tjhic_drake.controller.serial_chain import serial_chain
 from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.models import find_frame
-from tjhic_drake.task_space import TASK_DIM
+from tjhic_drake.task_space import POSE_DIM, TASK_DIM
 
 
 class Kinematics:
@@ -34,7 +34,7 @@ class Kinematics:
             (None when the compiled chain left it unposed), and ``model_source`` the
             Context it was cloned from: a module built on the same model Context (the
             ATJCM, for g(q)) may use ``tau_g`` or evaluate this Context instead of
-            posing its own (None when unknown, e.g. from_values).
+            posing its own (None when unknown).
     """
 
     def __init__(self, n: int, r: int):
@@ -44,21 +44,11 @@ class Kinematics:
         self.tau_g = np.zeros(n)
         self.q = np.zeros(n)
         self.v = np.zeros(n)
-        self.X = np.zeros(12)
+        self.X = np.zeros(POSE_DIM)
         self.Xdot = np.zeros(TASK_DIM)
         self.J_aug = np.zeros((n, n))
         self.z = np.zeros(r)
 
-    @classmethod
-    def from_values(cls, q, v, X, z, J_aug, Xdot=None) -> "Kinematics":
-        """A Kinematics holding the given values (for tests and custom wiring)."""
-        n, r = len(q), len(z)
-        kin = cls(n, r)
-        kin.q[:], kin.v[:], kin.X[:], kin.z[:] = q, v, X, z
-        kin.J_aug[:] = J_aug
-        if Xdot is not None:
-            kin.Xdot[:] = Xdot
-        return kin
 
 
 def resolve_frame(plant: MultibodyPlant, frame: "Frame | str") -> Frame:
@@ -157,7 +147,7 @@ class ForwardKinematicsModule(PythonLeafSystem):
             "kinematics", lambda: AbstractValue.Make(Kinematics(n, r)),
             self._calc_kinematics, {self._state.ticket()})
         deps = {self._state.ticket()}  # (via kinematics, which depends on the state only)
-        self.DeclareVectorOutputPort("X", 12, self._calc_X, deps)
+        self.DeclareVectorOutputPort("X", POSE_DIM, self._calc_X, deps)
         self.DeclareVectorOutputPort("Xdot", TASK_DIM, self._calc_Xdot, deps)
         self.DeclareVectorOutputPort("z", r, self._calc_z, deps)
         self.DeclareVectorOutputPort("sigma_min", 1, self._calc_sigma_min, deps)

@@ -12,7 +12,9 @@ from pydrake.systems.analysis import DiscreteTimeApproximation
 from pydrake.systems.primitives import LinearSystem
 
 from tjhic_drake.task_space import (
+    POSE_DIM,
     TASK_DIM,
+    left_jacobian,
     pose_parts,
     rotation_exp,
     rotation_log,
@@ -143,7 +145,7 @@ class HybridImpedanceModule(PythonLeafSystem):
         self._R_WC = np.kron(np.eye(2), R_WC.matrix()) if rotated else None
         self._R_WC3 = np.ascontiguousarray(R_WC.matrix())
         self._new = np.empty(2 * TASK_DIM)               # the tick's results (kernels)
-        self._X_r_value = np.empty(12)
+        self._X_r_value = np.empty(POSE_DIM)
         self._Xdot_r_value = np.empty(TASK_DIM)
         self._M = {1: gains["M_position"], 0: gains["M_force"]}
         self._B = {1: gains["B_position"], 0: gains["B_force"]}
@@ -164,18 +166,18 @@ class HybridImpedanceModule(PythonLeafSystem):
         self._modes = {}  # S pattern → _Mode (a task has one or two)
         self._travel_limit = config.force_travel_limit
 
-        self._X_d = self.DeclareVectorInputPort("X_d", 12)
+        self._X_d = self.DeclareVectorInputPort("X_d", POSE_DIM)
         self._Xdot_d = self.DeclareVectorInputPort("Xdot_d", TASK_DIM)
         self._Xddot_d = self.DeclareVectorInputPort("Xddot_d", TASK_DIM)
         self._F_d = self.DeclareVectorInputPort("F_d", TASK_DIM)
         self._F_e = self.DeclareVectorInputPort("F_e", TASK_DIM)
         self._S = self.DeclareVectorInputPort("S", TASK_DIM)
-        self._X = self.DeclareVectorInputPort("X", 12)
+        self._X = self.DeclareVectorInputPort("X", POSE_DIM)
         self._Xdot = self.DeclareVectorInputPort("Xdot", TASK_DIM)
-        self._X_d_next = self.DeclareVectorInputPort("X_d_next", 12)
+        self._X_d_next = self.DeclareVectorInputPort("X_d_next", POSE_DIM)
         self._Xdot_d_next = self.DeclareVectorInputPort("Xdot_d_next", TASK_DIM)
         self._deviation = self.DeclareDiscreteState(2 * TASK_DIM)  # [Δ (6); Δ̇ (6)]
-        self._X_r = self.DeclareDiscreteState(12)
+        self._X_r = self.DeclareDiscreteState(POSE_DIM)
         self._Xdot_r = self.DeclareDiscreteState(TASK_DIM)
         self.DeclareStateOutputPort("X_r", self._X_r)
         self.DeclareStateOutputPort("Xdot_r", self._Xdot_r)
@@ -238,17 +240,11 @@ class HybridImpedanceModule(PythonLeafSystem):
         delta, delta_dot = deviation[:TASK_DIM], deviation[TASK_DIM:]
         if self._R_WC is not None:                         # C → W
             delta, delta_dot = self._R_WC @ delta, self._R_WC @ delta_dot
-        X_r, Xdot_r = np.empty(12), np.empty(TASK_DIM)
+        X_r, Xdot_r = np.empty(POSE_DIM), np.empty(TASK_DIM)
         kernels.compose_reference(np.ascontiguousarray(delta),
                                   np.ascontiguousarray(delta_dot), x_d, Xdot_d, X_r, Xdot_r)
         discrete_state.set_value(self._X_r, X_r)
         discrete_state.set_value(self._Xdot_r, Xdot_r)
-
-
-def left_jacobian(phi: np.ndarray) -> np.ndarray:
-    """J_l(φ) of SO(3): d/dt exp([φ]×) = [J_l(φ) φ̇]× exp([φ]×) (compiled:
-    tjhic_drake.kernels.left_jacobian, which the HICM's tick uses too)."""
-    return kernels.left_jacobian(np.asarray(phi, dtype=float))
 
 
 class _Mode:

@@ -19,8 +19,7 @@ from tjhic_drake.controller.atjcm import PAPER_GAINS
 from tjhic_drake.controller.ctgm import facing_orientation
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.errors import config_error
-from tjhic_drake.models import find_body, find_frame, find_model_instance
-from tjhic_drake.station.make_station import find_weld_joint
+from tjhic_drake.models import find_body, find_frame, find_model_instance, find_weld_joint
 from tjhic_drake.task_space import TASK_DIM, pose_parts, rotation_log
 
 #: How far the first waypoint may be from the arm's start pose.

@@ -3,11 +3,8 @@
 * :func:`prepare_output_dir` makes the folder, checks it is writable, and removes what an
   earlier run wrote there (only the files this project writes, :data:`RUN_OUTPUTS` and
   ``figures/*.png``; metrics.json first), so a folder never mixes two runs.
-* :func:`write_atomically` writes a file to a temporary name in the same folder, flushes
-  it to disk and moves it into place with ``os.replace``, so a reader sees the old file,
-  the new one, or none: never a truncated one. When the disk is full (or a file-size
-  limit is hit) the temporary file is removed and :class:`OutputWriteError` says which
-  file and why.
+* every file goes through :func:`tjhic_drake.atomic_files.write_atomically`: a reader
+  sees the old file, the new one, or none, never a truncated one.
 * :class:`OutputWriter` writes a run's files one after another and keeps going when one
   fails, so one failing file (a figure, a full disk) costs only that file, and reports
   what it wrote and what it could not.
@@ -16,62 +13,18 @@ metrics.json is written last (tjhic_drake.run.execute): its presence marks a com
 folder.
 """
 
-import errno
-import os
 import sys
 import typing
 from pathlib import Path
 
-from tjhic_drake.errors import ConfigurationError, TjhicDrakeError
+from tjhic_drake.atomic_files import OutputWriteError, write_atomically
+from tjhic_drake.atomic_files import TMP_SUFFIX as _TMP_SUFFIX
+from tjhic_drake.errors import ConfigurationError
 
 #: The files a run writes at the top of its folder (figures go to figures/<name>.png).
 RUN_OUTPUTS = ("metrics.json", "log.npz", "recording.html", "scenario.yaml", "gains.yaml",
                "diagram.dot", "diagram.svg", "controller.dot", "controller.svg")
 FIGURES_DIR = "figures"
-_TMP_SUFFIX = ".partial"
-
-
-class OutputWriteError(TjhicDrakeError):
-    """A file of the output folder could not be written (it is absent, not truncated)."""
-
-    def __init__(self, path: Path, cause: BaseException):
-        self.path = Path(path)
-        if isinstance(cause, OSError) and cause.errno in (errno.ENOSPC, errno.EDQUOT,
-                                                          errno.EFBIG):
-            why = f"the disk is full ({os.strerror(cause.errno)})"
-        elif isinstance(cause, OSError):
-            why = cause.strerror or str(cause)
-        else:
-            why = f"{type(cause).__name__}: {cause}"
-        self.why = why
-        super().__init__(f"could not write {self.path}: {why}; it was not written")
-
-
-def _temporary(path: Path) -> Path:
-    return path.with_name(f".{path.name}.{os.getpid()}{_TMP_SUFFIX}")
-
-
-def write_atomically(path: "str | Path", write: typing.Callable[[Path], None]) -> Path:
-    """Calls ``write(tmp)`` to write the file at a temporary path next to ``path``, then
-    fsyncs it and moves it to ``path`` (os.replace). On any failure the temporary file is
-    removed and OutputWriteError raised (KeyboardInterrupt and SystemExit pass through,
-    after the clean-up)."""
-    path = Path(path)
-    tmp = _temporary(path)
-    try:
-        write(tmp)
-        with open(tmp, "rb+") as f:
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException as e:
-        try:
-            tmp.unlink()
-        except OSError:
-            pass
-        if isinstance(e, (KeyboardInterrupt, SystemExit)):
-            raise
-        raise OutputWriteError(path, e) from e
-    return path
 
 
 class OutputWriter:

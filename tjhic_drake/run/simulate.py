@@ -129,7 +129,7 @@ def run_simulation(
         # Every run starts from the same random state, so a sensor's noise (Drake's
         # RandomSource, seeded by a per-process counter otherwise) repeats whatever ran
         # before in the process: a study's worker runs many points. For the systems
-        # without random elements this is their default state, as before.
+        # without random elements this is their default state.
         diagram.SetRandomContext(simulator.get_mutable_context(),
                                  RandomGenerator(RANDOM_SEED))
     wall_start = time.perf_counter()

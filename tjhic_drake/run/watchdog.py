@@ -13,6 +13,7 @@ from pydrake.systems.framework import EventStatus
 
 from tjhic_drake.errors import config_error
 from tjhic_drake.leaf_system import PythonLeafSystem
+from tjhic_drake.task_space import POSE_DIM
 from tjhic_drake.validation import require_nonnegative, require_positive, require_vector
 
 
@@ -81,7 +82,7 @@ class Watchdog(PythonLeafSystem):
         self._state = self.DeclareVectorInputPort("state", 2 * n)
         self._tau = self.DeclareVectorInputPort("tau_command", n)
         self._F_e = self.DeclareVectorInputPort("F_e", 6)
-        self._X = self.DeclareVectorInputPort("X", 12)
+        self._X = self.DeclareVectorInputPort("X", POSE_DIM)
         self._sigma = self.DeclareVectorInputPort("sigma_min", 1)
         self._f_contact = self.DeclareVectorInputPort("f_contact", 3)
         # Time since when σ_min has been below min_sigma (NaN: it is not).

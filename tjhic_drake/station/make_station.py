@@ -38,7 +38,6 @@ from pydrake.common.schema import Transform
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import FlattenModelDirectives, ModelDirectives
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
-from pydrake.multibody.tree import Frame, Joint
 from pydrake.systems.analysis import DiscreteTimeApproximation
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import (
@@ -54,7 +53,7 @@ from pydrake.common import RandomDistribution
 
 from tjhic_drake.errors import config_error
 from tjhic_drake.arms import add_scene
-from tjhic_drake.models import find_body, find_frame, make_parser
+from tjhic_drake.models import find_body, find_frame, find_weld_joint, make_parser
 from tjhic_drake.station.contact_model import apply_surface_config
 from tjhic_drake.station.joint_friction import JointFriction
 from tjhic_drake.station.station_config import StationConfig
@@ -63,19 +62,6 @@ from tjhic_drake.task_space import TASK_DIM
 
 #: Name of the exported sensor port.
 WRENCH_PORT = "wrist_sensor.wrench"
-
-
-def find_weld_joint(plant: MultibodyPlant, child_frame: Frame) -> Joint:
-    """The weld joint whose child body is ``child_frame``'s body."""
-    body = child_frame.body()
-    for index in plant.GetJointIndices():
-        joint = plant.get_joint(index)
-        if joint.child_body().index() == body.index() and joint.num_velocities() == 0:
-            return joint
-    raise config_error(
-        "station.sensor_child_frame", child_frame.scoped_name().get_full(),
-        "is not welded to anything: the sensor reading is the reaction force of the weld "
-        "that attaches the tool to the arm; add an add_weld directive whose child is it")
 
 
 def placed_table_directives(directives: list, table_model: str, surface,
@@ -123,14 +109,6 @@ def _drop_half_space_notice() -> None:
     drake_logger = logging.getLogger("drake")
     if not any(isinstance(f, _HalfSpaceNotice) for f in drake_logger.filters):
         drake_logger.addFilter(_HalfSpaceNotice())
-
-
-def surface_frame(station: Diagram, table_body: str) -> RotationMatrix:
-    """R_WS of the surface's frame: the orientation in W of the table body's frame (z the
-    outward normal of its top), as built (tilt included)."""
-    plant = station.GetSubsystemByName("plant")
-    body = find_body(plant, table_body, "station.table_body")
-    return plant.EvalBodyPoseInWorld(plant.CreateDefaultContext(), body).rotation()
 
 
 def make_station(scenario) -> Diagram:

@@ -10,7 +10,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from tjhic_drake.run.output_folder import FIGURES_DIR, write_atomically
+from tjhic_drake.atomic_files import write_atomically
+from tjhic_drake.run.output_folder import FIGURES_DIR
 
 
 def draw_study_figures(frame: pd.DataFrame, swept: list, metrics: list,

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from tjhic_drake.run.output_folder import write_atomically
+from tjhic_drake.atomic_files import write_atomically
 
 RESULTS_CSV = "results.csv"
 RESULTS_PARQUET = "results.parquet"

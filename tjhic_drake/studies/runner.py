@@ -40,7 +40,7 @@ from distributed import Client, LocalCluster, as_completed
 from distributed.client import FutureCancelledError
 from tqdm import tqdm
 
-from tjhic_drake.run.output_folder import write_atomically
+from tjhic_drake.atomic_files import write_atomically
 from tjhic_drake.run.simulate import StopSignals
 from tjhic_drake.studies.results_table import ResultsTable
 from tjhic_drake.studies.run_point import run_point

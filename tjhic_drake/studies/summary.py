@@ -92,7 +92,7 @@ def format_cell(value, scale: float = 1.0) -> str:
 def write_into_doc(doc: Path, marker: str, text: str) -> None:
     """Replaces what is between ``<!-- marker: begin -->`` and ``<!-- marker: end -->``
     in ``doc`` (appends the pair if missing), written whole."""
-    from tjhic_drake.run.output_folder import write_atomically
+    from tjhic_drake.atomic_files import write_atomically
 
     document = doc.read_text() if doc.exists() else ""
     begin, end = f"<!-- {marker}: begin -->", f"<!-- {marker}: end -->"
