@@ -8,7 +8,8 @@ hold_home:
   initial_position: [-0.481565886353, 0.0, -0.480193966255, -0.305116068742,
                      -1.281435687097, 1.386055213283, -0.746863407347]
   controller:
-    gains: explicit             # gravity compensation alone: no ATJCM gains to derive
+    kind: gravity_compensation  # Drake's InverseDynamics, gravity mode: no TJ-HIC
+    gains: explicit             # no ATJCM gains to derive
   figures:
   - {kind: position_error, name: drift_position, title: "End-effector drift from the start pose (X, Y)"}
   - {kind: orientation_error, name: drift_orientation, title: "End-effector orientation drift from the start pose"}

@@ -28,7 +28,8 @@ import numpy as np
 from distributed import Client
 from matplotlib.figure import Figure
 
-from tjhic_drake.run.output_folder import write_atomically
+from tjhic_drake.atomic_files import write_atomically
+from tjhic_drake.controller_slot import CONTROLLERS
 from tjhic_drake.run.signal_log import load_log
 from tjhic_drake.studies.results_table import ResultsTable
 from tjhic_drake.studies.runner import make_local_cluster, run_study
@@ -37,7 +38,9 @@ from tjhic_drake.studies.study_config import load_study, study_base
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "comparison.md"
 FIGURES = ROOT / "docs" / "comparison"
-KINDS = ("tjhic", "raibert_craig", "osc", "impedance")
+#: The kinds compared: every registered one that controls force (not gravity
+#: compensation).
+KINDS = tuple(kind for kind, entry in CONTROLLERS.items() if entry.controls_force)
 NAMES = {"tjhic": "TJ-HIC", "raibert_craig": "Raibert-Craig", "osc": "OSC",
          "impedance": "Cartesian impedance", "impedance_plain":
          "Cartesian impedance, no force feedback"}

@@ -6,7 +6,6 @@ import json
 
 import numpy as np
 
-from tjhic_drake.controller.gravity_compensation import make_gravity_compensation_controller
 from tjhic_drake.run.cli import DIAGRAMS_DIR
 from tjhic_drake.run.execute import build_run, execute_run
 from tjhic_drake.run.scenario import load_scenario
@@ -20,10 +19,10 @@ def test_hold_home_writes_what_every_script_writes(tmp_path):
     within 1 µm and 1 µrad over 1 s (the plant's own friction and rounding only), and
     the run has the watchdog."""
     scenario = load_scenario(HOLD_HOME, "hold_home", "{simulation_duration: 1.0}")
-    run = build_run(scenario, make_gravity_compensation_controller)
+    run = build_run(scenario)
     assert run.diagram.HasSubsystemNamed("watchdog")
-    metrics = execute_run(scenario, tmp_path, progress=False, stream=io.StringIO(),
-                          make_controller=make_gravity_compensation_controller)
+    assert run.controller.get_name() == "gravity compensation"
+    metrics = execute_run(scenario, tmp_path, progress=False, stream=io.StringIO())
     assert metrics["status"] == "completed" and metrics["files_not_written"] == {}
     written = json.loads((tmp_path / "metrics.json").read_text())
     assert written["position_error_max_m"] < 1e-6
@@ -44,8 +43,7 @@ def test_a_figure_that_fails_costs_only_itself(tmp_path):
     scenario = load_scenario(HOLD_HOME, "hold_home", "{simulation_duration: 0.3, "
                              "figures: [{kind: force, name: no_force}, "
                              "{kind: posture, name: q2}]}")
-    metrics = execute_run(scenario, tmp_path, progress=False, stream=io.StringIO(),
-                          make_controller=make_gravity_compensation_controller)
+    metrics = execute_run(scenario, tmp_path, progress=False, stream=io.StringIO())
     assert list(metrics["files_not_written"]) == ["figures/no_force.png"]
     assert "KeyError" in metrics["files_not_written"]["figures/no_force.png"]
     assert (tmp_path / "figures" / "q2.png").exists()

@@ -17,7 +17,8 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from tjhic_drake.arms.arm_config import SHIPPED_ARMS
-from tjhic_drake.controller import make_tjhic_controller, scenario_arm_model
+from tjhic_drake.controller import scenario_arm_model
+from tjhic_drake.controller_slot import make_tjhic_controller
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.models import example_robot_data_dir
 from tjhic_drake.run.cli import DIAGRAMS_DIR

@@ -8,12 +8,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from conftest import six_joint_arm
-from tjhic_drake.controller import (
-    ArmModel,
-    ControllerConfig,
-    make_arm_model,
-    make_tjhic_controller,
-)
+from tjhic_drake.controller import ArmModel, make_arm_model
+from tjhic_drake.controller_slot import ControllerConfig, make_tjhic_controller
 from tjhic_drake.controller.atjcm import PAPER_GAINS, AtjcmConfig
 from tjhic_drake.controller.ctgm import SelectionSegment, TaskConfig, Waypoint
 from tjhic_drake.run.cli import DIAGRAMS_DIR

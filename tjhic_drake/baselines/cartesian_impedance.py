@@ -16,6 +16,7 @@ measured, so F_e = F_d at rest only as far as the model (g, the pad's weight) is
 
 import numpy as np
 
+from tjhic_drake.baselines.baseline_config import CartesianImpedanceConfig, resolve_targets
 from tjhic_drake.baselines.posture import posture_gains, posture_torque, task_damping
 from tjhic_drake.baselines.task_space_controller import CONTACT_FORCE, TaskSpaceController
 from tjhic_drake.task_space import TASK_DIM
@@ -27,6 +28,15 @@ class CartesianImpedanceController(TaskSpaceController):
     gain_sizes = {"K": TASK_DIM, "D": TASK_DIM, "K_n": lambda n, r: r,
                   "D_n": lambda n, r: r}
     extra_state_sizes = {"force_integral": TASK_DIM}
+
+    @classmethod
+    def from_controller_config(cls, arm, controller, R_WC) -> "CartesianImpedanceController":
+        """The law of the slot's ControllerConfig ``controller``: its impedance section
+        (or the defaults), the targets completed from its TJ-HIC sections."""
+        section = controller.impedance or CartesianImpedanceConfig()
+        return cls(arm, resolve_targets(section.targets, controller),
+                   len(controller.additional_tasks), controller.control_period, R_WC,
+                   section)
 
     def __init__(self, arm, targets, num_tasks: int, control_period: float, R_WC,
                  config=None):

@@ -16,6 +16,7 @@ so it does not wind up on the way to the surface.
 
 import numpy as np
 
+from tjhic_drake.baselines.baseline_config import OperationalSpaceConfig, resolve_targets
 from tjhic_drake.baselines.posture import posture_gains, posture_torque, task_damping
 from tjhic_drake.baselines.task_space_controller import CONTACT_FORCE, TaskSpaceController
 from tjhic_drake.task_space import TASK_DIM
@@ -27,6 +28,14 @@ class OperationalSpaceController(TaskSpaceController):
     gain_sizes = {"K_p": TASK_DIM, "K_d": TASK_DIM, "K_n": lambda n, r: r,
                   "D_n": lambda n, r: r}
     extra_state_sizes = {"force_integral": TASK_DIM}
+
+    @classmethod
+    def from_controller_config(cls, arm, controller, R_WC) -> "OperationalSpaceController":
+        """The law of the slot's ControllerConfig ``controller``: its osc section (or the
+        defaults), the targets completed from its TJ-HIC sections (resolve_targets)."""
+        section = controller.osc or OperationalSpaceConfig()
+        return cls(arm, section, resolve_targets(section.targets, controller),
+                   len(controller.additional_tasks), controller.control_period, R_WC)
 
     def __init__(self, arm, config, targets, num_tasks: int, control_period: float,
                  R_WC):

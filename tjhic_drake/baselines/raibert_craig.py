@@ -19,6 +19,7 @@ bounded at the price of tracking.
 
 import numpy as np
 
+from tjhic_drake.baselines.baseline_config import RaibertCraigConfig
 from tjhic_drake.baselines.task_space_controller import CONTACT_FORCE, TaskSpaceController
 from tjhic_drake.task_space import TASK_DIM
 
@@ -28,6 +29,14 @@ class RaibertCraigController(TaskSpaceController):
 
     gain_sizes = {"K_q": lambda n, r: n, "D_q": lambda n, r: n}
     extra_state_sizes = {"q_cmd": lambda n, r: n, "force_integral": TASK_DIM}
+
+    @classmethod
+    def from_controller_config(cls, arm, controller, R_WC) -> "RaibertCraigController":
+        """The law of the slot's ControllerConfig ``controller``: its raibert_craig
+        section (or the defaults), Table 1's B_force where the section gives none."""
+        section = controller.raibert_craig or RaibertCraigConfig()
+        return cls(arm, section, section.force_damping or controller.hicm.B_force,
+                   len(controller.additional_tasks), controller.control_period, R_WC)
 
     def __init__(self, arm, config, force_damping, num_tasks: int,
                  control_period: float, R_WC):

@@ -1,5 +1,6 @@
-"""The TJ-HIC controller: the paper's modules (CTGM, FKM, HICM, ATJCM), each a
-LeafSystem, wired into one Diagram by :func:`make_tjhic_controller`."""
+"""The paper's modules (CTGM, FKM, HICM, ATJCM), each a LeafSystem, the gain rule, and
+the controller's own model of the arm. They are wired into the TJ-HIC Diagram by
+tjhic_drake.controller_slot.make_tjhic_controller."""
 
 from tjhic_drake.controller.arm_model import (
     ArmModel,
@@ -7,7 +8,5 @@ from tjhic_drake.controller.arm_model import (
     make_arm_model,
     scenario_arm_model,
 )
-from tjhic_drake.controller.tjhic_controller import ControllerConfig, make_tjhic_controller
 
-__all__ = ["ArmModel", "ControllerConfig", "ControllerModelConfig", "make_arm_model",
-           "make_tjhic_controller", "scenario_arm_model"]
+__all__ = ["ArmModel", "ControllerModelConfig", "make_arm_model", "scenario_arm_model"]

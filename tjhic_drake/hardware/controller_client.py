@@ -67,6 +67,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, Demultiplexer, Gain, PassThrough
 
 from tjhic_drake.controller import scenario_arm_model
+from tjhic_drake.controller_slot import diagnostic_ports, make_controller
 from tjhic_drake.errors import ConfigurationError, TjhicDrakeError
 from tjhic_drake.hardware.bus import LcmBus
 from tjhic_drake.hardware.drivers import CommandEncoder, DriverMessages, driver_messages
@@ -75,14 +76,13 @@ from tjhic_drake.hardware.safety_layer import SafetyLayer
 from tjhic_drake.run.checks import check_scenario_against_arm
 from tjhic_drake.run.execute import (
     TjhicRun,
-    make_scenario_controller,
     task_frame,
     write_results,
 )
 from tjhic_drake.run.gains import resolve_gains
 from tjhic_drake.run.output_folder import OutputWriter, check_output_dir, prepare_output_dir
 from tjhic_drake.run.outputs import write_diagrams, write_scenario
-from tjhic_drake.run.signal_log import add_signal_loggers
+from tjhic_drake.run.signal_log import SIGNALS, add_signal_loggers
 from tjhic_drake.run.simulate import RunStatus
 
 
@@ -122,7 +122,7 @@ def make_controller_client(scenario) -> ControllerClient:
     builder.Connect(state.get_output_port(), joints.get_input_port())
     ft = builder.AddNamedSystem("measured_wrench", PassThrough(6))
     builder.ExportInput(ft.get_input_port(), "measured_wrench")
-    controller = builder.AddSystem(make_scenario_controller(
+    controller = builder.AddSystem(make_controller(
         arm, gains.controller, scenario.task, scenario.desired_force, R_WC))
     builder.Connect(state.get_output_port(), controller.GetInputPort("estimated_state"))
     if controller.HasInputPort("measured_wrench"):
@@ -152,9 +152,7 @@ def make_controller_client(scenario) -> ControllerClient:
     builder.Connect(command, safety.GetInputPort("torque"))
     builder.Connect(state.get_output_port(), safety.GetInputPort("estimated_state"))
     builder.Connect(ft.get_output_port(), safety.GetInputPort("measured_wrench"))
-    ports = {name: controller.GetOutputPort(name) for name in (
-        "F_d", "S", "X", "X_d", "Xdot_d", "X_r", "tau_command", "z", "z_d", "y_err",
-        "sigma_min", "sigma_min_e") if controller.HasOutputPort(name)}
+    ports = diagnostic_ports(controller, SIGNALS)
     ports.update({"F_e": ft.get_output_port(), "q": joints.get_output_port(0),
                   "v": joints.get_output_port(1),
                   "tau_applied": controller.GetOutputPort("actuation")})

@@ -19,9 +19,9 @@ whole or not at all, in this order (metrics.json last, marking a complete folder
     figures/*.png        the paper's figures redrawn from this run (figures)
     metrics.json         the run's figures of merit (metrics), and which files were written
 
-The controller is the one ``controller.kind`` names (TJ-HIC by default, or a baseline:
-make_scenario_controller) unless another factory is given (``make_controller``; the
-gravity compensation of diagrams/hold_home.py is one).
+The controller is the one ``controller.kind`` names (TJ-HIC by default, a baseline, or
+the gravity compensation of diagrams/hold_home.py), built by its factory in
+tjhic_drake.controller_slot's registry.
 """
 
 import contextlib
@@ -36,7 +36,8 @@ import numpy as np
 from pydrake.math import RotationMatrix
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from tjhic_drake.controller import make_tjhic_controller, scenario_arm_model
+from tjhic_drake.controller import scenario_arm_model
+from tjhic_drake.controller_slot import diagnostic_ports, make_controller
 from tjhic_drake.errors import ConfigurationError, TjhicDrakeError, config_error, shorten
 from tjhic_drake.models import find_body
 from tjhic_drake.run.checks import check_scenario_against_arm
@@ -50,7 +51,7 @@ from tjhic_drake.run.output_folder import (
     prepare_output_dir,
 )
 from tjhic_drake.run.outputs import write_diagrams, write_scenario
-from tjhic_drake.run.signal_log import SignalLoggers, add_signal_loggers, save_log
+from tjhic_drake.run.signal_log import SIGNALS, SignalLoggers, add_signal_loggers, save_log
 from tjhic_drake.run.simulate import RunStatus, StopSignals, run_simulation
 from tjhic_drake.run.visualization import Visualization, add_visualization
 from tjhic_drake.run.watchdog import Watchdog
@@ -85,29 +86,11 @@ class StationAndController:
     gains: ResolvedGains
 
 
-def make_scenario_controller(arm, config, task, desired_force, R_WC) -> Diagram:
-    """The controller the scenario's ``controller.kind`` names: TJ-HIC
-    (make_tjhic_controller) or a baseline (tjhic_drake.baselines), with the same ports."""
-    if config.kind == "tjhic":
-        return make_tjhic_controller(arm, config, task, desired_force, R_WC)
-    from tjhic_drake.baselines.make_baseline_controller import make_baseline_controller
-
-    return make_baseline_controller(arm, config, task, desired_force, R_WC)
-
-
-#: make_controller(arm, scenario.controller, scenario.task, desired_force, R_WC) → a
-#: Diagram with inputs ``estimated_state`` (and optionally ``measured_wrench``), output
-#: ``actuation``, and any of the diagnostic outputs that SIGNALS logs (make_tjhic_controller;
-#: make_gravity_compensation_controller).
-ControllerFactory = typing.Callable[..., Diagram]
-
-
-def add_closed_loop(builder: DiagramBuilder, scenario,
-                    make_controller: ControllerFactory = make_scenario_controller
-                    ) -> StationAndController:
+def add_closed_loop(builder: DiagramBuilder, scenario) -> StationAndController:
     """Checks ``scenario`` (validated; see load_scenario) against the arm's model,
     resolves the controller's gains (tjhic_drake.run.gains: derived for the rate, or
-    explicit), adds the station and the controller (by default TJ-HIC) to ``builder``
+    explicit), adds the station and the controller ``controller.kind`` names (by default
+    TJ-HIC; tjhic_drake.controller_slot's registry) to ``builder``
     and closes the loop through their ports: state and wrench to the controller,
     actuation back. This alone, with no instruments, is what the benchmark's variant C
     and the modal analysis use."""
@@ -146,15 +129,14 @@ def hold_first_command(station: Diagram, controller: Diagram, root_context) -> N
     buffer.SetFromVector(np.tile(tau, buffer.size() // tau.size))
 
 
-def build_run(scenario, make_controller: ControllerFactory = make_scenario_controller,
-              out_dir: "Path | None" = None) -> TjhicRun:
+def build_run(scenario, out_dir: "Path | None" = None) -> TjhicRun:
     """The run diagram of ``scenario`` (validated; see load_scenario): the closed loop
     (add_closed_loop), then the loggers, the watchdog and (if enabled) Meshcat. An error
     that Drake raises while building (a model it cannot use) becomes a
     ConfigurationError. Given the output folder ``out_dir``, it also checks, before
     Meshcat is made, that the run's outputs fit (check_outputs_fit)."""
     try:
-        return _build_run(scenario, make_controller, out_dir)
+        return _build_run(scenario, out_dir)
     except TjhicDrakeError:
         raise
     except (RuntimeError, ValueError, TypeError, IndexError) as e:
@@ -164,9 +146,9 @@ def build_run(scenario, make_controller: ControllerFactory = make_scenario_contr
             300)) from None
 
 
-def _build_run(scenario, make_controller: ControllerFactory, out_dir) -> TjhicRun:
+def _build_run(scenario, out_dir) -> TjhicRun:
     builder = DiagramBuilder()
-    loop = add_closed_loop(builder, scenario, make_controller)
+    loop = add_closed_loop(builder, scenario)
     station, controller, R_WC = loop.station, loop.controller, loop.R_WC
     robot = scenario.station.robot_model
 
@@ -175,9 +157,7 @@ def _build_run(scenario, make_controller: ControllerFactory, out_dir) -> TjhicRu
         plant, find_body(plant, scenario.station.pad_body, "station.pad_body")))
     builder.Connect(station.GetOutputPort("contact_results"),
                     contact.GetInputPort("contact_results"))
-    ports = {name: controller.GetOutputPort(name) for name in (
-        "F_d", "S", "X", "X_d", "Xdot_d", "X_r", "tau_command", "z", "z_d", "y_err",
-        "sigma_min", "sigma_min_e") if controller.HasOutputPort(name)}
+    ports = diagnostic_ports(controller, SIGNALS)
     ports.update({
         "F_e": station.GetOutputPort(WRENCH_PORT),
         "f_contact": contact.GetOutputPort("f_contact"),
@@ -301,7 +281,6 @@ def _size(n: float) -> str:
 
 
 def execute_run(scenario, out_dir: Path, progress: bool = True, stream=sys.stdout,
-                make_controller: ControllerFactory = make_scenario_controller,
                 stop: "StopSignals | None" = None) -> dict:
     """Builds and runs ``scenario``, writes the output folder, returns the metrics.
 
@@ -315,7 +294,7 @@ def execute_run(scenario, out_dir: Path, progress: bool = True, stream=sys.stdou
     out_dir = Path(out_dir)
     with contextlib.nullcontext(stop) if stop is not None else StopSignals() as stop:
         check_output_dir(out_dir)
-        run = build_run(scenario, make_controller, out_dir)
+        run = build_run(scenario, out_dir)
         prepare_output_dir(out_dir)
         writer = OutputWriter(out_dir)
         write_scenario(scenario, writer)
@@ -386,8 +365,7 @@ def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
 
 
 def run_script(script: str, description: str, scenario_name: "str | None" = None,
-               argv: typing.Optional[typing.Sequence[str]] = None,
-               make_controller: ControllerFactory = make_scenario_controller) -> None:
+               argv: typing.Optional[typing.Sequence[str]] = None) -> None:
     """The whole of a diagram script: arguments (``argv``, default the command line),
     scenario, run, outputs, exit status (0 completed with every file written, 1 aborted
     or a file not written, 2 bad input). ``scenario_name`` is the scenario read from the
@@ -411,8 +389,7 @@ def run_script(script: str, description: str, scenario_name: "str | None" = None
         # being built stops it at t = 0, with its outputs; once they are written, the
         # process exits with its status whatever comes (argv None: a real command line).
         with StopSignals(ignore_afterwards=argv is None) as stop:
-            metrics = execute_run(scenario, args.out, make_controller=make_controller,
-                                  stop=stop)
+            metrics = execute_run(scenario, args.out, stop=stop)
             complete = metrics["status"] == "completed" and not metrics["files_not_written"]
             return 0 if complete else 1
 

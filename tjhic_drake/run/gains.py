@@ -21,14 +21,15 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from tjhic_drake import kernels
 from tjhic_drake.baselines.baseline_config import RaibertCraigConfig
-from tjhic_drake.controller import ArmModel, ControllerConfig
+from tjhic_drake.controller import ArmModel
+from tjhic_drake.controller_slot import ControllerConfig
 from tjhic_drake.controller.ctgm import facing_orientation
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.controller.gain_rule import DerivedGains, NoStableGains, derive_atjcm_gains
 from tjhic_drake.errors import config_error
 from tjhic_drake.run.checks import MIN_START_SIGMA
 from tjhic_drake.models import find_body
-from tjhic_drake.task_space import TASK_DIM, pose_parts, pose_vector
+from tjhic_drake.task_space import pose_parts, pose_vector
 
 @dc.dataclass
 class ResolvedGains:

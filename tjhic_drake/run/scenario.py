@@ -25,7 +25,7 @@ from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from tjhic_drake.arms import ArmConfig
-from tjhic_drake.controller import ControllerConfig
+from tjhic_drake.controller_slot import ControllerConfig
 from tjhic_drake.controller.ctgm import TaskConfig
 from tjhic_drake.errors import ConfigurationError, config_error, shorten
 from tjhic_drake.hardware.hardware_config import HardwareConfig

@@ -1,6 +1,6 @@
 """Gravity compensation alone, in the controller's slot: the station's simplest client.
 
-``diagrams/hold_home.py`` runs it to show the station (the arm, the wrist sensor and pad,
+``diagrams/hold_home.py`` runs it (``controller.kind: gravity_compensation``) to show the station (the arm, the wrist sensor and pad,
 the table) with no TJ-HIC: the torque is Drake's InverseDynamics in gravity mode on the
 controller's model of the arm, τ = g(q), saturated at the effort limits. So that a run
 of it has the same log, metrics, figures and watchdog as a TJ-HIC run, it carries the
@@ -23,7 +23,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from tjhic_drake.controller.arm_model import ArmModel
 from tjhic_drake.controller.ctgm import TaskConfig
-from tjhic_drake.controller.tjhic_controller import add_plan_and_limits
+from tjhic_drake.controller_slot.contract import add_plan_and_limits, export_diagnostics
 
 
 def make_gravity_compensation_controller(arm: ArmModel, config, task: TaskConfig,
@@ -41,11 +41,9 @@ def make_gravity_compensation_controller(arm: ArmModel, config, task: TaskConfig
     builder.ConnectInput("estimated_state", gravity.get_input_port_estimated_state())
     builder.Connect(gravity.get_output_port_generalized_force(),
                     saturation.get_input_port())
-    builder.ExportOutput(gravity.get_output_port_generalized_force(), "tau_command")
-    for name in ("X", "Xdot", "z", "sigma_min", "sigma_min_e"):
-        builder.ExportOutput(fkm.GetOutputPort(name), name)
-    for name in ("X_d", "Xdot_d", "S", "z_d"):
-        builder.ExportOutput(ctgm.GetOutputPort(name), name)
+    export_diagnostics(builder, fkm, ctgm,
+                       {"tau_command": gravity.get_output_port_generalized_force()},
+                       without=("F_d",))
     diagram = builder.Build()
     diagram.set_name("gravity compensation")
     return diagram
