@@ -149,8 +149,9 @@ def kinematics_of(fkm, q, v) -> Kinematics:
 
 def test_the_fkm_and_the_atjcm_give_the_same_numbers_on_either_path(controller_model):
     """REDIESTRO: the compiled FKM against the FKM that poses its model Context (and a
-    FramePositionTask, which reads that Context, keeps the Drake path); the ATJCM's
-    torque from either FKM's Kinematics, to 1e-10 N·m."""
+    FramePositionTask, which reads that Context, keeps the Drake path); τ_g of either
+    against MultibodyPlant's CalcGravityGeneralizedForces, and the ATJCM's torque from
+    either FKM's Kinematics, to 1e-10 N·m."""
     plant, context = controller_model
     scenario = load_scenario(MAIN, "simulation_surface_cleaning")
     tasks = scenario.controller.additional_tasks
@@ -167,14 +168,14 @@ def test_the_fkm_and_the_atjcm_give_the_same_numbers_on_either_path(controller_m
     for _ in range(20):
         q, v = rng.uniform(-1.5, 1.5, 7), rng.normal(size=7)
         a, b = kinematics_of(compiled, q, v), kinematics_of(posed, q, v)
-        assert a.has_gravity and a.model_context is None and not b.has_gravity
+        assert a.has_gravity and b.has_gravity
         for name in ("X", "Xdot", "J_aug", "z"):
             np.testing.assert_allclose(getattr(a, name), getattr(b, name), atol=1e-13)
+        at_q = context.Clone()
+        plant.SetPositions(at_q, q)
+        drake_tau_g = plant.CalcGravityGeneralizedForces(at_q)
+        np.testing.assert_array_equal(b.tau_g, drake_tau_g)
+        np.testing.assert_allclose(a.tau_g, drake_tau_g, rtol=0, atol=1e-10)
         y = rng.normal(scale=0.01, size=7)
-        torques = []
-        for kin in (a, b):
-            same = kin.model_source is context
-            torques.append(atjcm._torque(y, kin.J_aug, kin.q, kin.v, None,
-                                         kin.model_context if same else None,
-                                         kin.tau_g if same and kin.has_gravity else None)[0])
+        torques = [atjcm.torque(y, kin.J_aug, kin.v, kin.tau_g) for kin in (a, b)]
         np.testing.assert_allclose(torques[0], torques[1], rtol=0, atol=1e-10)

@@ -34,7 +34,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RotationMatrix
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import EventStatus
+from pydrake.systems.framework import EventStatus, ValueProducer
 
 from tjhic_drake.controller.arm_model import ArmModel
 from tjhic_drake.controller.fkm import Kinematics
@@ -96,6 +96,14 @@ class TaskSpaceController(PythonLeafSystem):
         self._R6 = np.kron(np.eye(2), R_WC.matrix())
         self._kinematics = self.DeclareAbstractInputPort(
             "kinematics", AbstractValue.Make(Kinematics(n, r)))
+        # The controller's model posed at the kinematics' (q, q̇), where the law
+        # evaluates the dynamics: a cache entry of this system's Context, so that two
+        # Contexts of one diagram never share it.
+        model = arm.context.Clone()
+        self._posed_model = self.DeclareCacheEntry(
+            "the controller's model of the arm, posed at (q, q̇)", ValueProducer(
+                allocate=lambda: AbstractValue.Make(model.Clone()),
+                calc=self._pose_model), {self._kinematics.ticket()})
         self._inputs = {name: self.DeclareVectorInputPort(name, size) for name, size in (
             ("F_e", TASK_DIM), ("X_d", POSE_DIM), ("Xdot_d", TASK_DIM), ("Xddot_d", TASK_DIM),
             ("F_d", TASK_DIM), ("S", TASK_DIM), ("z_d", r))}
@@ -111,16 +119,17 @@ class TaskSpaceController(PythonLeafSystem):
 
     # --- what a subclass uses ---------------------------------------------------------
 
+    def _pose_model(self, context, value) -> None:
+        kin = self._kinematics.Eval(context)
+        self._arm.plant.SetPositionsAndVelocities(value.get_mutable_value(),
+                                                  np.concatenate((kin.q, kin.v)))
+
     def arm_state(self, context) -> ArmState:
         """The FKM's kinematics (views of its cached value: read, never modified) and
-        the dynamics on the FKM's model Context, which it has posed at (q, q̇)."""
+        the dynamics of the controller's model, posed at (q, q̇) in this system's
+        cache."""
         kin = self._kinematics.Eval(context)
-        plant, ctx = self._arm.plant, kin.model_context
-        if ctx is None:
-            raise RuntimeError(
-                f"{type(self).__name__} evaluates the dynamics on the FKM's posed model "
-                "Context: build its ForwardKinematicsModule with compiled=False "
-                "(add_plan_and_limits(..., posed_model=True) does)")
+        plant, ctx = self._arm.plant, self._posed_model.Eval(context)
         world = plant.world_frame()
         bias = plant.CalcBiasSpatialAcceleration(ctx, JacobianWrtVariable.kV,
                                                  self._arm.end_effector_frame,

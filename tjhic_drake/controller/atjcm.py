@@ -9,7 +9,7 @@ import typing
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import EventStatus
+from pydrake.systems.framework import EventStatus, ValueProducer
 
 from tjhic_drake.controller.arm_model import model_joint_damping
 from tjhic_drake.controller.fkm import Kinematics, require_arm_plant
@@ -173,7 +173,10 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
     g(q) is gravity compensation from ``controller_plant``, the controller's own model of
     the arm: it may differ from the simulated plant (scaled masses, say) — the paper's
     feature (b), exact dynamics are not needed. With Drake's sign convention
-    (M v̇ + C v = τ_g + τ) the compensation is g(q) = −τ_g(q).
+    (M v̇ + C v = τ_g + τ) the compensation is g(q) = −τ_g(q). Built on the same model as
+    the FKM (``gravity_from_kinematics``, as make_tjhic_controller builds them) it takes
+    τ_g from the FKM's Kinematics, which computes it with the kinematics; otherwise it
+    computes τ_g on its own model Context, posed at q, a cache entry of its Context.
 
     Closed-loop behaviour: at rest and with exact g, τ_ext = −Jᵀ ∇U, so a wrench F on the
     end-effector is balanced by ∇U(ỹ) = −[F; 0]: the arm behaves as a (saturating) spring
@@ -206,7 +209,7 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
     def __init__(self, controller_plant: MultibodyPlant, config: AtjcmConfig,
                  control_period: float = 0.001,
                  potential: typing.Optional[PotentialFunction] = None,
-                 controller_context=None):
+                 controller_context=None, gravity_from_kinematics: bool = False):
         """
         Args:
             controller_plant: the controller's model of the arm (finalized; only g(q) is
@@ -218,6 +221,8 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
                 given.
             control_period: T, s.
             potential: a custom potential (object with value(ỹ) and gradient(ỹ)).
+            gravity_from_kinematics: the FKM that feeds ``kinematics`` is built on the
+                same plant and model Context: use its τ_g (class docstring).
         """
         super().__init__()
         n = require_arm_plant(controller_plant)
@@ -230,9 +235,9 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
             K_v = K_v - share * model_joint_damping(controller_plant)
         self._potential = potential if potential is not None else config.make_potential()
         self._plant = controller_plant
-        self._model_source = controller_context
-        self._plant_context = (controller_context.Clone() if controller_context is not None
-                               else controller_plant.CreateDefaultContext())
+        self._gravity_from_kinematics = gravity_from_kinematics
+        model = (controller_context.Clone() if controller_context is not None
+                 else controller_plant.CreateDefaultContext())
         self._K_v = K_v
         self._D = config.damping_matrix()
         assert self._D is None or self._D.shape == (n, n)
@@ -246,6 +251,12 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
         self._Xdot_r = self.DeclareVectorInputPort("Xdot_r", TASK_DIM)  # read with D only
         self._kinematics = self.DeclareAbstractInputPort(
             "kinematics", AbstractValue.Make(Kinematics(n, r)))
+        # τ_g(q) on the ATJCM's own model Context, posed at the kinematics' q: a cache
+        # entry, so that two Contexts of one diagram never share a posed model.
+        self._gravity = self.DeclareCacheEntry(
+            "τ_g(q) of the controller's model", ValueProducer(
+                allocate=lambda: AbstractValue.Make(_PosedGravity(model.Clone(), n)),
+                calc=self._calc_gravity), {self._kinematics.ticket()})
         tau_state = self.DeclareDiscreteState(n)
         y_err_state = self.DeclareDiscreteState(n)
         X_r_state = self.DeclareDiscreteState(POSE_DIM)
@@ -267,24 +278,28 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
         kernels.task_error(X_r, z_d, X, z, y_err)
         return y_err
 
-    def torque(self, y_err: np.ndarray, J_aug: np.ndarray, q: np.ndarray,
-               v: np.ndarray, Ydot_r: "np.ndarray | None" = None,
-               posed_context=None) -> np.ndarray:
-        """τ = Jᵀ ∇U(ỹ) − K_v q̇ + g(q) (eq. 12), unsaturated; with Ydot_r (Ẏ_r) and the
-        task damping D, Jᵀ D (Ẏ_r − J q̇) on top (kernels.transpose_jacobian_torque).
-        ``posed_context``: a Context of the controller's model already at q (the FKM's,
-        whose position kinematics g(q) then reuses); default: pose the ATJCM's own."""
-        return self._torque(y_err, J_aug, q, v, Ydot_r, posed_context)[0]
+    def torque(self, y_err: np.ndarray, J_aug: np.ndarray, v: np.ndarray,
+               tau_g: np.ndarray, Ydot_r: "np.ndarray | None" = None) -> np.ndarray:
+        """τ = Jᵀ ∇U(ỹ) − K_v q̇ − τ_g (eq. 12, g(q) = −τ_g), unsaturated; with Ydot_r
+        (Ẏ_r) and the task damping D, Jᵀ D (Ẏ_r − J q̇) on top
+        (kernels.transpose_jacobian_torque)."""
+        return self._torque(y_err, J_aug, v, tau_g, Ydot_r)[0]
 
-    def _torque(self, y_err, J_aug, q, v, Ydot_r, posed_context,
-                tau_g: "np.ndarray | None" = None) -> tuple:
-        """(τ, whether every entry is finite); ``tau_g``: τ_g(q) already computed
-        (the FKM's compiled chain, on the same model)."""
-        if tau_g is None:
-            if posed_context is None:
-                posed_context = self._plant_context
-                self._plant.SetPositions(posed_context, q)
-            tau_g = self._plant.CalcGravityGeneralizedForces(posed_context)
+    def _calc_gravity(self, context, value) -> None:
+        posed = value.get_mutable_value()
+        self._plant.SetPositions(posed.context, self._kinematics.Eval(context).q)
+        posed.tau_g[:] = self._plant.CalcGravityGeneralizedForces(posed.context)
+
+    def gravity(self, context) -> np.ndarray:
+        """τ_g(q) for the kinematics ``context`` holds: the FKM's, or computed here
+        (class docstring)."""
+        kin = self._kinematics.Eval(context)
+        if self._gravity_from_kinematics and kin.has_gravity:
+            return kin.tau_g
+        return self._gravity.Eval(context).tau_g
+
+    def _torque(self, y_err, J_aug, v, tau_g, Ydot_r) -> tuple:
+        """(τ, whether every entry is finite)."""
         tau = np.empty(self._n)
         damped = Ydot_r is not None and self._D is not None
         finite = kernels.transpose_jacobian_torque(
@@ -303,13 +318,7 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
         if self._D is not None:
             Ydot_r = np.zeros(self._n)
             Ydot_r[:TASK_DIM] = kin.Xdot if Xdot_r is None else Xdot_r
-        # The FKM's gravity or its model Context, already at q, when it was cloned from
-        # the same model Context as the ATJCM's own (the same masses,
-        # make_tjhic_controller).
-        same = kin.model_source is not None and kin.model_source is self._model_source
-        tau, finite = self._torque(
-            y_err, kin.J_aug, kin.q, kin.v, Ydot_r, kin.model_context if same else None,
-            kin.tau_g if same and kin.has_gravity else None)
+        tau, finite = self._torque(y_err, kin.J_aug, kin.v, self.gravity(context), Ydot_r)
         if not finite:
             # Never command a non-finite torque: stop the run, saying where it came from.
             return EventStatus.ReachedTermination(self, (
@@ -327,3 +336,18 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
     def _initialize(self, context, discrete_state) -> EventStatus:
         # X_r(0) = X(0), Ẋ_r(0) = Ẋ(0) (eq. 5b).
         return self._compute(context, discrete_state, None, None)
+
+
+class _PosedGravity:
+    """The ATJCM's cache entry: its model Context (posed at q) and τ_g(q) there."""
+
+    def __init__(self, context, n: int):
+        self.context = context
+        self.tau_g = np.zeros(n)
+
+    def __deepcopy__(self, memo):
+        # A Context of the diagram cloned (Monte Carlo, Simulator reuse) gets its own
+        # copy, values (and so the cache's validity) included.
+        copy = _PosedGravity(self.context.Clone(), self.tau_g.size)
+        copy.tau_g[:] = self.tau_g
+        return copy

@@ -10,7 +10,9 @@ import typing
 
 import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
+from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.systems.framework import ValueProducer
 from pydrake.trajectories import PiecewisePolynomial, PiecewisePose
 
 from tjhic_drake.errors import config_error
@@ -217,6 +219,17 @@ class _Plan:
         self.moving = moving      # [t_i, t_i+1] of the segments whose ends differ
 
 
+class _PlanOf:
+    """The CTGM's cache entry: the plan of the recorded start (None before it is
+    computed). A plan is never modified once made, so a cloned Context shares it."""
+
+    def __init__(self, plan: "_Plan | None" = None):
+        self.plan = plan
+
+    def __deepcopy__(self, memo):
+        return _PlanOf(self.plan)
+
+
 class _Sample:
     """X_d, Ẋ_d, Ẍ_d, F_d, S and Z_d at one time."""
 
@@ -331,10 +344,13 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         self._X = self.DeclareVectorInputPort("X", POSE_DIM)
         self._z = self.DeclareVectorInputPort("z", r)
         # The measured start (X, z) in numeric state; the plan built from it is derived
-        # data, memoized by value (a Python object in abstract state would be deep-copied
-        # by every unrestricted update).
-        self._start = self.DeclareDiscreteState(12 + r)
-        self._plans = {}
+        # data, a cache entry that depends on that state only (a Python object in
+        # abstract state would be deep-copied by every unrestricted update).
+        self._start = self.DeclareDiscreteState(POSE_DIM + r)
+        self._plan = self.DeclareCacheEntry(
+            "the plan from the recorded start", ValueProducer(
+                allocate=lambda: AbstractValue.Make(_PlanOf()), calc=self._calc_plan),
+            {self.discrete_state_ticket(self._start)})
         self._groups = {}
         for name, size in (("X_d", POSE_DIM), ("Xdot_d", TASK_DIM), ("Xddot_d", TASK_DIM),
                            ("F_d", TASK_DIM), ("S", TASK_DIM), ("z_d", r),
@@ -420,15 +436,12 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
 
     def plan(self, context) -> _Plan:
         """The desired path and references for the start recorded in ``context``."""
+        return self._plan.Eval(context).plan
+
+    def _calc_plan(self, context, value) -> None:
         start = context.get_discrete_state(self._start).value()
-        key = start.tobytes()
-        plan = self._plans.get(key)
-        if plan is None:
-            if len(self._plans) > 16:
-                self._plans.clear()
-            plan = self._plans[key] = self.resolve_plan(rigid_transform(start[:12]),
-                                                        start[12:])
-        return plan
+        value.get_mutable_value().plan = self.resolve_plan(
+            rigid_transform(start[:POSE_DIM]), start[POSE_DIM:])
 
     def _initialize(self, context, state) -> None:
         X, z = self._X.Eval(context), self._z.Eval(context)

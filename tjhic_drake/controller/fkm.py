@@ -9,6 +9,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, JacobianWrtVariable
+from pydrake.systems.framework import ValueProducer
 
 from tjhic_drake import kernels
 from tjhic_drake.controller.additional_tasks import AdditionalTask
@@ -27,19 +28,17 @@ class Kinematics:
         Xdot: [v_WE; ω_WE].
         J_aug: the augmented Jacobian [J_e; J_c] (n x n, eq. 11).
         z: the additional tasks' values Z = g(q) (eq. 8).
-        tau_g: Drake's gravity generalized forces τ_g(q) of the controller's model
-            (the ATJCM's g(q) = −τ_g), when ``has_gravity`` (the FKM's compiled
-            serial chain computes them with the kinematics).
-        model_context: the FKM's Context of the controller's model, posed at (q, v)
-            (None when the compiled chain left it unposed), and ``model_source`` the
-            Context it was cloned from: a module built on the same model Context (the
-            ATJCM, for g(q)) may use ``tau_g`` or evaluate this Context instead of
-            posing its own (None when unknown).
+        tau_g: Drake's gravity generalized forces τ_g(q) of the FKM's model of the arm
+            (the ATJCM's g(q) = −τ_g), when ``has_gravity``: the FKM computes them
+            with the kinematics, on either path (the compiled serial chain's, or
+            Drake's on its posed model Context). A module built on the same model (the
+            ATJCM in make_tjhic_controller) may use them instead of computing its own.
+
+    Values only: no Context travels through the port (each module that evaluates the
+    model keeps its own posed Context in a cache entry of its own Context).
     """
 
     def __init__(self, n: int, r: int):
-        self.model_context = None
-        self.model_source = None
         self.has_gravity = False
         self.tau_g = np.zeros(n)
         self.q = np.zeros(n)
@@ -116,11 +115,11 @@ class ForwardKinematicsModule(PythonLeafSystem):
                  additional_tasks: typing.Sequence[AdditionalTask],
                  plant_context=None, compiled: bool = True):
         """``plant_context``: a Context of ``plant`` holding the controller's model
-        parameters (arm_model.make_arm_model; cloned here), which the Kinematics it
-        outputs carries for the ATJCM; default: the plant's default Context.
-        ``compiled``: use the compiled serial chain where the arm is one (class
-        docstring); False always poses the model Context (a module that evaluates the
-        dynamics there, the baselines, needs it posed)."""
+        parameters (arm_model.make_arm_model; cloned here); default: the plant's
+        default Context. ``compiled``: use the compiled serial chain where the arm is
+        one (class docstring); False always takes Drake's calls on the posed model
+        Context (the baselines: their laws evaluate the dynamics with Drake, and their
+        kinematics then come from the same calls)."""
         super().__init__()
         n = require_arm_plant(plant, len(additional_tasks))
         evaluators = [task.make_evaluator(plant) for task in additional_tasks]
@@ -128,9 +127,11 @@ class ForwardKinematicsModule(PythonLeafSystem):
         self._plant = plant
         self._frame = resolve_frame(plant, end_effector_frame)
         self._world = plant.world_frame()
-        self._model_source = plant_context
-        self._plant_context = (plant_context.Clone() if plant_context is not None
-                               else plant.CreateDefaultContext())
+        # The model's parameters (its masses): the template of the posed model Context
+        # each Context of this system keeps in its cache (below), and what the compiled
+        # chain reads its constants from, once.
+        model = (plant_context.Clone() if plant_context is not None
+                 else plant.CreateDefaultContext())
         self._evaluators = evaluators
         self._n, self._r = n, r
         self._origin = np.zeros(3)
@@ -140,9 +141,16 @@ class ForwardKinematicsModule(PythonLeafSystem):
                 self.why_not_compiled = "an additional task reads the posed model Context"
             else:
                 self._chain, self.why_not_compiled = serial_chain(
-                    plant, self._plant_context, self._frame)
+                    plant, model, self._frame)
 
         self._state = self.DeclareVectorInputPort("state", 2 * n)
+        # Drake's path: the model Context posed at the state, a cache entry of this
+        # system's Context (as Drake's JointStiffnessController keeps its plant's), so
+        # that two Contexts of one diagram never share it.
+        self._posed_model = None if self._chain is not None else self.DeclareCacheEntry(
+            "the controller's model of the arm, posed at the state", ValueProducer(
+                allocate=lambda: AbstractValue.Make(model.Clone()),
+                calc=self._pose_model), {self._state.ticket()})
         self._kinematics = self.DeclareAbstractOutputPort(
             "kinematics", lambda: AbstractValue.Make(Kinematics(n, r)),
             self._calc_kinematics, {self._state.ticket()})
@@ -167,15 +175,13 @@ class ForwardKinematicsModule(PythonLeafSystem):
         n = self._n
         kin.q[:] = q = x[:n]
         kin.v[:] = v = x[n:]
-        kin.model_source = self._model_source
+        kin.has_gravity = True
         if self._chain is not None:                                   # eqs. (7), (8)
             self._chain.compute(q, v, kin.X, kin.J_aug, kin.Xdot, kin.tau_g)
-            kin.has_gravity, kin.model_context = True, None
             for i, evaluator in enumerate(self._evaluators):
                 kin.z[i], kin.J_aug[TASK_DIM + i] = evaluator.calc(None, None, q)
             return
-        plant, ctx = self._plant, self._plant_context
-        plant.SetPositionsAndVelocities(ctx, x)
+        plant, ctx = self._plant, self._posed_model.Eval(context)
         M = self._frame.CalcPoseInWorld(ctx).GetAsMatrix34()          # eq. (7)
         J_V_WE = plant.CalcJacobianSpatialVelocity(
             ctx, JacobianWrtVariable.kV, self._frame, self._origin, self._world,
@@ -184,7 +190,11 @@ class ForwardKinematicsModule(PythonLeafSystem):
         kernels.end_effector_kinematics(M, J_V_WE, v, kin.X, kin.J_aug, kin.Xdot)
         for i, evaluator in enumerate(self._evaluators):              # eq. (8)
             kin.z[i], kin.J_aug[TASK_DIM + i] = evaluator.calc(plant, ctx, q)
-        kin.model_context = ctx
+        kin.tau_g[:] = plant.CalcGravityGeneralizedForces(ctx)
+
+    def _pose_model(self, context, value) -> None:
+        self._plant.SetPositionsAndVelocities(value.get_mutable_value(),
+                                              self._state.Eval(context))
 
     def _kin(self, context) -> Kinematics:
         return self._kinematics.Eval(context)

@@ -144,9 +144,6 @@ class HybridImpedanceModule(PythonLeafSystem):
         rotated = not np.array_equal(R_WC.matrix(), np.eye(3))
         self._R_WC = np.kron(np.eye(2), R_WC.matrix()) if rotated else None
         self._R_WC3 = np.ascontiguousarray(R_WC.matrix())
-        self._new = np.empty(2 * TASK_DIM)               # the tick's results (kernels)
-        self._X_r_value = np.empty(POSE_DIM)
-        self._Xdot_r_value = np.empty(TASK_DIM)
         self._M = {1: gains["M_position"], 0: gains["M_force"]}
         self._B = {1: gains["B_position"], 0: gains["B_force"]}
         self._K = {1: gains["K_position"], 0: np.zeros(TASK_DIM)}
@@ -197,17 +194,16 @@ class HybridImpedanceModule(PythonLeafSystem):
     def _update(self, context, discrete_state) -> None:
         mode = self._mode(self._S.Eval(context))
         # [Δ; Δ̇]⁺ = Φ [Δ; Δ̇] + Γ u, the force axes' travel limit, and the reference
-        # composed with the next desired pose (kernels.hicm_advance).
+        # composed with the next desired pose (kernels.hicm_advance), written in place
+        # into the update's state (no scratch on the System).
         kernels.hicm_advance(
             mode.W, context.get_discrete_state(self._deviation).value(),
             self._F_d.Eval(context), self._Xddot_d.Eval(context),
             self._Xdot_d.Eval(context), self._F_e.Eval(context), mode.limited,
             self._travel_limit, self._R_WC3, self._X_d_next.Eval(context),
-            self._Xdot_d_next.Eval(context), self._new, self._X_r_value,
-            self._Xdot_r_value)
-        discrete_state.set_value(self._deviation, self._new)
-        discrete_state.set_value(self._X_r, self._X_r_value)
-        discrete_state.set_value(self._Xdot_r, self._Xdot_r_value)
+            self._Xdot_d_next.Eval(context), discrete_state.get_mutable_value(
+                self._deviation), discrete_state.get_mutable_value(self._X_r),
+            discrete_state.get_mutable_value(self._Xdot_r))
 
     def _initialize(self, context, discrete_state) -> None:
         p, R = pose_parts(self._X.Eval(context))            # eq. (5b): X_r(0) = X(0)

@@ -79,7 +79,8 @@ def make_tjhic_controller(arm: ArmModel, config, task: TaskConfig,
                                                 R_WC)
     hicm = builder.AddNamedSystem("HICM", HybridImpedanceModule(config.hicm, T, R_WC))
     atjcm = builder.AddNamedSystem("ATJCM", AugmentedTransposeJacobianController(
-        arm.plant, config.atjcm, T, controller_context=arm.context))
+        arm.plant, config.atjcm, T, controller_context=arm.context,
+        gravity_from_kinematics=True))
     builder.ExportInput(hicm.GetInputPort("F_e"), "measured_wrench")
     builder.Connect(fkm.GetOutputPort("kinematics"), atjcm.GetInputPort("kinematics"))
     for name in ("X", "Xdot"):

@@ -115,7 +115,6 @@ class WristForceSensor(PythonLeafSystem):
         self._p_EC_B = tool.CalcCenterOfMassInBodyFrame(context) - X_BE.translation()
         weight = tool.get_mass(context) * plant.gravity_field().gravity_vector()
         self._weight_W = weight if compensate_weight else np.zeros(3)
-        self._F_e = np.empty(TASK_DIM)
         # The reaction forces are listed by joint ordinal, which is the JointIndex only
         # while no joint has been removed (a locked joint is removed and welded:
         # tjhic_drake.arms.scene); pydrake does not bind Joint::ordinal().
@@ -136,5 +135,5 @@ class WristForceSensor(PythonLeafSystem):
         F_S_S = self._reactions.Eval(context)[self._joint_index]  # arm on tool, at S, in S
         R_WB = self._poses.Eval(context)[self._tool_index].rotation().matrix()
         kernels.wrist_wrench(R_WB, self._R_BS, F_S_S.translational(), F_S_S.rotational(),
-                             self._p_SE_B, self._p_EC_B, self._weight_W, self._F_e)
-        output.SetFromVector(self._F_e)
+                             self._p_SE_B, self._p_EC_B, self._weight_W,
+                             output.get_mutable_value())
