@@ -164,7 +164,9 @@ def floor_diagram(scenario, torques: np.ndarray):
                              [(steps + 0.5) * h]))
     values = np.vstack([torques, torques[-1], torques[-1]]).T
     builder = DiagramBuilder()
-    station = builder.AddSystem(make_station(scenario))
+    # (a --baseline revision before the station scenario took the whole scenario)
+    station = builder.AddSystem(make_station(
+        scenario.station_scenario() if hasattr(scenario, "station_scenario") else scenario))
     source = builder.AddSystem(TrajectorySource(
         PiecewisePolynomial.ZeroOrderHold(breaks, values)))
     builder.Connect(source.get_output_port(),

@@ -35,7 +35,7 @@ CASES = [
     ("S not 0/1", "{task: {selection: [{start_time: 0, S: [1, 1, 0.5, 1, 1, 1]}]}}",
      ["task.selection[0].S", "1 (position-controlled) or 0"]),
     ("waypoint out of reach", "{task: {waypoints: [{time: 0}, {time: 5, offset: [2, 0, 0]}]}}",
-     ["task.waypoints[1]", "beyond the arm's reach"]),
+     ["task.waypoints[1]", "beyond its reach"]),
     ("first waypoint is not the start", "{task: {waypoints: [{time: 0, position: [0.5, 0.2, 0.3]}]}}",
      ["task.waypoints[0].position", "jump at start", "Leave position out"]),
     ("first orientation is not the start", "{task: {waypoints: [{time: 0, rpy_deg: [180, 0, 30]}]}}",

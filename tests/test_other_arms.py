@@ -56,7 +56,7 @@ def test_the_station_mounts_the_arm_as_the_scenario_says(arm):
             "{deg: [0, 0, 30]}}, mount_offset: {translation: [0, 0, 0.01], rotation: "
             "!Rpy {deg: [0, 0, 45]}}}, " + QUIET + "}")
     scenario = load_scenario(MAIN_FILE, arm, text)
-    station = make_station(scenario)
+    station = make_station(scenario.station_scenario())
     plant = station.GetSubsystemByName("plant")
     context = plant.CreateDefaultContext()
     robot = plant.GetModelInstanceByName(arm)

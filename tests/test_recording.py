@@ -42,7 +42,7 @@ def test_recording_plays_the_run_in_a_browser(recording):
     # The camera is framed on the scene (visualization.camera_pose), not Meshcat's
     # default (0, −3, 1) m looking at the origin: the page shows it where it was set, and
     # both the arm's base and the table's centre are within 30° of the view axis.
-    camera, target = camera_pose(make_station(scenario).GetSubsystemByName("plant"))
+    camera, target = camera_pose(make_station(scenario.station_scenario()).GetSubsystemByName("plant"))
     np.testing.assert_allclose(report["camera_position"], camera, atol=1e-3)
     np.testing.assert_allclose(report["camera_target"], target, atol=1e-3)
     axis = (target - camera) / np.linalg.norm(target - camera)
@@ -71,7 +71,7 @@ def test_another_arm_s_recording_shows_its_visual_meshes(arm, tmp_path):
                              arm, "{simulation_duration: 1.0}")
     metrics = execute_run(scenario, tmp_path, progress=False, stream=io.StringIO())
     assert metrics["status"] == "completed"
-    plant = make_station(scenario).GetSubsystemByName("plant")
+    plant = make_station(scenario.station_scenario()).GetSubsystemByName("plant")
     robot = plant.GetModelInstanceByName(arm)
     links = [plant.get_body(b).name() for b in plant.GetBodyIndices(robot)
              if plant.GetVisualGeometriesForBody(plant.get_body(b))]

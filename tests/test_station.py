@@ -28,7 +28,7 @@ def test_no_model_comes_from_drake_models():
 
 def test_ports_are_a_drivers():
     scenario = load_scenario(HOLD_HOME, "hold_home")
-    dut = make_station(scenario)
+    dut = make_station(scenario.station_scenario())
     assert dut.get_name() == "station"
     inputs = {dut.get_input_port(i).get_name(): dut.get_input_port(i).size()
               for i in range(dut.num_input_ports())}
@@ -45,7 +45,7 @@ def test_pad_modulus_is_the_one_derived_from_the_stiffness():
     """The pad's hydroelastic modulus in the built scene is pad_hydroelastic_modulus of
     surface.stiffness (contact_model's closed form)."""
     scenario = load_scenario(HOLD_HOME, "hold_home", "{surface: {stiffness: 23000}}")
-    station = make_station(scenario)
+    station = make_station(scenario.station_scenario())
     plant = station.GetSubsystemByName("plant")
     inspector = station.GetSubsystemByName("scene_graph").model_inspector()
     (pad,) = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("pad"))
@@ -61,7 +61,7 @@ def hold(text="", duration=1.0):
     scenario = load_scenario(HOLD_HOME, "hold_home", text)
     arm = scenario_arm_model(scenario)
     builder = DiagramBuilder()
-    station = builder.AddSystem(make_station(scenario))
+    station = builder.AddSystem(make_station(scenario.station_scenario()))
     gravity = builder.AddSystem(InverseDynamics(
         arm.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation, arm.context))
     builder.Connect(station.GetOutputPort("rediestro.state_estimated"),
@@ -120,7 +120,7 @@ def test_height_offset_moves_the_table_found_in_an_included_file():
     for offset in (0.0, 0.013):
         scenario = load_scenario(HOLD_HOME, "hold_home",
                                  f"{{surface: {{height_offset: {offset}}}}}")
-        plant = make_station(scenario).GetSubsystemByName("plant")
+        plant = make_station(scenario.station_scenario()).GetSubsystemByName("plant")
         context = plant.CreateDefaultContext()
         heights.append(plant.EvalBodyPoseInWorld(
             context, plant.GetBodyByName("table_top")).translation()[2])

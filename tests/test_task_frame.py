@@ -44,7 +44,7 @@ def test_the_task_frame_is_the_tilted_surface_s():
     arm = scenario_arm_model(scenario)
     R_WC = task_frame(scenario, arm).matrix()
     np.testing.assert_allclose(
-        R_WC, table_frame(make_station(scenario), scenario.station.table_body), atol=1e-12)
+        R_WC, table_frame(make_station(scenario.station_scenario()), scenario.station.table_body), atol=1e-12)
     np.testing.assert_allclose(R_WC, RotationMatrix.MakeXRotation(np.radians(25.0)).matrix(),
                                atol=1e-12)
 

@@ -19,6 +19,8 @@ What the station does to an arm (tjhic_drake.arms.ArmConfig):
    ``arm.effort_limits`` or else the model file's.
 """
 
+import functools
+
 import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform
@@ -39,6 +41,22 @@ from tjhic_drake.models import MODELS_DIR, process_directives
 #: The tool: the wrist sensor's tool side and the eraser pad.
 PAD_FILE = MODELS_DIR / "eraser_pad" / "eraser_pad.sdf"
 PAD_MODEL = "eraser_pad"
+
+
+@functools.lru_cache(maxsize=1)
+def pad_box_size() -> np.ndarray:
+    """(w, l, h), m, of the eraser pad's compliant collision box (PAD_FILE): what the
+    run's checks need of the pad before a station is built
+    (tjhic_drake.run.checks.check_surface_carries_the_task)."""
+    from pydrake.geometry import Box, SceneGraph
+
+    plant, scene_graph = MultibodyPlant(0.0), SceneGraph()
+    plant.RegisterAsSourceForSceneGraph(scene_graph)
+    (pad,) = Parser(plant).AddModels(str(PAD_FILE))
+    (geometry,) = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("pad", pad))
+    shape = scene_graph.model_inspector().GetShape(geometry)
+    assert isinstance(shape, Box), "the pad's collision geometry is a box"
+    return np.array(shape.size(), dtype=float)
 
 
 def add_scene(plant: MultibodyPlant, parser: Parser, directives: list,

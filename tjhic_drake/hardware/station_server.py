@@ -58,6 +58,7 @@ from pydrake.systems.primitives import Adder
 from tjhic_drake.hardware.drivers import DriverMessages, driver_messages
 from tjhic_drake.hardware.force_torque import wrench_message
 from tjhic_drake.models import find_body
+from tjhic_drake.run.checks import check_surface_carries_the_task
 from tjhic_drake.run.contact_monitor import PadContactForce
 from tjhic_drake.station import WRENCH_PORT, make_station
 
@@ -112,10 +113,11 @@ def make_served_station(scenario, bus) -> ServedStation:
     messages = driver_messages(hardware)
     T = scenario.controller.control_period
     extra = round(scenario.station.actuation_delay - T, 12)
-    station_scenario = dc.replace(scenario, station=dc.replace(
+    check_surface_carries_the_task(scenario)
+    served = dc.replace(scenario.station_scenario(), station=dc.replace(
         scenario.station, actuation_delay=max(0.0, extra)))
     builder = DiagramBuilder()
-    station = builder.AddSystem(make_station(station_scenario))
+    station = builder.AddSystem(make_station(served))
     plant = station.GetSubsystemByName("plant")
     robot = scenario.station.robot_model
     n = plant.num_velocities()

@@ -13,6 +13,7 @@ naming the field.
 import numpy as np
 from pydrake.math import RollPitchYaw, RotationMatrix
 
+from tjhic_drake.arms.scene import pad_box_size
 from tjhic_drake.controller import ArmModel
 from tjhic_drake.controller.additional_tasks import FramePositionTask, PostureTask
 from tjhic_drake.controller.atjcm import PAPER_GAINS
@@ -20,6 +21,7 @@ from tjhic_drake.controller.ctgm import facing_orientation
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.errors import config_error
 from tjhic_drake.models import find_body, find_frame, find_model_instance, find_weld_joint
+from tjhic_drake.station.contact_model import pad_hydroelastic_modulus
 from tjhic_drake.task_space import TASK_DIM, pose_parts, rotation_log
 
 #: How far the first waypoint may be from the arm's start pose.
@@ -33,10 +35,23 @@ def check_scenario_against_arm(scenario, arm: ArmModel,
                                R_WC: RotationMatrix = RotationMatrix()) -> None:
     """Every model-dependent rule of the module docstring, for the task frame R_WC;
     raises ConfigurationError."""
+    check_surface_carries_the_task(scenario)
     n = _check_arm(scenario, arm)
     q0 = _check_initial_position(scenario, arm, n)
     _check_per_joint_lists(scenario, arm, n)
     _check_start(scenario, arm, q0, R_WC)
+
+
+def check_surface_carries_the_task(scenario) -> None:
+    """The pad on the scenario's surface carries the task's largest |F_d| (the force
+    profile's, or F_d) within the range of its force law
+    (station.contact_model.pad_hydroelastic_modulus: no deeper than 80 % of its half
+    thickness); a ConfigurationError on surface.stiffness otherwise. A rule between the
+    station's surface and the run's task, so it is checked here, not by make_station."""
+    surface = scenario.surface
+    largest = scenario.task.max_force_between(0.0, np.inf, scenario.desired_force)
+    pad_hydroelastic_modulus(surface.stiffness, pad_box_size(), surface.reference_force,
+                             largest)
 
 
 def _check_arm(scenario, arm: ArmModel) -> int:
@@ -206,7 +221,10 @@ def _check_start(scenario, arm: ArmModel, q0: np.ndarray, R_WC: RotationMatrix) 
                     "waypoint later, shorten align_time, or set task.face_surface: false")
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q0)
-    centre, radius = reach_sphere(plant, context, arm.end_effector_frame)
+    sphere = reach_sphere(plant, context, arm.end_effector_frame)
+    if sphere is None:
+        return
+    centre, radius = sphere
     for i, w in enumerate(task.waypoints):
         p = (np.asarray(w.position, dtype=float) if w.position is not None
              else p_start + R_WC @ np.asarray(w.offset, dtype=float))
@@ -215,18 +233,23 @@ def _check_start(scenario, arm: ArmModel, q0: np.ndarray, R_WC: RotationMatrix) 
             raise config_error(
                 f"task.waypoints[{i}]", {k: v for k, v in vars(w).items() if v is not None},
                 f"puts the end-effector at {np.round(p, 3).tolist()} m, "
-                f"{distance:.3f} m from the shoulder: beyond the arm's reach "
+                f"{distance:.3f} m from the arm's first joint: beyond its reach "
                 f"({radius:.3f} m at most)")
 
 
-def reach_sphere(plant, context, tool_frame) -> tuple[np.ndarray, float]:
-    """(centre, radius) of a sphere the tool point can never leave: centred on the origin
-    of the second joint (the shoulder), radius the sum of the distances between the
-    origins of the following joints and the tool point, which the links keep fixed."""
+def reach_sphere(plant, context, tool_frame) -> "tuple[np.ndarray, float] | None":
+    """(centre, radius) of a sphere the tool point can never leave, for any chain of
+    revolute joints on a fixed base: centred on the origin of the first joint (on its
+    axis, so fixed), radius the sum of the distances between the origins of the
+    following joints and the tool point, which the links keep fixed (the triangle
+    inequality). None for a chain with another kind of joint (a prismatic one changes
+    those distances). Centred on the second joint instead, it held only where that joint
+    sits on the first one's axis (not on a UR's offset shoulder)."""
     joints = [plant.get_joint(i) for i in plant.GetJointIndices()
               if plant.get_joint(i).num_velocities() > 0]
-    points = [j.frame_on_child().CalcPoseInWorld(context).translation()
-              for j in joints[1:]]
+    if any(j.type_name() != "revolute" for j in joints):
+        return None
+    points = [j.frame_on_child().CalcPoseInWorld(context).translation() for j in joints]
     points.append(tool_frame.CalcPoseInWorld(context).translation())
     radius = sum(np.linalg.norm(b - a) for a, b in zip(points, points[1:]))
     return points[0], float(radius)

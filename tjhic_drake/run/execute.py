@@ -98,7 +98,7 @@ def add_closed_loop(builder: DiagramBuilder, scenario) -> StationAndController:
     R_WC = task_frame(scenario, arm)
     check_scenario_against_arm(scenario, arm, R_WC)
     gains = resolve_gains(scenario, arm, R_WC)
-    station = builder.AddSystem(make_station(scenario))
+    station = builder.AddSystem(make_station(scenario.station_scenario()))
     controller = builder.AddSystem(make_controller(
         arm, gains.controller, scenario.task, scenario.desired_force, R_WC))
     robot = scenario.station.robot_model

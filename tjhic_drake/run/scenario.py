@@ -32,6 +32,7 @@ from tjhic_drake.hardware.hardware_config import HardwareConfig
 from tjhic_drake.run.figures import FigureSpec
 from tjhic_drake.run.watchdog import WatchdogConfig
 from tjhic_drake.station import StationConfig
+from tjhic_drake.station.station_scenario import StationScenario
 from tjhic_drake.station.contact_model import SurfaceConfig
 from tjhic_drake.validation import (
     require_all_finite,
@@ -137,6 +138,11 @@ class Scenario:
     figures: typing.List[FigureSpec] = dc.field(default_factory=list)
     watchdog: WatchdogConfig = dc.field(default_factory=WatchdogConfig)
     hardware: HardwareConfig = dc.field(default_factory=HardwareConfig)
+
+    def station_scenario(self) -> StationScenario:
+        """The station's part of this scenario: what make_station builds from."""
+        return StationScenario(self.plant_config, self.directives, self.arm,
+                               self.station, self.surface, self.initial_position)
 
     def validate(self) -> None:
         """Checks every field, and every rule between fields, that can be checked

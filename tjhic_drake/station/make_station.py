@@ -57,6 +57,7 @@ from tjhic_drake.models import find_body, find_frame, find_weld_joint, make_pars
 from tjhic_drake.station.contact_model import apply_surface_config
 from tjhic_drake.station.joint_friction import JointFriction
 from tjhic_drake.station.station_config import StationConfig
+from tjhic_drake.station.station_scenario import StationScenario
 from tjhic_drake.station.wrist_force_sensor import ForceSensorConfig, WristForceSensor
 from tjhic_drake.task_space import TASK_DIM
 
@@ -111,10 +112,11 @@ def _drop_half_space_notice() -> None:
         drake_logger.addFilter(_HalfSpaceNotice())
 
 
-def make_station(scenario) -> Diagram:
-    """The station of ``scenario`` (a validated tjhic_drake.run.scenario.Scenario): the
-    Diagram "station" with the ports of the module docstring. Its plant is its subsystem
-    "plant" (``station.GetSubsystemByName("plant")``)."""
+def make_station(scenario: StationScenario) -> Diagram:
+    """The station of ``scenario`` (a validated scenario's StationScenario:
+    ``Scenario.station_scenario()``): the Diagram "station" with the ports of the
+    module docstring. Its plant is its subsystem "plant"
+    (``station.GetSubsystemByName("plant")``)."""
     _drop_half_space_notice()
     config: StationConfig = scenario.station
     builder = DiagramBuilder()
@@ -126,9 +128,7 @@ def make_station(scenario) -> Diagram:
     add_scene(plant, parser, directives, scenario.arm, config.robot_model)
     pad_body = find_body(plant, config.pad_body, "station.pad_body")
     table_body = find_body(plant, config.table_body, "station.table_body")
-    largest_force = scenario.task.max_force_between(0.0, np.inf, scenario.desired_force)
-    apply_surface_config(plant, scene_graph, pad_body, table_body, scenario.surface,
-                         largest_force)
+    apply_surface_config(plant, scene_graph, pad_body, table_body, scenario.surface)
     plant.Finalize()
     robot = plant.GetModelInstanceByName(config.robot_model)
     n = plant.num_velocities(robot)
