@@ -82,8 +82,11 @@ LOAD_CASES = [
      "controller.atjcm.sigma", ["positive"]),
     ("posture joint", "{controller: {additional_tasks: [!PostureTask {joint: 0}]}}",
      "controller.additional_tasks[0].joint", ["joint number"]),
-    ("task axis", "{controller: {additional_tasks: [!FramePositionTask {axis: [0, 0, 0]}]}}",
+    ("task axis", "{controller: {additional_tasks: [!FramePositionTask {frame: "
+     "'rediestro::link4', axis: [0, 0, 0]}]}}",
      "controller.additional_tasks[0].axis", ["nonzero"]),
+    ("task frame missing", "{controller: {additional_tasks: [!FramePositionTask {}]}}",
+     "controller.additional_tasks[0].frame", ["must name the frame"]),
     ("mass scale", "{controller: {controller_model: {mass_scale: 0}}}",
      "controller.controller_model.mass_scale", ["positive"]),
     ("noise size", "{station: {force_sensor: {noise_std: [0.1, 0.1]}}}",
@@ -181,7 +184,7 @@ ARM_CASES = [
      "'eraser_pad::pad_contact', axis: [0, 0, 1]}]}}", "controller.additional_tasks",
      ["singular", "σ_min"]),
     ("waypoint out of reach", "{task: {waypoints: [{time: 0}, {time: 5, offset: [2, 0, 0]}]}}",
-     "task.waypoints[1]", ["beyond the arm's reach"]),
+     "task.waypoints[1]", ["beyond its reach"]),
     ("first waypoint not the start", "{task: {waypoints: [{time: 0, position: "
      "[0.5, 0.2, 0.3]}]}}", "task.waypoints[0].position", ["jump at start"]),
     ("first orientation not the start", "{task: {waypoints: [{time: 0, rpy_deg: "

@@ -61,16 +61,20 @@ class FramePositionTask:
     """φ(q) = uᵀ p_WF(q): the position of frame F along the unit world axis u.
 
     Attributes:
-        frame: scoped frame name, e.g. "rediestro::link4" (the elbow).
+        frame: scoped frame name of F, required (no arm's frame is a default), e.g.
+            "rediestro::link4", REDIESTRO's elbow.
         axis: u, a nonzero world direction (normalized on use).
         target: φ_d, m. None holds the value at the start of the run.
     """
 
-    frame: str = "rediestro::link4"
+    frame: str = ""
     axis: typing.List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
     target: typing.Optional[float] = None
 
     def validate(self, field: str) -> None:
+        if not self.frame:
+            raise config_error(f"{field}.frame", self.frame, 'must name the frame whose '
+                               'position the task holds, e.g. "rediestro::link4"')
         u = require_vector(f"{field}.axis", self.axis, 3)
         if not np.linalg.norm(u) > 0:
             raise config_error(f"{field}.axis", self.axis,
