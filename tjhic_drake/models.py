@@ -22,8 +22,17 @@ from pydrake.multibody.tree import (
 
 from tjhic_drake.errors import ConfigurationError, config_error
 
+def data_dir(name: str) -> Path:
+    """The project's folder ``name`` (``models``, ``diagrams``): inside the installed
+    package (tjhic_drake/_data/, where a wheel puts it: setup.py), else the source
+    tree's (an editable install, a checkout)."""
+    package = Path(__file__).resolve().parent
+    installed = package / "_data" / name
+    return installed if installed.is_dir() else package.parent / name
+
+
 #: The folder holding package.xml and every model the project ships.
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+MODELS_DIR = data_dir("models")
 
 
 def example_robot_data_dir() -> "Path | None":

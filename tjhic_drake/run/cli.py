@@ -14,9 +14,10 @@ import typing
 from pathlib import Path
 
 from tjhic_drake.errors import TjhicDrakeError, shorten
+from tjhic_drake.models import data_dir
 
 #: The folder holding the diagram scripts and their scenario files.
-DIAGRAMS_DIR = Path(__file__).resolve().parents[2] / "diagrams"
+DIAGRAMS_DIR = data_dir("diagrams")
 
 
 def make_argument_parser(script: str, description: str,
