@@ -4,6 +4,7 @@ and tjhic_drake.models.data_dir finds them there."""
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -15,10 +16,19 @@ def test_the_wheel_runs_the_main_job_from_another_folder(tmp_path):
     """Built with pip (wheel), installed without the source tree (--target), run from
     an empty folder: the package, its models and its scenario files are the installed
     ones, and the main job (0.3 s of it) completes with its outputs."""
-    wheels, site, elsewhere = tmp_path / "wheels", tmp_path / "site", tmp_path / "work"
+    source, wheels = tmp_path / "source", tmp_path / "wheels"
+    site, elsewhere = tmp_path / "site", tmp_path / "work"
     elsewhere.mkdir()
+    # Built from a copy of what the wheel is made of, so that the build leaves nothing
+    # in the working tree.
+    source.mkdir()
+    for name in ("pyproject.toml", "setup.py", "README.md"):
+        shutil.copy(ROOT / name, source / name)
+    for name in ("tjhic_drake", "models", "diagrams"):
+        shutil.copytree(ROOT / name, source / name,
+                        ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     pip = [sys.executable, "-m", "pip", "-q", "--disable-pip-version-check"]
-    subprocess.run(pip + ["wheel", "--no-deps", "-w", str(wheels), str(ROOT)], check=True)
+    subprocess.run(pip + ["wheel", "--no-deps", "-w", str(wheels), str(source)], check=True)
     (wheel,) = wheels.glob("tjhic_drake-*.whl")
     subprocess.run(pip + ["install", "--no-deps", "--target", str(site), str(wheel)],
                    check=True)
