@@ -113,14 +113,13 @@ PAPER_RUNS = {MAIN: "Simulation (§III.1, 150 s)",
 def end_effector_singular_path() -> dict:
     """The overrides of the J_e-singular path (module constants), from the forward
     kinematics of the controller's model of REDIESTRO."""
-    from tjhic_drake.controller import scenario_arm_model
     from tjhic_drake.controller.fkm import ForwardKinematicsModule
     from tjhic_drake.run.cli import DIAGRAMS_DIR
     from tjhic_drake.run.scenario import load_scenario
     from pydrake.math import RollPitchYaw, RotationMatrix
 
     scenario = load_scenario(DIAGRAMS_DIR / f"{MAIN}.scenario.yaml", MAIN)
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     fkm = ForwardKinematicsModule(arm.plant, arm.end_effector_frame,
                                   scenario.controller.additional_tasks)
     context = fkm.CreateDefaultContext()

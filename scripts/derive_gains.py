@@ -19,8 +19,6 @@ the sampled loop; scripts/modes.py --rates has the simulated loop's own).
 import json
 
 import numpy as np
-
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.errors import TjhicDrakeError
 from tjhic_drake.run.checks import check_scenario_against_arm
 from tjhic_drake.run.cli import run_main, scenario_tool_parser
@@ -94,7 +92,7 @@ def rates_table(scenario, arm, R_WC, periods) -> str:
 
 def main(args) -> int:
     scenario = load_scenario(args.scenario_file, args.scenario_name, args.scenario_text)
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm)
     check_scenario_against_arm(scenario, arm, R_WC)
     if args.rates is not None:

@@ -18,8 +18,6 @@ import numpy as np
 from pydrake.math import RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import Solve
-
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.errors import config_error
 from tjhic_drake.run.cli import floats, run_main, scenario_tool_parser
@@ -40,7 +38,7 @@ def make_parser():
 
 def main(args) -> int:
     scenario = load_scenario(args.scenario_file, args.scenario_name, args.scenario_text)
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     plant, n = arm.plant, arm.num_joints
     nominal = np.array(args.nominal or scenario.initial_position or np.zeros(n))
     if nominal.shape != (n,):

@@ -174,12 +174,11 @@ SMOOTH = 1e-3
 
 def rates(scenario, args) -> int:
     """The --rates table (module docstring); 0 if every case was analysed."""
-    from tjhic_drake.controller import scenario_arm_model
     from tjhic_drake.run.execute import task_frame
     from tjhic_drake.run.gains import resolve_gains
 
     periods = args.rates or RATES
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm)
     started = time.perf_counter()
     rows = []

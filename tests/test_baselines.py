@@ -21,7 +21,6 @@ from tjhic_drake.baselines.baseline_config import (
 from tjhic_drake.baselines.cartesian_impedance import CartesianImpedanceController
 from tjhic_drake.baselines.operational_space import OperationalSpaceController
 from tjhic_drake.baselines.raibert_craig import RaibertCraigController
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.run.cli import DIAGRAMS_DIR
@@ -41,7 +40,7 @@ def setup():
     """(the main scenario, with its controller's gains resolved as a run resolves them:
     derived for 1 kHz; the controller's model of the arm)."""
     scenario = load_scenario(MAIN, "simulation_surface_cleaning")
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     controller = resolve_gains(scenario, arm, task_frame(scenario, arm)).controller
     return dc.replace(scenario, controller=controller), arm
 

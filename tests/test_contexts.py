@@ -85,14 +85,13 @@ def test_evaluating_one_context_leaves_another_s_results_alone(kind, law):
     is the same before and after the second is evaluated. (A model Context shared by the
     Contexts, posed by whichever was evaluated last, gave the first the second's
     M and g.)"""
-    from tjhic_drake.controller import scenario_arm_model
     from tjhic_drake.controller_slot import make_controller
     from tjhic_drake.run.execute import task_frame
     from tjhic_drake.run.gains import resolve_gains
 
     scenario = load_scenario(MAIN, "simulation_surface_cleaning",
                              f"{{controller: {{kind: {kind}}}}}")
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm)
     controller = make_controller(arm, resolve_gains(scenario, arm, R_WC).controller,
                                  scenario.task, scenario.desired_force, R_WC)

@@ -11,8 +11,6 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, Demultiplexer, Gain
-
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.controller_slot import (
     CONTROLLERS,
     DIAGNOSTICS,
@@ -40,7 +38,7 @@ def test_every_registered_kind_keeps_the_port_contract(kind):
     output outside actuation and DIAGNOSTICS."""
     scenario = load_scenario(MAIN, "simulation_surface_cleaning",
                              f"{{controller: {{kind: {kind}, gains: explicit}}}}")
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm)
     gains = resolve_gains(scenario, arm, R_WC)
     controller = CONTROLLERS[kind].factory(arm, gains.controller, scenario.task,
@@ -126,7 +124,7 @@ def test_a_fifth_kind_is_one_factory_and_one_registry_line(tmp_path, monkeypatch
     metrics = execute_run(scenario, tmp_path, progress=False, stream=io.StringIO())
     assert metrics["status"] == "completed", metrics["reason"]
     log, _ = load_log(tmp_path / "log.npz")
-    plant: MultibodyPlant = scenario_arm_model(scenario).plant
+    plant: MultibodyPlant = scenario.arm_model().plant
     context = plant.CreateDefaultContext()
     for q, v, tau in zip(log["q"][::50], log["v"][::50], log["tau_command"][::50]):
         plant.SetPositions(context, q)

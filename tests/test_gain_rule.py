@@ -8,7 +8,7 @@ import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from conftest import six_joint_arm
-from tjhic_drake.controller import ArmModel, scenario_arm_model
+from tjhic_drake.controller import ArmModel
 from tjhic_drake.controller.gain_rule import (
     GainRuleConfig,
     cap_stiffness,
@@ -121,7 +121,7 @@ def test_rayleigh_damping_gives_every_mode_its_ratio():
 @pytest.fixture(scope="module")
 def main_arm():
     scenario = load_scenario(MAIN, "simulation_surface_cleaning")
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     return scenario, arm, task_frame(scenario, arm)
 
 
@@ -176,7 +176,7 @@ def test_the_model_joint_damping_is_given_back_as_far_as_the_sampled_loop_takes(
     B_file = np.array([float(b) for b in re.findall(r'damping="([^"]+)"', urdf)])
     assert B_file.shape == (7,) and B_file.max() == 10.0
     scenario = scenario_with([])
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm)
     resolved = resolve_gains(scenario, arm, R_WC)
     postures, _ = task_postures(scenario, arm, R_WC)
@@ -222,7 +222,7 @@ def test_a_rate_the_rule_cannot_make_stable_is_refused_with_the_slowest_that_wor
             "controller": {"control_period": T, "gain_rule": rule},
             "station": {"actuation_delay": T}}))
     scenario = panda(0.004)
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm)
     with pytest.raises(ConfigurationError) as error:
         resolve_gains(scenario, arm, R_WC)
@@ -243,7 +243,7 @@ def test_a_design_the_check_refuses_backs_off_along_the_normal(main_arm):
     every other target kept, until the loop passes, and says so."""
     scenario = load_scenario(MAIN, "panda", "{controller: {control_period: 0.008}, "
                              "desired_force: -10}")
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm)
     derived = resolve_gains(scenario, arm, R_WC).derived
     assert "along the surface normal" in derived.backed_off
@@ -305,7 +305,7 @@ def test_the_check_covers_the_whole_range_of_surfaces_not_only_its_ends(monkeypa
 
     scenario = load_scenario(MAIN, "panda", "{controller: {control_period: 0.004}, "
                              "station: {actuation_delay: 0.004}, desired_force: -10}")
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm)
     assert gain_rule.checked_surfaces([1e3, 1e5]) == pytest.approx(
         np.geomspace(1e3, 1e5, 7))

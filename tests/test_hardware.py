@@ -31,8 +31,6 @@ from pathlib import Path
 import drake
 import numpy as np
 import pytest
-
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.hardware.bus import LcmBus
 from tjhic_drake.hardware.controller_client import run_controller
@@ -294,7 +292,7 @@ def test_the_command_is_drake_s_sender_s_with_the_status_stamp(driver):
 def commanded_torque(log: dict, scen) -> np.ndarray:
     """What the driver receives, from the controller's log: its actuation less its
     model's gravity compensation (−τ_g, Drake's sign), by MultibodyPlant."""
-    arm = scenario_arm_model(scen)
+    arm = scen.arm_model()
     plant, context = arm.plant, arm.plant.CreateDefaultContext()
     out = np.empty_like(log["tau_applied"])
     for i, q in enumerate(log["q"]):
@@ -343,7 +341,7 @@ def test_each_safety_limit_stops_the_run_where_it_is_first_crossed(limit, nomina
 
 
 def test_a_start_within_the_position_margin_stops_at_the_first_tick(tmp_path):
-    plant = scenario_arm_model(scenario(1.0)).plant
+    plant = scenario(1.0).arm_model().plant
     q = np.asarray(START)
     distance = np.minimum(q - plant.GetPositionLowerLimits(),
                           plant.GetPositionUpperLimits() - q)

@@ -17,7 +17,6 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from tjhic_drake.arms.arm_config import SHIPPED_ARMS
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.controller_slot import make_tjhic_controller
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.models import example_robot_data_dir
@@ -90,7 +89,7 @@ def test_a_six_joint_arm_has_no_additional_task():
     """On the UR5, r = 0: the FKM's z and the CTGM's z_d are empty, and the augmented
     Jacobian is J_e itself, MultibodyPlant's Jacobian of E in the paper's [v; ω] order."""
     scenario = load_scenario(MAIN_FILE, "ur5", "{" + QUIET + "}")
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     assert scenario.controller.additional_tasks == []
     fkm = ForwardKinematicsModule(arm.plant, arm.end_effector_frame, [])
     fkm_context = fkm.CreateDefaultContext()
@@ -156,7 +155,7 @@ def test_the_issue_s_targets(run):
     (kind, arm), scenario, metrics, log = run
     assert metrics["status"] == "completed", metrics["reason"]
     assert metrics["contact_time_s"] is not None
-    limits = scenario_arm_model(scenario).effort_limits
+    limits = scenario.arm_model().effort_limits
     assert np.all(np.abs(log["tau_command"]) <= limits)
     assert metrics["torque_saturated_fraction"] == 0.0
     assert 0.05 < metrics["sigma_min_min"] < 1.0
@@ -265,7 +264,7 @@ def test_rediestro_by_name_is_the_arm_of_the_directives(arm):
     scenario = load_scenario(MAIN_FILE, "panda", "{arm: {model: rediestro}, station: "
                              "{robot_model: rediestro}, initial_position: [], "
                              "controller: {additional_tasks: [!PostureTask {joint: 2}]}}")
-    by_name = scenario_arm_model(scenario)
+    by_name = scenario.arm_model()
     rng = np.random.default_rng(2)
     for _ in range(5):
         q = rng.uniform(-1.0, 1.0, 7)

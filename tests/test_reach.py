@@ -4,8 +4,6 @@ point by MultibodyPlant's forward kinematics at random joint positions never lea
 
 import numpy as np
 import pytest
-
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.run.checks import reach_sphere
 from tjhic_drake.run.cli import DIAGRAMS_DIR
 from tjhic_drake.run.scenario import load_scenario
@@ -19,7 +17,7 @@ def test_the_tool_point_never_leaves_the_reach_sphere(name):
     to 1e-12 m, the sphere taken at the scenario's start; and the bound is not vacuous:
     some posture comes within 40 % of it."""
     scenario = load_scenario(MAIN, name)
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     plant = arm.plant
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, np.asarray(scenario.initial_position))

@@ -82,7 +82,6 @@ def test_the_rule_s_model_against_the_simulated_loop():
     rule's linear model at the same posture agree: frequency within 10 %, ζ within
     0.05."""
     from tjhic_drake.analysis import closed_loop_modes
-    from tjhic_drake.controller import scenario_arm_model
     from tjhic_drake.controller.gain_rule import check_sampled_loop, posture_kinematics
     from tjhic_drake.run.cli import DIAGRAMS_DIR
     from tjhic_drake.run.execute import task_frame
@@ -100,7 +99,7 @@ def test_the_rule_s_model_against_the_simulated_loop():
     analysis = closed_loop_modes(scenario)
     simulated = min((m for m in analysis.nontrivial() if m.oscillatory),
                     key=lambda m: m.damping_ratio)
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm)
     atjcm = resolve_gains(scenario, arm, R_WC).controller.atjcm
     q = analysis.x[:7]                                   # the plant's q at equilibrium

@@ -21,7 +21,6 @@ from pydrake.multibody.tree import (
 )
 
 from conftest import six_joint_arm
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.controller.additional_tasks import FramePositionTask
 from tjhic_drake.controller.atjcm import PAPER_GAINS, AtjcmConfig, AugmentedTransposeJacobianController
 from tjhic_drake.controller.fkm import ForwardKinematicsModule, Kinematics
@@ -61,7 +60,7 @@ def test_the_chain_is_drake_s_kinematics_and_gravity(file, name, mass_scale):
     1e-10 N·m, with the controller model's masses exact and scaled by 0.8."""
     scenario = load_scenario(file, name, json.dumps(
         {"controller": {"controller_model": {"mass_scale": mass_scale}}}))
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     plant, context = arm.plant, arm.context.Clone()
     chain, why = serial_chain(plant, context, arm.end_effector_frame)
     assert chain is not None, why

@@ -7,8 +7,6 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder
-
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.models import MODELS_DIR
 from tjhic_drake.run.cli import DIAGRAMS_DIR
 from tjhic_drake.run.scenario import load_scenario
@@ -59,7 +57,7 @@ def hold(text="", duration=1.0):
     """The hold-home scene held by gravity compensation through the station's ports;
     returns (scenario, station, root context after ``duration``)."""
     scenario = load_scenario(HOLD_HOME, "hold_home", text)
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     builder = DiagramBuilder()
     station = builder.AddSystem(make_station(scenario.station_scenario()))
     gravity = builder.AddSystem(InverseDynamics(

@@ -6,8 +6,6 @@ import io
 import numpy as np
 import pytest
 from pydrake.math import RotationMatrix
-
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.run.cli import DIAGRAMS_DIR
 from tjhic_drake.run.execute import execute_run, task_frame
 from tjhic_drake.run.scenario import load_scenario
@@ -41,7 +39,7 @@ def test_the_task_frame_is_the_tilted_surface_s():
     """The controller's task frame (from its model of the arm and the tilt) is the
     station's table frame as built: W's x rotated by tilt_deg."""
     scenario = load_scenario(DIAGRAMS_DIR / f"{NAME}.scenario.yaml", NAME, FAST % 25.0)
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm).matrix()
     np.testing.assert_allclose(
         R_WC, table_frame(make_station(scenario.station_scenario()), scenario.station.table_body), atol=1e-12)

@@ -9,8 +9,6 @@ configs.
 """
 
 import pytest
-
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.run.checks import check_scenario_against_arm
 from tjhic_drake.run.cli import DIAGRAMS_DIR
@@ -142,7 +140,7 @@ def test_defaults_and_shipped_scenarios_are_valid():
 
 
 def _arm(scenario):
-    return scenario_arm_model(scenario)
+    return scenario.arm_model()
 
 
 ARM_CASES = [

@@ -6,7 +6,6 @@ from tjhic_drake.controller.arm_model import (
     ArmModel,
     ControllerModelConfig,
     make_arm_model,
-    scenario_arm_model,
 )
 
-__all__ = ["ArmModel", "ControllerModelConfig", "make_arm_model", "scenario_arm_model"]
+__all__ = ["ArmModel", "ControllerModelConfig", "make_arm_model"]

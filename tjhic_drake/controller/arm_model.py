@@ -89,9 +89,3 @@ def make_arm_model(directives: list, end_effector_frame: str,
     frame = find_frame(plant, end_effector_frame, "station.end_effector_frame")
     return ArmModel(plant, context, frame, effort_limits)
 
-
-def scenario_arm_model(scenario) -> ArmModel:
-    """The controller's model of the arm of ``scenario`` (a validated Scenario)."""
-    return make_arm_model(scenario.directives, scenario.station.end_effector_frame,
-                          scenario.controller.controller_model, scenario.arm,
-                          scenario.station.robot_model)

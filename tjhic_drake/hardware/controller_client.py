@@ -65,8 +65,6 @@ from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, Demultiplexer, Gain, PassThrough
-
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.controller_slot import diagnostic_ports, make_controller
 from tjhic_drake.errors import ConfigurationError, TjhicDrakeError
 from tjhic_drake.hardware.bus import LcmBus
@@ -109,7 +107,7 @@ def make_controller_client(scenario) -> ControllerClient:
     """The client diagram of the module docstring for ``scenario``."""
     hardware = scenario.hardware
     messages = driver_messages(hardware)
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm)
     check_scenario_against_arm(scenario, arm, R_WC)
     gains = resolve_gains(scenario, arm, R_WC, real_arm=True)

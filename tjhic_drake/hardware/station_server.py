@@ -251,14 +251,13 @@ class StationServer:
     pacing is the caller's (serve_station: real time; a test: as fast as it runs)."""
 
     def __init__(self, scenario, bus):
-        from tjhic_drake.controller import scenario_arm_model
         from tjhic_drake.run.execute import task_frame
 
         self.scenario = scenario
         self.bus = bus
         self.period = scenario.controller.control_period
         self.served = make_served_station(scenario, bus)
-        self.R_WC = task_frame(scenario, scenario_arm_model(scenario))
+        self.R_WC = task_frame(scenario, scenario.arm_model())
         self.watchdog = DriverWatchdog(self.served, bus, scenario.hardware.command_timeout,
                                        self.period)
         self.simulator = Simulator(self.served.diagram)

@@ -35,8 +35,6 @@ from pathlib import Path
 import numpy as np
 from pydrake.math import RotationMatrix
 from pydrake.systems.framework import Diagram, DiagramBuilder
-
-from tjhic_drake.controller import scenario_arm_model
 from tjhic_drake.controller_slot import diagnostic_ports, make_controller
 from tjhic_drake.errors import ConfigurationError, TjhicDrakeError, config_error, shorten
 from tjhic_drake.models import find_body
@@ -94,7 +92,7 @@ def add_closed_loop(builder: DiagramBuilder, scenario) -> StationAndController:
     and closes the loop through their ports: state and wrench to the controller,
     actuation back. This alone, with no instruments, is what the benchmark's variant C
     and the modal analysis use."""
-    arm = scenario_arm_model(scenario)
+    arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm)
     check_scenario_against_arm(scenario, arm, R_WC)
     gains = resolve_gains(scenario, arm, R_WC)

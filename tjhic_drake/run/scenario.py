@@ -25,6 +25,7 @@ from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from tjhic_drake.arms import ArmConfig
+from tjhic_drake.controller.arm_model import ArmModel, make_arm_model
 from tjhic_drake.controller_slot import ControllerConfig
 from tjhic_drake.controller.ctgm import TaskConfig
 from tjhic_drake.errors import ConfigurationError, config_error, shorten
@@ -138,6 +139,13 @@ class Scenario:
     figures: typing.List[FigureSpec] = dc.field(default_factory=list)
     watchdog: WatchdogConfig = dc.field(default_factory=WatchdogConfig)
     hardware: HardwareConfig = dc.field(default_factory=HardwareConfig)
+
+    def arm_model(self) -> ArmModel:
+        """The controller's model of this scenario's arm (controller.arm_model): the
+        same directives and arm as the station's, with the controller model's masses."""
+        return make_arm_model(self.directives, self.station.end_effector_frame,
+                              self.controller.controller_model, self.arm,
+                              self.station.robot_model)
 
     def station_scenario(self) -> StationScenario:
         """The station's part of this scenario: what make_station builds from."""
