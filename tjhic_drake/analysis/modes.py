@@ -103,6 +103,9 @@ from tjhic_drake.run.scenario import apply_overrides
 from tjhic_drake.station import WRENCH_PORT
 from tjhic_drake.task_space import TASK_DIM
 
+if typing.TYPE_CHECKING:
+    from tjhic_drake.run.scenario import Scenario
+
 AXES = ("x", "y", "z", "α", "β", "γ")
 
 #: Per state kind: (typical magnitude, finite-difference step), in the state's units.
@@ -212,7 +215,7 @@ class ClosedLoop:
         static_time: s, after which the CTGM's outputs no longer change.
     """
 
-    def __init__(self, scenario):
+    def __init__(self, scenario: "Scenario"):
         if scenario.station.force_sensor.has_noise:
             raise config_error("station.force_sensor.noise_std",
                                scenario.station.force_sensor.noise_std,
@@ -559,7 +562,7 @@ class ClosedLoop:
         return x, history, float(np.max(np.abs(g - fast_part(g, z, V, fast)))) / m
 
 
-def _map_period_ticks(scenario) -> int:
+def _map_period_ticks(scenario: "Scenario") -> int:
     """Control periods per period of the map: 1, unless the sensor's filter (the only
     other sampled state) runs at a sample period that is a larger whole multiple of T,
     over which the loop is then periodic."""
@@ -909,7 +912,7 @@ def _fmt_time(t: typing.Optional[float]) -> str:
     return "none" if t is None else f"{t:.3f} s"
 
 
-def closed_loop_modes(scenario, t_equilibrium: typing.Optional[float] = None,
+def closed_loop_modes(scenario: "Scenario", t_equilibrium: typing.Optional[float] = None,
                       settle_time: float = 3.0, start: typing.Optional[TickState] = None,
                       equilibrium_guess: typing.Optional[TickState] = None,
                       refine: bool = True, check_steps: bool = True,
@@ -1012,7 +1015,7 @@ def closed_loop_modes(scenario, t_equilibrium: typing.Optional[float] = None,
                          record.contact_time, record, notes, timings, loop, tick)
 
 
-def without_noise(scenario):
+def without_noise(scenario: "Scenario"):
     """``scenario`` with its sensor noise removed (a copy; the same if it has none)."""
     if not scenario.station.force_sensor.has_noise:
         return scenario

@@ -3,10 +3,15 @@ messages (drake-franka-driver's, drake-iiwa-driver's), with a safety layer, and 
 simulated station standing in for the arm behind the same messages
 (scripts/serve_station.py, scripts/run_controller.py; docs/hardware.md)."""
 
+import typing
+
 from tjhic_drake.errors import config_error
 
+if typing.TYPE_CHECKING:
+    from tjhic_drake.run.scenario import Scenario
 
-def check_hardware_scenario(scenario) -> None:
+
+def check_hardware_scenario(scenario: "Scenario") -> None:
     """The rule between fields a run over LCM adds (one ConfigurationError line): the
     link delays every command by one control period at least (the command that
     answers a status is applied at the driver's next tick), so station.actuation_delay,

@@ -83,6 +83,9 @@ from tjhic_drake.run.outputs import write_diagrams, write_scenario
 from tjhic_drake.run.signal_log import SIGNALS, add_signal_loggers
 from tjhic_drake.run.simulate import RunStatus
 
+if typing.TYPE_CHECKING:
+    from tjhic_drake.run.scenario import Scenario
+
 
 @dc.dataclass
 class ControllerClient:
@@ -103,7 +106,7 @@ class ControllerClient:
         return self.messages.status_type
 
 
-def make_controller_client(scenario) -> ControllerClient:
+def make_controller_client(scenario: "Scenario") -> ControllerClient:
     """The client diagram of the module docstring for ``scenario``."""
     hardware = scenario.hardware
     messages = driver_messages(hardware)
@@ -239,7 +242,7 @@ class ControllerLoop:
     :meth:`engage`, then :meth:`wait_for_status` and :meth:`tick` until either returns
     a reason to stop or the duration is reached (:attr:`done`), then :meth:`finish`."""
 
-    def __init__(self, scenario, bus, stream=None):
+    def __init__(self, scenario: "Scenario", bus, stream=None):
         self.scenario = scenario
         self.bus = bus
         self.stream = stream or sys.stdout
@@ -510,7 +513,7 @@ class ControllerLoop:
                              extra={"hardware_timing": self.timing()}, recording=recording)
 
 
-def run_controller(scenario, out_dir, lcm_url: str, stop, stream=None) -> dict:
+def run_controller(scenario: "Scenario", out_dir, lcm_url: str, stop, stream=None) -> dict:
     """The loop of the module docstring on ``lcm_url``; writes ``out_dir`` and returns
     the metrics. Refusing to engage (no messages, a posture too far from the start) is
     a ConfigurationError, with nothing commanded and nothing written."""

@@ -13,6 +13,7 @@ subscriber on the station's channels that publishes on the controller's: give th
 sides scenarios whose ``hardware`` channels differ (``station_scenario``).
 """
 
+import typing
 import dataclasses as dc
 import sys
 import time
@@ -26,6 +27,9 @@ from tjhic_drake.hardware.station_server import StationServer
 from tjhic_drake.run.output_folder import OutputWriter, prepare_output_dir
 from tjhic_drake.run.outputs import write_scenario
 
+if typing.TYPE_CHECKING:
+    from tjhic_drake.run.scenario import Scenario
+
 
 @dc.dataclass
 class OneProcessRun:
@@ -36,7 +40,7 @@ class OneProcessRun:
     controller: dict
 
 
-def run_in_one_process(scenario, out_dir: "str | Path", bus: "LcmBus | None" = None,
+def run_in_one_process(scenario: "Scenario", out_dir: "str | Path", bus: "LcmBus | None" = None,
                        station_scenario=None, stream=None) -> OneProcessRun:
     """Runs ``scenario`` (the controller's side; ``station_scenario``: the station's,
     default the same) over ``bus`` (default a new ``memq://`` LcmBus), writing the

@@ -8,6 +8,8 @@ the served station what was true (its plant's q and the pad's contact force). Th
 is self-contained, as a simulation run's recording.html is (Meshcat.StaticHtml).
 """
 
+import typing
+
 from pathlib import Path
 
 import numpy as np
@@ -23,12 +25,15 @@ from tjhic_drake.models import find_body, make_parser
 from tjhic_drake.run.visualization import camera_pose
 from tjhic_drake.station.make_station import placed_table_directives
 
+if typing.TYPE_CHECKING:
+    from tjhic_drake.run.scenario import Scenario
+
 #: N per metre of arrow, as the simulation's ContactVisualizer draws contact forces.
 NEWTONS_PER_METER = 100.0
 ARROW_PATH = "/wrist_force"
 
 
-def write_replay(scenario, t: np.ndarray, q: np.ndarray, force: np.ndarray,
+def write_replay(scenario: "Scenario", t: np.ndarray, q: np.ndarray, force: np.ndarray,
                  path: "str | Path") -> Path:
     """Writes ``path``, the recording of ``scenario``'s scene at the positions ``q``
     (samples × joints, at times ``t``) with the force ``force`` (samples × 3, N, in W)

@@ -62,6 +62,9 @@ from tjhic_drake.run.checks import check_surface_carries_the_task
 from tjhic_drake.run.contact_monitor import PadContactForce
 from tjhic_drake.station import WRENCH_PORT, make_station
 
+if typing.TYPE_CHECKING:
+    from tjhic_drake.run.scenario import Scenario
+
 
 @dc.dataclass
 class ServedStation:
@@ -100,7 +103,7 @@ class ServedStation:
             publish=False)
 
 
-def make_served_station(scenario, bus) -> ServedStation:
+def make_served_station(scenario: "Scenario", bus) -> ServedStation:
     """The served station's diagram (module docstring) for ``scenario`` on ``bus`` (an
     LcmBus the serving loop pumps), with its signal loggers."""
     from pydrake.lcm import DrakeLcm
@@ -250,7 +253,7 @@ class StationServer:
     """The serving loop of the module docstring, one period per :meth:`step`; wall-clock
     pacing is the caller's (serve_station: real time; a test: as fast as it runs)."""
 
-    def __init__(self, scenario, bus):
+    def __init__(self, scenario: "Scenario", bus):
         from tjhic_drake.run.execute import task_frame
 
         self.scenario = scenario
@@ -347,7 +350,7 @@ GC_EVERY = 100
 LINGER = 0.5
 
 
-def serve_station(scenario, out_dir, lcm_url: str, stop, stream=None) -> dict:
+def serve_station(scenario: "Scenario", out_dir, lcm_url: str, stop, stream=None) -> dict:
     """Serves ``scenario``'s station on ``lcm_url`` in real time until a stop signal
     (``stop``, an active StopSignals) or LINGER s after its watchdog stopped the arm,
     then writes its outputs to ``out_dir`` (module docstring) and returns its metrics."""

@@ -6,9 +6,13 @@ what is left needs the model: names of models, frames and bodies, joint counts (
 per-joint or per-task list has one entry per joint or task coordinate), joint limits,
 the desired path against the arm's start and reach, and the rank of the augmented
 Jacobian at the start. They run on the controller's model of the arm, which is built
+import typing
+
 from the same model directives as the station. Each failure is a ConfigurationError
 naming the field.
 """
+
+import typing
 
 import numpy as np
 from pydrake.math import RollPitchYaw, RotationMatrix
@@ -24,6 +28,9 @@ from tjhic_drake.models import find_body, find_frame, find_model_instance, find_
 from tjhic_drake.station.contact_model import pad_hydroelastic_modulus
 from tjhic_drake.task_space import TASK_DIM, pose_parts, rotation_log
 
+if typing.TYPE_CHECKING:
+    from tjhic_drake.run.scenario import Scenario
+
 #: How far the first waypoint may be from the arm's start pose.
 START_POSITION_TOLERANCE = 1e-3   # m
 START_ORIENTATION_TOLERANCE = 1e-2  # rad
@@ -31,7 +38,7 @@ START_ORIENTATION_TOLERANCE = 1e-2  # rad
 MIN_START_SIGMA = 1e-3
 
 
-def check_scenario_against_arm(scenario, arm: ArmModel,
+def check_scenario_against_arm(scenario: "Scenario", arm: ArmModel,
                                R_WC: RotationMatrix = RotationMatrix()) -> None:
     """Every model-dependent rule of the module docstring, for the task frame R_WC;
     raises ConfigurationError."""
@@ -42,7 +49,7 @@ def check_scenario_against_arm(scenario, arm: ArmModel,
     _check_start(scenario, arm, q0, R_WC)
 
 
-def check_surface_carries_the_task(scenario) -> None:
+def check_surface_carries_the_task(scenario: "Scenario") -> None:
     """The pad on the scenario's surface carries the task's largest |F_d| (the force
     profile's, or F_d) within the range of its force law
     (station.contact_model.pad_hydroelastic_modulus: no deeper than 80 % of its half
@@ -54,7 +61,7 @@ def check_surface_carries_the_task(scenario) -> None:
                              largest)
 
 
-def _check_arm(scenario, arm: ArmModel) -> int:
+def _check_arm(scenario: "Scenario", arm: ArmModel) -> int:
     plant, station = arm.plant, scenario.station
     robot = find_model_instance(plant, station.robot_model, "station.robot_model")
     n = plant.num_velocities(robot)
@@ -87,7 +94,7 @@ def _check_arm(scenario, arm: ArmModel) -> int:
     return n
 
 
-def _check_initial_position(scenario, arm: ArmModel, n: int) -> np.ndarray:
+def _check_initial_position(scenario: "Scenario", arm: ArmModel, n: int) -> np.ndarray:
     plant = arm.plant
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
     if not scenario.initial_position:
@@ -106,7 +113,7 @@ def _check_initial_position(scenario, arm: ArmModel, n: int) -> np.ndarray:
     return q0
 
 
-def _check_per_joint_lists(scenario, arm: ArmModel, n: int) -> None:
+def _check_per_joint_lists(scenario: "Scenario", arm: ArmModel, n: int) -> None:
     controller = scenario.controller
     tasks = controller.additional_tasks
     if len(tasks) != n - TASK_DIM:
@@ -169,7 +176,7 @@ def _check_per_joint_lists(scenario, arm: ArmModel, n: int) -> None:
                                    f"must be empty or {what}, one per joint")
 
 
-def _check_start(scenario, arm: ArmModel, q0: np.ndarray, R_WC: RotationMatrix) -> None:
+def _check_start(scenario: "Scenario", arm: ArmModel, q0: np.ndarray, R_WC: RotationMatrix) -> None:
     """The first waypoint must be the arm's start pose (the paper's warning, §II.1.2);
     every waypoint must be within the arm's reach; the augmented Jacobian must have full
     rank at the start; when the pad must turn to face the surface, no waypoint may come

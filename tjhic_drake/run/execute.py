@@ -55,6 +55,9 @@ from tjhic_drake.run.visualization import Visualization, add_visualization
 from tjhic_drake.run.watchdog import Watchdog
 from tjhic_drake.station import WRENCH_PORT, make_station
 
+if typing.TYPE_CHECKING:
+    from tjhic_drake.run.scenario import Scenario
+
 
 @dc.dataclass
 class TjhicRun:
@@ -127,7 +130,7 @@ def hold_first_command(station: Diagram, controller: Diagram, root_context) -> N
     buffer.SetFromVector(np.tile(tau, buffer.size() // tau.size))
 
 
-def build_run(scenario, out_dir: "Path | None" = None) -> TjhicRun:
+def build_run(scenario: "Scenario", out_dir: "Path | None" = None) -> TjhicRun:
     """The run diagram of ``scenario`` (validated; see load_scenario): the closed loop
     (add_closed_loop), then the loggers, the watchdog and (if enabled) Meshcat. An error
     that Drake raises while building (a model it cannot use) becomes a
@@ -144,7 +147,7 @@ def build_run(scenario, out_dir: "Path | None" = None) -> TjhicRun:
             300)) from None
 
 
-def _build_run(scenario, out_dir) -> TjhicRun:
+def _build_run(scenario: "Scenario", out_dir) -> TjhicRun:
     builder = DiagramBuilder()
     loop = add_closed_loop(builder, scenario)
     station, controller, R_WC = loop.station, loop.controller, loop.R_WC
@@ -181,7 +184,7 @@ def _build_run(scenario, out_dir) -> TjhicRun:
                     loop.gains)
 
 
-def task_frame(scenario, arm) -> RotationMatrix:
+def task_frame(scenario: "Scenario", arm) -> RotationMatrix:
     """R_WC of scenario.task.frame: W, or the surface's frame: the table body's
     orientation in the arm's model, tilted by surface.tilt_deg about W's x as the station
     tilts it (make_station.placed_table_directives)."""
@@ -225,7 +228,7 @@ def format_metrics(metrics: dict) -> str:
 RECORDING_BYTES_PER_FRAME = 2600
 
 
-def check_outputs_fit(scenario, loggers: SignalLoggers, out_dir: Path) -> None:
+def check_outputs_fit(scenario: "Scenario", loggers: SignalLoggers, out_dir: Path) -> None:
     """Refuses (ConfigurationError on simulation_duration) a run whose log, held in
     memory while it runs and copied once when saved, would not fit in half the memory
     available now, or whose log and recording would not fit on the output folder's
@@ -278,7 +281,7 @@ def _size(n: float) -> str:
     return f"{n:.3g} PB"
 
 
-def execute_run(scenario, out_dir: Path, progress: bool = True, stream=sys.stdout,
+def execute_run(scenario: "Scenario", out_dir: Path, progress: bool = True, stream=sys.stdout,
                 stop: "StopSignals | None" = None) -> dict:
     """Builds and runs ``scenario``, writes the output folder, returns the metrics.
 

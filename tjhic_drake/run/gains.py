@@ -31,6 +31,9 @@ from tjhic_drake.run.checks import MIN_START_SIGMA
 from tjhic_drake.models import find_body
 from tjhic_drake.task_space import pose_parts, pose_vector
 
+if typing.TYPE_CHECKING:
+    from tjhic_drake.run.scenario import Scenario
+
 @dc.dataclass
 class ResolvedGains:
     """The controller configuration a run uses, and how its gains came about.
@@ -93,7 +96,7 @@ def _fmt(values) -> str:
     return "[" + ", ".join(f"{float(v):.6g}" for v in values) + "]"
 
 
-def resolve_gains(scenario, arm: ArmModel, R_WC: RotationMatrix,
+def resolve_gains(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix,
                   real_arm: bool = False) -> ResolvedGains:
     """The gains of ``scenario`` (module docstring) for the task frame R_WC; ``real_arm``
     for a controller driving an arm over LCM (scripts/run_controller.py), where the
@@ -144,7 +147,7 @@ def _raibert_craig_for_rate(section: RaibertCraigConfig,
                       ik_gain=[min(k, bandwidth / 5.0) for k in section.ik_gain])
 
 
-def _derive(scenario, arm, R_WC, postures, contact, T: float,
+def _derive(scenario: "Scenario", arm, R_WC, postures, contact, T: float,
             delay: float) -> DerivedGains:
     c = scenario.controller
     S = np.asarray(scenario.task.selection[-1].S, dtype=float)
@@ -156,7 +159,7 @@ def _derive(scenario, arm, R_WC, postures, contact, T: float,
         normal)
 
 
-def _refusal(scenario, arm, R_WC, postures, contact, why: str):
+def _refusal(scenario: "Scenario", arm, R_WC, postures, contact, why: str):
     """The ConfigurationError for a rate the rule cannot make stable (``why``), with the
     slowest rate at which it can for this arm: the longest period, in plant steps, with
     the transport delay the same number of periods (a driver's delay goes with its
@@ -206,7 +209,7 @@ def _refusal(scenario, arm, R_WC, postures, contact, why: str):
         f"{fix}")
 
 
-def task_postures(scenario, arm: ArmModel, R_WC: RotationMatrix
+def task_postures(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix
                   ) -> typing.Tuple[typing.List[np.ndarray], int]:
     """(postures, the index of the first on the surface): the start, halfway down to
     the surface under the first waypoint, and on the surface under every waypoint (the

@@ -1,6 +1,7 @@
 """What a run writes to its output folder, besides the log and metrics: the resolved
 scenario and the diagrams' pictures, each written whole or not at all (OutputWriter)."""
 
+import typing
 import shutil
 import subprocess
 from pathlib import Path
@@ -10,8 +11,11 @@ from pydrake.systems.framework import Diagram
 from tjhic_drake.run.output_folder import OutputWriter
 from tjhic_drake.run.scenario import dump_scenario
 
+if typing.TYPE_CHECKING:
+    from tjhic_drake.run.scenario import Scenario
 
-def write_scenario(scenario, writer: OutputWriter) -> "Path | None":
+
+def write_scenario(scenario: "Scenario", writer: OutputWriter) -> "Path | None":
     """scenario.yaml: the fully resolved scenario, to repeat the run exactly."""
     return writer.write("scenario.yaml", lambda tmp: dump_scenario(scenario, tmp))
 

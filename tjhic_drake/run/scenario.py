@@ -416,7 +416,7 @@ def _child_name(data, name, schema, filename):
     return name
 
 
-def apply_overrides(scenario, scenario_text: str):
+def apply_overrides(scenario: "Scenario", scenario_text: str):
     """A copy of ``scenario`` with the fields of ``scenario_text`` (YAML) on top, validated;
     nested fields merge, so successive overrides compose."""
     _check_moved_fields(parse_scenario_yaml(scenario_text, "overrides"), "overrides")
@@ -427,6 +427,6 @@ def apply_overrides(scenario, scenario_text: str):
     return scenario
 
 
-def dump_scenario(scenario, filename: "str | Path") -> None:
+def dump_scenario(scenario: "Scenario", filename: "str | Path") -> None:
     """Writes the fully resolved scenario, so the run can be repeated exactly."""
     yaml_dump_typed(scenario, filename=str(filename))

@@ -73,6 +73,9 @@ from tjhic_drake.run.scenario import (
     read_scenario_file,
 )
 
+if typing.TYPE_CHECKING:
+    from tjhic_drake.run.scenario import Scenario
+
 #: The study file's top-level keys.
 STUDY_KEYS = ("base", "cases", "grid", "points", "random", "metrics", "pass_if",
               "pass_if_by", "criteria", "time_limit", "record")
@@ -486,7 +489,7 @@ def _unwrap(kind):
     return None if typing.get_origin(kind) is not None else kind
 
 
-def _get(scenario, path: str):
+def _get(scenario: "Scenario", path: str):
     node = scenario
     for key in path.split("."):
         node = getattr(node, key)
