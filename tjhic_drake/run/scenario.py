@@ -29,6 +29,9 @@ from tjhic_drake.controller.arm_model import ArmModel, make_arm_model
 from tjhic_drake.controller_slot import ControllerConfig
 from tjhic_drake.controller.ctgm import TaskConfig
 from tjhic_drake.errors import ConfigurationError, config_error, shorten
+# The one import up a layer, on purpose: the user's scenario carries the hardware
+# path's settings (its ``hardware`` field, a plain dataclass that imports only the
+# validation helpers), so that one file describes a run in simulation and on the arm.
 from tjhic_drake.hardware.hardware_config import HardwareConfig
 from tjhic_drake.run.figures import FigureSpec
 from tjhic_drake.run.watchdog import WatchdogConfig
