@@ -10,6 +10,8 @@ hold_home:
   controller:
     kind: gravity_compensation  # Drake's InverseDynamics, gravity mode: no TJ-HIC
     gains: explicit             # no ATJCM gains to derive
+    additional_tasks:           # logged as z: the paper's q2
+    - !PostureTask {joint: 2, target: 0.0}
   figures:
   - {kind: position_error, name: drift_position, title: "End-effector drift from the start pose (X, Y)"}
   - {kind: orientation_error, name: drift_orientation, title: "End-effector orientation drift from the start pose"}

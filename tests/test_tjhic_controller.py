@@ -10,6 +10,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 from conftest import six_joint_arm
 from tjhic_drake.controller import ArmModel, make_arm_model
 from tjhic_drake.controller_slot import ControllerConfig, make_tjhic_controller
+from tjhic_drake.controller.additional_tasks import PostureTask
 from tjhic_drake.controller.atjcm import PAPER_GAINS, AtjcmConfig
 from tjhic_drake.controller.ctgm import SelectionSegment, TaskConfig, Waypoint
 from tjhic_drake.run.cli import DIAGRAMS_DIR
@@ -43,7 +44,8 @@ FIG_1 = [
 
 
 #: A controller configuration with the paper's experimental gains (§III.2) given.
-PAPER = ControllerConfig(atjcm=AtjcmConfig(**PAPER_GAINS))
+PAPER = ControllerConfig(atjcm=AtjcmConfig(**PAPER_GAINS),
+                         additional_tasks=[PostureTask(joint=2, target=0.0)])
 
 
 def test_the_controller_diagram_is_fig_1(arm):

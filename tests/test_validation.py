@@ -150,6 +150,8 @@ ARM_CASES = [
      "controller.atjcm.K_v", ["7 entries"]),
     ("too few tasks", "{controller: {additional_tasks: []}}",
      "controller.additional_tasks", ["n − 6 = 1 task"]),
+    ("no additional task on a 7-joint arm", "{controller: {additional_tasks: []}}",
+     "controller.additional_tasks", ["n − 6 = 1", "!PostureTask {joint: J"]),
     ("posture joint beyond n", "{controller: {additional_tasks: [!PostureTask {joint: 8}]}}",
      "controller.additional_tasks[0].joint", ["from 1 to 7"]),
     ("task frame", "{controller: {additional_tasks: [!FramePositionTask {frame: "

@@ -35,11 +35,11 @@ class PostureTask:
     """φ(q) = q_k (paper eq. 15 with k = ``joint``).
 
     Attributes:
-        joint: 1-based joint number k, as the paper's "q2" (joint = 2).
+        joint: 1-based joint number k, as the paper's "q2" (joint = 2); required.
         target: φ_d, rad. None holds the value the joint has at the start of the run.
     """
 
-    joint: int = 2
+    joint: int = 0
     target: typing.Optional[float] = 0.0
 
     def validate(self, field: str) -> None:

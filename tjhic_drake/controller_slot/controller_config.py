@@ -6,7 +6,7 @@ optional section per registered kind that has one (registry.CONTROLLERS).
 import dataclasses as dc
 import typing
 
-from tjhic_drake.controller.additional_tasks import AdditionalTask, PostureTask
+from tjhic_drake.controller.additional_tasks import AdditionalTask
 from tjhic_drake.controller.arm_model import ControllerModelConfig
 from tjhic_drake.controller.atjcm import AtjcmConfig
 from tjhic_drake.controller.gain_rule import GainRuleConfig
@@ -41,8 +41,9 @@ class _SlotFields:
         gain_rule: the rule's targets and margins (GainRuleConfig).
         hicm: desired impedance (Table 1).
         atjcm: potential and gains of the inner loop (empty gains: see ``gains``).
-        additional_tasks: the r = n − 6 secondary tasks (default: the paper's posture task
-            q2 = 0).
+        additional_tasks: the r = n − 6 secondary tasks (none by default: an arm of more
+            than six joints names its own; REDIESTRO's scenarios give the paper's
+            posture task q2 = 0).
         controller_model: how the controller's model of the arm differs from the truth.
         raibert_craig, osc, impedance (one per registered kind with a section): that
             kind's section; only the one of ``kind`` may be given.
@@ -54,8 +55,7 @@ class _SlotFields:
     gain_rule: GainRuleConfig = dc.field(default_factory=GainRuleConfig)
     hicm: HicmConfig = dc.field(default_factory=HicmConfig)
     atjcm: AtjcmConfig = dc.field(default_factory=AtjcmConfig)
-    additional_tasks: typing.List[AdditionalTask] = dc.field(
-        default_factory=lambda: [PostureTask(joint=2, target=0.0)])
+    additional_tasks: typing.List[AdditionalTask] = dc.field(default_factory=list)
     controller_model: ControllerModelConfig = dc.field(
         default_factory=ControllerModelConfig)
 

@@ -117,10 +117,13 @@ def _check_per_joint_lists(scenario: "Scenario", arm: ArmModel, n: int) -> None:
     controller = scenario.controller
     tasks = controller.additional_tasks
     if len(tasks) != n - TASK_DIM:
+        example = ", ".join(["!PostureTask {joint: J, target: 0.0}"] * (n - TASK_DIM))
         raise config_error(
             "controller.additional_tasks", tasks,
             f"must hold n − 6 = {n - TASK_DIM} task(s) for this {n}-joint arm so that the "
-            "augmented Jacobian is square (eq. 11)")
+            "augmented Jacobian is square (eq. 11)" + (
+                f": name the redundant joint(s), e.g. [{example}] (J a joint number; "
+                "REDIESTRO's scenarios hold q2 = 0)" if n > TASK_DIM else ": set []"))
     for i, task in enumerate(tasks):
         field = f"controller.additional_tasks[{i}]"
         if isinstance(task, PostureTask) and not 1 <= task.joint <= n:
