@@ -6,6 +6,7 @@ experiment_force_regulation:
   directives:
   - add_directives:
       file: package://tjhic_drake/surface_cleaning.dmd.yaml
+  station: {robot_model: rediestro}   # the arm's model instance in the directives
   # Pad down 0.05 m above the table (contact point (0.30, 0, 0.07) m), q2 = 0.
   initial_position: [0.031236702609, 0.0, -0.032745219817, -0.037371016528,
                      -0.122912115915, 0.136337851652, 0.015794759354]

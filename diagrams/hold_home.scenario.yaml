@@ -4,6 +4,7 @@ hold_home:
   directives:
   - add_directives:
       file: package://tjhic_drake/surface_cleaning.dmd.yaml
+  station: {robot_model: rediestro}   # the arm's model instance in the directives
   # cleaning_start of models/rediestro/rediestro.yaml: pad 0.45 m above the table, q2 = 0.
   initial_position: [-0.481565886353, 0.0, -0.480193966255, -0.305116068742,
                      -1.281435687097, 1.386055213283, -0.746863407347]

@@ -5,6 +5,7 @@ simulation_surface_cleaning: &main
   directives:
   - add_directives:
       file: package://tjhic_drake/surface_cleaning.dmd.yaml
+  station: {robot_model: rediestro}   # the arm's model instance in the directives
   # cleaning_start (models/rediestro/rediestro.yaml): pad down, 0.45 m above the table,
   # q2 = 0, the posture task's home.
   initial_position: [-0.481565886353, 0.0, -0.480193966255, -0.305116068742,
@@ -132,14 +133,14 @@ ur5:
 hardware:
   <<: *main
   simulation_duration: 60.0
-  station: {actuation_delay: 0.001}
+  station: {robot_model: rediestro, actuation_delay: 0.001}
 
 # The same at 500 Hz (a UR e-series' rate, or an iiwa's through FRI), its gains derived
 # for 2 ms and a delay of 2 ms.
 hardware_500hz:
   <<: *main
   simulation_duration: 60.0
-  station: {actuation_delay: 0.002}
+  station: {robot_model: rediestro, actuation_delay: 0.002}
   controller:
     <<: *main_controller
     control_period: 0.002

@@ -280,5 +280,13 @@ def test_rediestro_by_name_is_the_arm_of_the_directives(arm):
 
 
 def test_a_new_arm_needs_its_own_model_name():
-    with pytest.raises(Exception, match="station.robot_model.*names REDIESTRO"):
+    """A shipped arm under another shipped arm's name is refused, one line; an arm the
+    scenario names no model instance for is named after itself (the Panda's ports are
+    panda.*, a model file's after its name)."""
+    with pytest.raises(Exception, match="station.robot_model.*names the shipped arm "
+                                        "'rediestro', but arm.model is 'panda'"):
         load_scenario(MAIN_FILE, "panda", "{station: {robot_model: rediestro}}")
+    unnamed = load_scenario(MAIN_FILE, "panda", "{station: {robot_model: ''}}")
+    assert unnamed.station.robot_model == "panda"
+    from tjhic_drake.arms import ArmConfig
+    assert ArmConfig(model="my-arms/xarm7 v2.urdf").instance_name() == "xarm7_v2"

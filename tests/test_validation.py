@@ -13,6 +13,7 @@ from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.run.checks import check_scenario_against_arm
 from tjhic_drake.run.cli import DIAGRAMS_DIR
 from tjhic_drake.run.scenario import Scenario, apply_overrides, load_scenario
+from tjhic_drake.station import StationConfig
 
 MAIN = DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml"
 NAME = "simulation_surface_cleaning"
@@ -132,7 +133,13 @@ def test_overrides_are_validated_like_loading():
 
 
 def test_defaults_and_shipped_scenarios_are_valid():
-    Scenario(directives=load_scenario(MAIN, NAME).directives).validate()
+    """The defaults with a scene whose directives hold the arm, named; the shipped
+    scenarios against their arms. The default names no arm: a scene of directives must
+    say which of its models is the arm."""
+    directives = load_scenario(MAIN, NAME).directives
+    Scenario(directives=directives, station=StationConfig(robot_model="rediestro")).validate()
+    with pytest.raises(ConfigurationError, match="station.robot_model"):
+        Scenario(directives=directives).validate()
     for name in ("simulation_surface_cleaning", "experiment_force_regulation",
                  "experiment_surface_cleaning", "hold_home"):
         scenario = load_scenario(DIAGRAMS_DIR / f"{name}.scenario.yaml", name)
@@ -149,9 +156,7 @@ ARM_CASES = [
     ("K_v size", "{controller: {atjcm: {K_v: [1, 1, 1, 1, 1, 1]}}}",
      "controller.atjcm.K_v", ["7 entries"]),
     ("too few tasks", "{controller: {additional_tasks: []}}",
-     "controller.additional_tasks", ["n − 6 = 1 task"]),
-    ("no additional task on a 7-joint arm", "{controller: {additional_tasks: []}}",
-     "controller.additional_tasks", ["n − 6 = 1", "!PostureTask {joint: J"]),
+     "controller.additional_tasks", ["n − 6 = 1 task", "!PostureTask {joint: J"]),
     ("posture joint beyond n", "{controller: {additional_tasks: [!PostureTask {joint: 8}]}}",
      "controller.additional_tasks[0].joint", ["from 1 to 7"]),
     ("task frame", "{controller: {additional_tasks: [!FramePositionTask {frame: "

@@ -11,6 +11,7 @@ link, mount link and locked joints. Files of ``example-robot-data`` (the ``arms`
 """
 
 import dataclasses as dc
+import re
 import typing
 
 from pydrake.common.schema import Transform
@@ -80,6 +81,14 @@ class ArmConfig:
                 raise config_error(f"{field}.{name}.base_frame", transform.base_frame,
                                    "is not used here: leave it out (base_pose is in the "
                                    "world, mount_offset in the mount link)")
+
+    def instance_name(self) -> str:
+        """The model instance name the arm gets when the scenario names none: a shipped
+        arm's name, else its model file's name (letters, digits and _ only)."""
+        if self.model in SHIPPED_ARMS:
+            return self.model
+        stem = self.model.rsplit("/", 1)[-1].rsplit(".", 1)[0]
+        return re.sub(r"[^A-Za-z0-9_]", "_", stem) or "arm"
 
     def resolved(self) -> "ArmConfig":
         """A copy with the shipped arm's defaults in every field left empty."""

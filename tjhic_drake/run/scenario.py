@@ -24,7 +24,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load, yaml_load_typed
 from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
-from tjhic_drake.arms import ArmConfig
+from tjhic_drake.arms import SHIPPED_ARMS, ArmConfig
 from tjhic_drake.controller.arm_model import ArmModel, make_arm_model
 from tjhic_drake.controller_slot import ControllerConfig
 from tjhic_drake.controller.ctgm import TaskConfig
@@ -177,14 +177,21 @@ class Scenario:
         if not self.directives:
             raise config_error("directives", [], "must compose a scene (the arm, its "
                                "tool and the table); see models/surface_cleaning.dmd.yaml")
+        robot = self.station.robot_model
+        if self.arm is None and not robot:
+            raise config_error(
+                "station.robot_model", robot, "must name the arm's model instance in the "
+                "directives (its ports are named after it), e.g. station: {robot_model: "
+                "rediestro}; or give the arm as arm: {model: ...}")
         if self.arm is not None:
             self.arm.validate("arm")
-            if self.station.robot_model == "rediestro" != self.arm.model:
+            if robot in SHIPPED_ARMS and self.arm.model in SHIPPED_ARMS and \
+                    robot != self.arm.model:
                 raise config_error(
-                    "station.robot_model", self.station.robot_model,
-                    f"names REDIESTRO, but arm.model is {self.arm.model!r}: give the "
-                    "arm's model instance its own name (its ports are named after it), "
-                    "e.g. station: {robot_model: panda}")
+                    "station.robot_model", robot,
+                    f"names the shipped arm {robot!r}, but arm.model is "
+                    f"{self.arm.model!r}: leave station.robot_model out (the arm's model "
+                    "instance is then named after it) or give it its own name")
         self.station.validate("station")
         require_vector("initial_position", self.initial_position,
                        what="joint angles in rad (empty: the model's defaults)")
@@ -384,7 +391,7 @@ def load_scenario(
                            f"--scenario_text {scenario_text!r}")
     require_all_finite(scenario)
     scenario.validate()
-    return scenario
+    return _name_the_arm(scenario)
 
 
 def _load_typed(schema, text: str, child_name, defaults, where: str):
@@ -427,7 +434,16 @@ def apply_overrides(scenario: "Scenario", scenario_text: str):
                            f"overrides {scenario_text!r}")
     require_all_finite(scenario)
     scenario.validate()
-    return scenario
+    return _name_the_arm(scenario)
+
+
+def _name_the_arm(scenario: "Scenario") -> "Scenario":
+    """``scenario`` with station.robot_model filled in from its ``arm`` when it names
+    none (the arm's model instance, and its ports, are named after it)."""
+    if scenario.arm is None or scenario.station.robot_model:
+        return scenario
+    return dc.replace(scenario, station=dc.replace(
+        scenario.station, robot_model=scenario.arm.instance_name()))
 
 
 def dump_scenario(scenario: "Scenario", filename: "str | Path") -> None:

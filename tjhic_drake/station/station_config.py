@@ -14,7 +14,10 @@ class StationConfig:
 
     Attributes:
         robot_model: model instance name of the arm; its actuated joints, in order, are the
-            controlled joints q.
+            controlled joints q, and the station's ports are named after it. Required
+            when the directives hold the arm (REDIESTRO's scenarios: ``rediestro``);
+            empty with a scenario ``arm``: named after it (``panda``, or the model
+            file's name).
         end_effector_frame: scoped name of the tool centre point frame E.
         sensor_child_frame: scoped name of the frame welded to the arm's flange whose weld
             joint carries the force/torque sensor reading (child side = the tool).
@@ -32,7 +35,7 @@ class StationConfig:
             modal analysis account for it (docs/rates.md).
     """
 
-    robot_model: str = "rediestro"
+    robot_model: str = ""
     end_effector_frame: str = "eraser_pad::pad_contact"
     sensor_child_frame: str = "eraser_pad::pad_mount"
     pad_body: str = "eraser_pad::pad"
@@ -43,8 +46,7 @@ class StationConfig:
 
     def validate(self, field: str) -> None:
         """Checks every field; the names are looked up in the model once it is built."""
-        for name in ("robot_model", "end_effector_frame", "sensor_child_frame",
-                     "pad_body", "table_body"):
+        for name in ("end_effector_frame", "sensor_child_frame", "pad_body", "table_body"):
             if not getattr(self, name):
                 raise config_error(f"{field}.{name}", getattr(self, name),
                                    "must name a part of the scene")
