@@ -258,7 +258,7 @@ points:
     assert rows["short_a"]["status"] == rows["short_b"]["status"] == "completed"
     # A point whose run raises (here the model's reach check) is failed with the reason.
     assert rows["unreachable"]["status"] == "failed"
-    assert "beyond the arm's reach" in rows["unreachable"]["reason"]
+    assert "beyond its reach" in rows["unreachable"]["reason"]
 
 
 def test_a_point_past_its_time_limit_stops_cleanly_and_keeps_its_outputs(tmp_path,
