@@ -18,8 +18,9 @@ MAIN = "simulation_surface_cleaning"
 
 # (case, --scenario_text, words the message must contain)
 CASES = [
-    ("misspelled field", "{desierd_force: -20}", ["desierd_force", "unknown"]),
-    ("unknown nested field", "{surface: {stifness: 100}}", ["stifness", "unknown"]),
+    ("misspelled field", "{desierd_force: -20}", ["desierd_force", "did you mean desired_force"]),
+    ("unknown nested field", "{surface: {stifness: 100}}",
+     ["surface.stifness", "is not a field of surface", "stiffness"]),
     ("non-positive gain", "{controller: {atjcm: {K_v: [35, 35, 0, 25, 20, 15, 5]}}}",
      ["controller.atjcm.K_v", "positive"]),
     ("gain of the wrong size", "{controller: {atjcm: {K_p: [650, 650, 650]}}}",

@@ -21,7 +21,8 @@ NAN = ".nan"
 
 # (case, --scenario_text, the field the error must name, words it must contain)
 LOAD_CASES = [
-    ("misspelled field", "{desierd_force: -20}", "scenario", ["desierd_force", "unknown"]),
+    ("misspelled field", "{desierd_force: -20}", "desierd_force",
+     ["is not a field", "did you mean desired_force"]),
     ("duration zero", "{simulation_duration: 0}", "simulation_duration", ["positive"]),
     ("duration NaN", f"{{simulation_duration: {NAN}}}", "simulation_duration", ["finite"]),
     ("force pulls away", "{desired_force: 5.0}", "desired_force", ["must be negative"]),

@@ -153,6 +153,60 @@ def require_all_finite(value, field: str = "") -> None:
             require_all_finite(getattr(value, f.name), child(f.name))
 
 
+def require_known_fields(schema: type, data, field: str = "") -> None:
+    """Every key of ``data`` (untyped YAML, as Drake's yaml_load reads it: a tagged
+    mapping carries ``_tag``) is a field of ``schema`` (a dataclass, or a Drake schema
+    class with ``__fields__``), nested sections and list items included; otherwise a
+    ConfigurationError on the first unknown one, by its whole path, with the section's
+    valid names and the closest of them."""
+    import difflib
+
+    fields = _schema_fields(schema)
+    if fields is None or not isinstance(data, dict):
+        return
+    for key, value in data.items():
+        if key == "_tag":
+            continue
+        path = f"{field}.{key}" if field else str(key)
+        if key not in fields:
+            close = difflib.get_close_matches(str(key), list(fields), n=1)
+            where = f"of {field}" if field else "of a scenario"
+            raise config_error(path, value, (
+                f"is not a field {where}" + (f" (did you mean {close[0]}?)" if close else "")
+                + f"; its fields are: {', '.join(fields)}"))
+        _require_known_in(fields[key], value, path)
+
+
+def _schema_fields(schema) -> "dict | None":
+    """name → type of a dataclass's or Drake schema class's fields; None for others."""
+    if dc.is_dataclass(schema) and isinstance(schema, type):
+        hints = typing.get_type_hints(schema)
+        return {f.name: hints.get(f.name, f.type) for f in dc.fields(schema)}
+    fields = getattr(schema, "__fields__", None)
+    if isinstance(fields, tuple) and all(hasattr(f, "name") for f in fields):
+        return {f.name: f.type for f in fields}
+    return None
+
+
+def _require_known_in(kind, value, path: str) -> None:
+    """require_known_fields for a value of the annotated type ``kind``."""
+    origin, args = typing.get_origin(kind), typing.get_args(kind)
+    if origin is typing.Union:
+        options = [a for a in args if a is not type(None)]
+        tag = value.get("_tag", "").lstrip("!") if isinstance(value, dict) else ""
+        chosen = [a for a in options if getattr(a, "__name__", "") == tag] if tag else []
+        candidates = [a for a in (chosen or options) if _schema_fields(a) is not None]
+        if len(candidates) == 1 or chosen:
+            _require_known_in(candidates[0], value, path) if candidates else None
+        return
+    if origin in (list, typing.List) and isinstance(value, list) and args:
+        for i, item in enumerate(value):
+            _require_known_in(args[0], item, f"{path}[{i}]")
+        return
+    if _schema_fields(kind) is not None:
+        require_known_fields(kind, value, path)
+
+
 def _in(unit: str) -> str:
     return f" ({unit})" if unit else ""
 

@@ -41,6 +41,7 @@ from tjhic_drake.station.contact_model import SurfaceConfig
 from tjhic_drake.validation import (
     require_all_finite,
     require_at_least,
+    require_known_fields,
     require_multiple,
     require_one_of,
     require_positive,
@@ -396,7 +397,12 @@ def load_scenario(
 
 def _load_typed(schema, text: str, child_name, defaults, where: str):
     """Drake's yaml_load_typed of ``text`` over ``defaults``, its errors (an unknown field,
-    a value of the wrong type) told as one ConfigurationError."""
+    a value of the wrong type) told as one ConfigurationError; an unknown field by its
+    path, with the valid names (validation.require_known_fields)."""
+    data = parse_scenario_yaml(text, where) if text.strip() not in ("", "{}") else {}
+    if child_name is not None:
+        data = data.get(child_name, {}) if isinstance(data, dict) else {}
+    require_known_fields(schema, data)
     try:
         return yaml_load_typed(schema=schema, data=text, child_name=child_name,
                                defaults=defaults)
