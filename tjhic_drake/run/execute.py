@@ -49,6 +49,7 @@ from tjhic_drake.run.output_folder import (
     prepare_output_dir,
 )
 from tjhic_drake.run.outputs import write_diagrams, write_scenario
+from tjhic_drake.run.verdict import judge
 from tjhic_drake.run.signal_log import SIGNALS, SignalLoggers, add_signal_loggers, save_log
 from tjhic_drake.run.simulate import RunStatus, StopSignals, run_simulation
 from tjhic_drake.run.visualization import Visualization, add_visualization
@@ -73,6 +74,8 @@ class TjhicRun:
     R_WC: RotationMatrix
     #: the controller's gains and where they came from (tjhic_drake.run.gains)
     gains: ResolvedGains
+    #: N·m, the arm's effort limits (the verdict's torque headroom; None: unknown)
+    effort_limits: typing.Optional[np.ndarray] = None
 
 
 @dc.dataclass
@@ -85,6 +88,8 @@ class StationAndController:
     R_WC: RotationMatrix
     #: the controller's configuration with its gains, and where they came from
     gains: ResolvedGains
+    #: N·m, the arm's effort limits (the controller's model's)
+    effort_limits: typing.Optional[np.ndarray] = None
 
 
 def add_closed_loop(builder: DiagramBuilder, scenario) -> StationAndController:
@@ -110,7 +115,7 @@ def add_closed_loop(builder: DiagramBuilder, scenario) -> StationAndController:
                         controller.GetInputPort("measured_wrench"))
     builder.Connect(controller.GetOutputPort("actuation"),
                     station.GetInputPort(f"{robot}.actuation"))
-    return StationAndController(station, controller, R_WC, gains)
+    return StationAndController(station, controller, R_WC, gains, arm.effort_limits)
 
 
 def hold_first_command(station: Diagram, controller: Diagram, root_context) -> None:
@@ -181,7 +186,7 @@ def _build_run(scenario: "Scenario", out_dir) -> TjhicRun:
     diagram = builder.Build()
     diagram.set_name("run")
     return TjhicRun(scenario, diagram, station, controller, loggers, visualization, R_WC,
-                    loop.gains)
+                    loop.gains, loop.effort_limits)
 
 
 def task_frame(scenario: "Scenario", arm) -> RotationMatrix:
@@ -337,6 +342,9 @@ def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
         metrics = {"status": status.status, "reason": status.reason,
                    "sim_time_s": status.sim_time_s, "wall_time_s": status.wall_time_s,
                    "metrics_error": shorten(f"{type(e).__name__}: {e}", 300)}
+    verdict = judge(metrics, log.get("tau_applied", np.zeros((0, 0))), run.effort_limits,
+                    run.scenario.verdict)
+    metrics.update(verdict.as_metrics())
     if recording is not None and log["t"].size:
         writer.write("recording.html", lambda tmp: recording(log, tmp))
     elif run.visualization is not None:
@@ -362,14 +370,16 @@ def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
           f"diagrams {out_dir / 'diagram.dot'}, {out_dir / 'controller.dot'}",
           file=stream)
     writer.report()
+    print(verdict.summary(), file=stream)
     return metrics
 
 
 def run_script(script: str, description: str, scenario_name: "str | None" = None,
                argv: typing.Optional[typing.Sequence[str]] = None) -> None:
     """The whole of a diagram script: arguments (``argv``, default the command line),
-    scenario, run, outputs, exit status (0 completed with every file written, 1 aborted
-    or a file not written, 2 bad input). ``scenario_name`` is the scenario read from the
+    scenario, run, outputs, exit status (0 completed with every file written and a
+    passed verdict, 1 aborted, a failed verdict (tjhic_drake.run.verdict) or a file not
+    written, 2 bad input). ``scenario_name`` is the scenario read from the
     script's own file (diagrams/<script>.scenario.yaml) when --scenario_name is not
     given; any other file needs --scenario_name only if it holds several scenarios."""
     from tjhic_drake.run.cli import make_argument_parser, run_main
@@ -392,6 +402,6 @@ def run_script(script: str, description: str, scenario_name: "str | None" = None
         with StopSignals(ignore_afterwards=argv is None) as stop:
             metrics = execute_run(scenario, args.out, stop=stop)
             complete = metrics["status"] == "completed" and not metrics["files_not_written"]
-            return 0 if complete else 1
+            return 0 if complete and metrics.get("verdict") == "passed" else 1
 
     run_main(main, parser, argv)

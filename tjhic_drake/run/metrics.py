@@ -183,7 +183,8 @@ class Metric:
 METRICS: typing.Dict[str, Metric] = {}
 
 #: The windows of the metrics that need only the force signals (force_metrics).
-FORCE_WINDOWS = ("first contact", "settling", "steady", "static", "sliding in contact")
+FORCE_WINDOWS = ("first contact", "settling", "steady", "static", "sliding in contact",
+                 "hold phase")
 
 
 def metric(name: str, unit: str, signals: typing.Sequence[str] = (),
@@ -374,6 +375,20 @@ def _static_max(run):
     end = t[moves[0]] if moves.size else t[-1] + 1.0
     static = (t >= float(t[w.settle]) + 1.0) & (t < end)
     return float(np.max(np.abs((run.f - run.F_d)[static]))) if static.any() else None
+
+
+@metric("contact_losses", "", signals=("f_contact", "F_d"), window="hold phase")
+def _contact_losses(run):
+    """How many times contact was lost (|f| back to CONTACT_THRESHOLD_N or below) after
+    first contact, while F_d held its final value: the run verdict's chatter; None
+    without contact or a force task."""
+    w = run.windows
+    if w.contact is None or run.F_d is None:
+        return None
+    reached = np.flatnonzero(np.abs(run.F_d - run.F_d[-1]) > 1e-9)
+    start = max(w.contact, int(reached[-1]) + 1 if reached.size else 0)
+    touching = np.abs(run.f[start:]) > CONTACT_THRESHOLD_N
+    return int(np.count_nonzero(touching[:-1] & ~touching[1:]))
 
 
 @metric("end_effector_z_min_m", "m", signals=("X",))

@@ -34,6 +34,7 @@ from tjhic_drake.errors import ConfigurationError, config_error, shorten
 # validation helpers), so that one file describes a run in simulation and on the arm.
 from tjhic_drake.hardware.hardware_config import HardwareConfig
 from tjhic_drake.run.figures import FigureSpec
+from tjhic_drake.run.verdict import VerdictConfig
 from tjhic_drake.run.watchdog import WatchdogConfig
 from tjhic_drake.station import StationConfig
 from tjhic_drake.station.station_scenario import StationScenario
@@ -126,6 +127,8 @@ class Scenario:
         hardware: the hardware path over LCM: the driver's messages and channels, the
             station's driver watchdog, the safety layer's limits (scripts/serve_station.py,
             scripts/run_controller.py; docs/hardware.md). A simulation run ignores it.
+        verdict: the rules of the run's verdict (saturation, settling, chatter, torque
+            headroom: tjhic_drake.run.verdict).
     """
 
     simulation_duration: float = 1.0
@@ -143,6 +146,7 @@ class Scenario:
     figures: typing.List[FigureSpec] = dc.field(default_factory=list)
     watchdog: WatchdogConfig = dc.field(default_factory=WatchdogConfig)
     hardware: HardwareConfig = dc.field(default_factory=HardwareConfig)
+    verdict: VerdictConfig = dc.field(default_factory=VerdictConfig)
 
     def arm_model(self) -> ArmModel:
         """The controller's model of this scenario's arm (controller.arm_model): the
@@ -222,6 +226,7 @@ class Scenario:
                                    "figure needs its own file name")
         self.watchdog.validate("watchdog")
         self.hardware.validate("hardware")
+        self.verdict.validate("verdict")
         for period_field, period in (
                 ("logging.period", self.logging.period),
                 ("watchdog.period", self.watchdog.period),
