@@ -110,3 +110,42 @@ def test_package_and_file_errors_name_the_field(packages, tmp_path):
                             '<mesh filename="gone.stl"/></geometry></visual></link></robot>')
     with pytest.raises(ConfigurationError, match="its mesh 'gone.stl' does not exist"):
         prepared_model(missing_mesh, packages, False, [], "arm.model")
+
+
+TWO_CARBONS = """<robot name="two">
+  <material name="carbon_fiber"><color rgba="0.1 0.1 0.1 1"/></material>
+  <link name="base"><visual><geometry><box size="0.1 0.1 0.1"/></geometry>
+    <material name="carbon_fiber"/></visual></link>
+  <link name="arm"><visual><geometry><box size="0.1 0.1 0.1"/></geometry>
+    <material name="carbon_fiber"><color rgba="0.8 0.2 0.2 1"/></material></visual></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+</robot>"""
+
+
+def test_a_material_defined_twice_keeps_its_first_colour(packages, tmp_path, caplog):
+    """Drake refuses the file as published; the rewritten one parses, with a warning
+    naming the material, and both links get the first colour (Drake's own illustration
+    properties of the parsed geometry)."""
+    from pydrake.geometry import Role, SceneGraph
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import MultibodyPlant
+
+    source = tmp_path / "two.urdf"
+    source.write_text(TWO_CARBONS)
+
+    def colours(path):
+        plant, scene_graph = MultibodyPlant(0.0), SceneGraph()
+        plant.RegisterAsSourceForSceneGraph(scene_graph)
+        Parser(plant).AddModels(str(path))
+        inspector = scene_graph.model_inspector()
+        return [inspector.GetIllustrationProperties(g).GetProperty("phong", "diffuse").rgba
+                for g in inspector.GetAllGeometryIds(Role.kIllustration)]
+
+    with pytest.raises(RuntimeError, match="previously defined"):
+        colours(source)
+    with caplog.at_level("WARNING", logger="tjhic_drake"):
+        rewritten = prepared_model(source, packages, False, [], "arm.model")
+    assert "material 'carbon_fiber' is defined again" in caplog.text
+    for rgba in colours(rewritten):
+        np.testing.assert_allclose(rgba, [0.1, 0.1, 0.1, 1.0])

@@ -1,6 +1,6 @@
 """An arm's model file, made usable by Drake: located, and rewritten into a cache.
 
-Published arm models need five changes before Drake's hydroelastic station can use them:
+Published arm models need six changes before Drake's hydroelastic station can use them:
 
 * **STL meshes.** Drake's parser builds convex hulls only of .obj, .vtk and .gltf meshes
   ("MakeConvexHull only applies to .obj, .vtk, and .gltf meshes"), and Meshcat shows no
@@ -16,6 +16,11 @@ Published arm models need five changes before Drake's hydroelastic station can u
 * **A world link.** A URDF whose root is a link named ``world`` (the UR and xArm files)
   is already welded to the world; that link and its joints are dropped, so that the
   station welds the base at ``arm.base_pose``.
+* **A material defined twice.** A URDF that defines one material name twice with
+  different colours (example-robot-data's Kinova: ``carbon_fiber``) is refused by Drake
+  ("Material 'carbon_fiber' was previously defined") and accepted by other tools; the
+  first definition is kept, each later one becomes a reference to it, and a warning
+  names the material and the colours.
 
 The rewritten file, and the converted meshes, go to a cache outside the repository
 (``$TJHIC_DRAKE_CACHE``, else ``$XDG_CACHE_HOME/tjhic_drake``, else
@@ -26,6 +31,7 @@ absolute ``file://`` URL. MJCF files are used as they are.
 """
 
 import hashlib
+import logging
 import os
 import re
 import xml.etree.ElementTree as ET
@@ -36,8 +42,10 @@ from pydrake.multibody.parsing import PackageMap
 from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.atomic_files import write_atomically
 
+_LOG = logging.getLogger("tjhic_drake")
+
 #: The version of the rewrite below; part of every cache key.
-REWRITE_VERSION = "2"
+REWRITE_VERSION = "3"
 #: Namespaces kept with their prefixes when an SDF file is rewritten.
 ET.register_namespace("drake", "http://drake.mit.edu")
 
@@ -100,6 +108,7 @@ def prepared_model(source: Path, package_map: PackageMap, keep_collision: bool,
         _drop_world_link(root)
         _drop_mimics_of(root, set(locked_joints))
         _drop_all(root, "safety_controller")
+        _keep_first_material_definitions(root, source)
     for element in root.iter():
         if element.tag in ("mesh", "uri") or element.tag.endswith("}uri"):
             _point_at_usable_mesh(element, source, package_map, field)
@@ -132,6 +141,24 @@ def _drop_mimics_of(robot: ET.Element, locked: set) -> None:
         if mimic is not None and (joint.get("name") in locked
                                   or mimic.get("joint") in locked):
             joint.remove(mimic)
+
+
+def _keep_first_material_definitions(robot: ET.Element, source: Path) -> None:
+    """Every URDF ``<material name=...>`` defined again with another colour or texture
+    after its first definition is made a reference to the first (module docstring)."""
+    first = {}
+    for material in robot.iter("material"):
+        name = material.get("name")
+        definition = [ET.tostring(child) for child in material]
+        if not name or not definition:
+            continue
+        if name not in first:
+            first[name] = definition
+        elif definition != first[name]:
+            _LOG.warning("%s: material '%s' is defined again with another colour; Drake "
+                         "refuses that, so the first definition is kept", source, name)
+            for child in list(material):
+                material.remove(child)
 
 
 def _drop_world_link(robot: ET.Element) -> None:
