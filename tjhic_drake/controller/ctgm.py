@@ -10,9 +10,7 @@ import typing
 
 import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
-from pydrake.systems.framework import ValueProducer
 from pydrake.trajectories import PiecewisePolynomial, PiecewisePose
 
 from tjhic_drake.errors import config_error
@@ -219,17 +217,6 @@ class _Plan:
         self.moving = moving      # [t_i, t_i+1] of the segments whose ends differ
 
 
-class _PlanOf:
-    """The CTGM's cache entry: the plan of the recorded start (None before it is
-    computed). A plan is never modified once made, so a cloned Context shares it."""
-
-    def __init__(self, plan: "_Plan | None" = None):
-        self.plan = plan
-
-    def __deepcopy__(self, memo):
-        return _PlanOf(self.plan)
-
-
 class _Sample:
     """X_d, Ẋ_d, Ẍ_d, F_d, S and Z_d at one time."""
 
@@ -343,14 +330,17 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
 
         self._X = self.DeclareVectorInputPort("X", POSE_DIM)
         self._z = self.DeclareVectorInputPort("z", r)
-        # The measured start (X, z) in numeric state; the plan built from it is derived
-        # data, a cache entry that depends on that state only (a Python object in
-        # abstract state would be deep-copied by every unrestricted update).
+        # The measured start (X, z) is numeric state, in the Context. The plan is a pure
+        # function of it (and of the task, fixed at construction), made once per start
+        # and never modified: it is memoized by the start's value, so two Contexts with
+        # the same start share one immutable plan and two with different starts each get
+        # their own. Not a cache entry: this System's periodic unrestricted update
+        # invalidates every state-dependent cache entry each tick, and rebuilding the
+        # plan each tick cost 45 µs of the controller's 208 (scripts/benchmark.py
+        # --quick --baseline, C − A: 253.5 against 208.6 µs); not abstract state, which
+        # every unrestricted update would deep-copy.
         self._start = self.DeclareDiscreteState(POSE_DIM + r)
-        self._plan = self.DeclareCacheEntry(
-            "the plan from the recorded start", ValueProducer(
-                allocate=lambda: AbstractValue.Make(_PlanOf()), calc=self._calc_plan),
-            {self.discrete_state_ticket(self._start)})
+        self._plans = {}
         self._groups = {}
         for name, size in (("X_d", POSE_DIM), ("Xdot_d", TASK_DIM), ("Xddot_d", TASK_DIM),
                            ("F_d", TASK_DIM), ("S", TASK_DIM), ("z_d", r),
@@ -435,13 +425,17 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
             discrete_state.set_value(self._groups[name], getattr(sample, name))
 
     def plan(self, context) -> _Plan:
-        """The desired path and references for the start recorded in ``context``."""
-        return self._plan.Eval(context).plan
-
-    def _calc_plan(self, context, value) -> None:
+        """The desired path and references for the start recorded in ``context``
+        (memoized by the start's value: the constructor's comment)."""
         start = context.get_discrete_state(self._start).value()
-        value.get_mutable_value().plan = self.resolve_plan(
-            rigid_transform(start[:POSE_DIM]), start[POSE_DIM:])
+        key = start.tobytes()
+        plan = self._plans.get(key)
+        if plan is None:
+            if len(self._plans) > 16:
+                self._plans.clear()
+            plan = self._plans[key] = self.resolve_plan(
+                rigid_transform(start[:POSE_DIM]), start[POSE_DIM:])
+        return plan
 
     def _initialize(self, context, state) -> None:
         X, z = self._X.Eval(context), self._z.Eval(context)
