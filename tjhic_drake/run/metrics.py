@@ -44,9 +44,6 @@ import numpy as np
 
 from tjhic_drake.task_space import orientation_error
 
-if typing.TYPE_CHECKING:
-    from tjhic_drake.run.scenario import Scenario
-
 CONTACT_THRESHOLD_N = 0.05
 SETTLE_BAND = 0.05
 
@@ -75,8 +72,9 @@ def pose_errors(log: dict, R_WC=None) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return e_p, e_r, e_o
 
 
-def surface_normal(scenario: "Scenario", R_WC) -> np.ndarray:
-    """n in W: the task frame's force direction, R_WC n_C."""
+def surface_normal(scenario, R_WC) -> np.ndarray:
+    """n in W: the task frame's force direction, R_WC n_C (``scenario``: a Scenario,
+    untyped here: the scenario module imports the figures, which import this one)."""
     return R_WC.matrix() @ np.asarray(scenario.task.force_direction, dtype=float)
 
 
