@@ -14,7 +14,10 @@ plant's step to t was done), the torque the plant applies over [t, t + T). So τ
 recomputed from a row alone (tests/test_tjhic_controller.py does), but for the task
 damping's term, which also needs Ẋ_r.
 
-Read it back with :func:`load_log`.
+Each signal's columns are named in ``meta`` (``components``, :func:`component_names`):
+``F_e`` f_x … τ_z, ``X`` p_x p_y p_z n_x … a_z, ``q`` q1 … qn, and so on. Read it back
+with :func:`load_log`; ``scripts/export_log.py LOG.npz --csv`` writes it as one CSV
+table, a column per component (``F_e.f_x``, ``q.q3``, ...).
 """
 
 import dataclasses as dc
@@ -48,6 +51,32 @@ SIGNALS = {
     "sigma_min_e": ("mixed", "smallest singular value of the end-effector Jacobian J_e "
                     "(FKM)"),
 }
+
+
+_WRENCH = ["f_x", "f_y", "f_z", "τ_x", "τ_y", "τ_z"]
+_TWIST = ["v_x", "v_y", "v_z", "ω_x", "ω_y", "ω_z"]
+_POSE = ["p_x", "p_y", "p_z"] + [f"{c}_{a}" for c in "nsa" for a in "xyz"]
+_TASK = ["x", "y", "z", "α", "β", "γ"]
+#: Column names of the signals whose layout is fixed; the others are numbered
+#: (component_names).
+_COMPONENTS = {"F_e": _WRENCH, "F_d": _WRENCH, "f_contact": ["f_x", "f_y", "f_z"],
+               "S": _TASK, "X": _POSE, "X_d": _POSE, "X_r": _POSE, "Xdot_d": _TWIST,
+               "sigma_min": ["σ_min"], "sigma_min_e": ["σ_min"]}
+#: The prefix of the numbered signals' columns (1-based, as the paper's q2).
+_NUMBERED = {"q": "q", "v": "v", "tau_command": "τ", "tau_applied": "τ", "z": "z",
+             "z_d": "z", "y_err": "ỹ"}
+
+
+def component_names(name: str, size: int) -> list:
+    """The names of signal ``name``'s ``size`` columns (module docstring): the task
+    vectors' [x y z α β γ] order, a wrench's f and τ, a pose's [p; n; s; a]; joint
+    signals numbered from 1; y_err the task's six, then the additional tasks'."""
+    if name in _COMPONENTS and len(_COMPONENTS[name]) == size:
+        return list(_COMPONENTS[name])
+    if name == "y_err" and size >= 6:
+        return [f"ỹ_{c}" for c in _TASK] + [f"ỹ_z{i + 1}" for i in range(size - 6)]
+    prefix = _NUMBERED.get(name, name)
+    return [f"{prefix}{i + 1}" for i in range(size)]
 
 
 @dc.dataclass
@@ -99,9 +128,11 @@ def add_signal_loggers(builder: DiagramBuilder, ports: dict, period: float,
 
 
 def save_log(log: dict, path: "str | Path") -> Path:
-    """Writes log.npz (compressed) with the signals' units and meanings in ``meta``."""
+    """Writes log.npz (compressed) with the signals' units, meanings and column names
+    in ``meta``."""
     meta = {name: {"units": SIGNALS[name][0], "meaning": SIGNALS[name][1],
-                   "size": int(log[name].shape[1])}
+                   "size": int(log[name].shape[1]),
+                   "components": component_names(name, int(log[name].shape[1]))}
             for name in log if name != "t"}
     meta["t"] = {"units": "s", "meaning": "sample times", "size": 1}
     path = Path(path)
