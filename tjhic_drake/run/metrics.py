@@ -195,34 +195,21 @@ def metric(name: str, unit: str, signals: typing.Sequence[str] = (),
     return register
 
 
-@metric("status", "", window="the run's end")
-def _status(run):
-    """completed, aborted (the watchdog, a fault) or stopped."""
-    return run.status.status
+def _status_metric(name: str, unit: str, attribute: str, definition: str) -> None:
+    """Registers the metric ``name``: the run's RunStatus ``attribute``."""
+    def compute(run):
+        return getattr(run.status, attribute)
+    compute.__doc__ = definition
+    metric(name, unit, window="the run's end")(compute)
 
 
-@metric("reason", "", window="the run's end")
-def _reason(run):
-    """Why the run did not complete ("" if it did)."""
-    return run.status.reason
-
-
-@metric("sim_time_s", "s", window="the run's end")
-def _sim_time(run):
-    """Simulated time reached."""
-    return run.status.sim_time_s
-
-
-@metric("wall_time_s", "s", window="the run's end")
-def _wall_time(run):
-    """Wall-clock time of the simulation."""
-    return run.status.wall_time_s
-
-
-@metric("realtime_factor", "", window="the run's end")
-def _realtime_factor(run):
-    """Simulated time over wall time."""
-    return run.status.realtime_factor
+for _entry in (
+        ("status", "", "status", "completed, aborted (the watchdog, a fault) or stopped."),
+        ("reason", "", "reason", 'Why the run did not complete ("" if it did).'),
+        ("sim_time_s", "s", "sim_time_s", "Simulated time reached."),
+        ("wall_time_s", "s", "wall_time_s", "Wall-clock time of the simulation."),
+        ("realtime_factor", "", "realtime_factor", "Simulated time over wall time.")):
+    _status_metric(*_entry)
 
 
 @metric("desired_force_N", "N", signals=("F_d",), window="the scenario")
