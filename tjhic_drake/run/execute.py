@@ -41,7 +41,7 @@ from tjhic_drake.models import find_body
 from tjhic_drake.run.checks import check_scenario_against_arm
 from tjhic_drake.run.contact_monitor import PadContactForce
 from tjhic_drake.run.gains import ResolvedGains, resolve_gains
-from tjhic_drake.run.figures import write_figures
+from tjhic_drake.run.figures import default_figures, write_figures
 from tjhic_drake.run.metrics import compute_metrics, metrics_json
 from tjhic_drake.run.output_folder import (
     OutputWriter,
@@ -349,7 +349,7 @@ def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
         writer.write("recording.html", lambda tmp: recording(log, tmp))
     elif run.visualization is not None:
         writer.write("recording.html", run.visualization.write_html)
-    figures = write_figures(log, run.scenario.figures, run.R_WC,
+    figures = write_figures(log, run.scenario.figures or default_figures(log), run.R_WC,
                             run.scenario.task.force_direction, out_dir, writer=writer) \
         if log["t"].size else []
     metrics.update(extra or {})
