@@ -9,17 +9,26 @@ them where they start).
         --scenario_name panda --point 0.5,0,0.15 [--nominal q1,...,qn] [--yaw_deg Y]
 
 Drake's InverseKinematics (a position and an orientation constraint, a quadratic cost to
-the nominal posture, joint limits), solved by Drake's default solver for it.
+the nominal posture, joint limits), solved by Drake's default solver for it from several
+seeds: the nominal, the middle of the joint limits and eight postures drawn within them
+(a nominal outside the limits, such as zeros on the Jaco, is no dead end). The nominal
+defaults to the scenario's initial_position, else the middle of the limits. A point
+beyond the arm's reach (run.checks.reach_sphere) is said to be unreachable; one within
+it that no seed reaches, "not found from these seeds". It also prints the additional
+tasks with their targets set to their values there, as YAML to paste.
 """
 
 import sys
 
 import numpy as np
+import yaml
 from pydrake.math import RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import Solve
+from tjhic_drake.controller.additional_tasks import FramePositionTask, PostureTask
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.errors import config_error
+from tjhic_drake.run.checks import reach_sphere
 from tjhic_drake.run.cli import floats, run_main, scenario_tool_parser
 from tjhic_drake.run.scenario import load_scenario
 
@@ -30,7 +39,7 @@ def make_parser():
                         help="m, x,y,z in W of the centre of the pad's face")
     parser.add_argument("--nominal", type=floats, default=None,
                         help="rad, the posture to stay close to (default: the scenario's "
-                             "initial_position, else zeros)")
+                             "initial_position, else the middle of the joint limits)")
     parser.add_argument("--yaw_deg", type=float, default=None,
                         help="the pad's yaw about the world's z (default: free)")
     return parser
@@ -40,7 +49,9 @@ def main(args) -> int:
     scenario = load_scenario(args.scenario_file, args.scenario_name, args.scenario_text)
     arm = scenario.arm_model()
     plant, n = arm.plant, arm.num_joints
-    nominal = np.array(args.nominal or scenario.initial_position or np.zeros(n))
+    low, high = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    middle = np.where(np.isfinite(low) & np.isfinite(high), (low + high) / 2, 0.0)
+    nominal = np.array(args.nominal or scenario.initial_position or middle, dtype=float)
     if nominal.shape != (n,):
         raise config_error("--nominal", nominal.tolist(), f"must have {n} entries, one "
                            "per joint")
@@ -59,14 +70,33 @@ def main(args) -> int:
         ik.AddOrientationConstraint(E, RotationMatrix(), plant.world_frame(), R_WE, 1e-6)
     q = ik.q()
     ik.prog().AddQuadraticErrorCost(np.eye(n), nominal, q)
-    ik.prog().SetInitialGuess(q, nominal)
-    result = Solve(ik.prog())
-    if not result.is_success():
-        print(f"error: no posture reaches {point.tolist()} with the pad down "
-              f"({result.get_solver_id().name()}: {result.get_solution_result()})",
-              file=sys.stderr)
+    rng = np.random.default_rng(0)
+    box_low, box_high = np.maximum(low, -np.pi), np.minimum(high, np.pi)
+    seeds = [nominal, middle] + [rng.uniform(box_low, box_high) for _ in range(8)]
+    best = None
+    for seed in seeds:
+        ik.prog().SetInitialGuess(q, seed)
+        result = Solve(ik.prog())
+        if result.is_success() and (best is None or result.get_optimal_cost()
+                                    < best.get_optimal_cost()):
+            best = result
+    if best is None:
+        context = plant.CreateDefaultContext()
+        plant.SetPositions(context, np.clip(nominal, low, high))
+        sphere = reach_sphere(plant, context, E)
+        if sphere is not None and np.linalg.norm(point - sphere[0]) > sphere[1]:
+            print(f"error: --point {point.tolist()} is unreachable: "
+                  f"{np.linalg.norm(point - sphere[0]):.3f} m from the arm's first joint, "
+                  f"beyond its reach ({sphere[1]:.3f} m); choose a nearer point",
+                  file=sys.stderr)
+        else:
+            print(f"error: --point {point.tolist()}: no posture with the pad facing down "
+                  f"found from {len(seeds)} seeds (the nominal, the middle of the joint "
+                  f"limits, 8 drawn within them; the point is within the arm's reach); "
+                  f"try another --nominal near the posture you expect, or --yaw_deg",
+                  file=sys.stderr)
         return 1
-    q0 = result.GetSolution(q)
+    q0 = best.GetSolution(q)
     fkm = ForwardKinematicsModule(plant, E, scenario.controller.additional_tasks)
     context = fkm.CreateDefaultContext()
     fkm.GetInputPort("state").FixValue(context, np.concatenate((q0, np.zeros(n))))
@@ -79,7 +109,22 @@ def main(args) -> int:
     if z.size:
         print(f"# the additional tasks there (their targets): {np.round(z, 6).tolist()}")
     print(f"initial_position: [{', '.join(f'{x:.12f}' for x in q0)}]")
+    tasks = [_with_target(task, float(value)) for task, value in
+             zip(scenario.controller.additional_tasks, z)]
+    if tasks:
+        print("# the additional tasks held where the arm starts (paste under controller:)")
+        print("controller:\n  additional_tasks:\n" + "\n".join(f"  - {t}" for t in tasks))
     return 0
+
+
+def _with_target(task, target: float) -> str:
+    """The YAML of ``task`` (a PostureTask or FramePositionTask) with ``target``."""
+    if isinstance(task, PostureTask):
+        return f"!PostureTask {{joint: {task.joint}, target: {target:.9f}}}"
+    assert isinstance(task, FramePositionTask)
+    axis = yaml.safe_dump([float(a) for a in task.axis], default_flow_style=True).strip()
+    return (f"!FramePositionTask {{frame: '{task.frame}', axis: {axis}, "
+            f"target: {target:.9f}}}")
 
 
 if __name__ == "__main__":
