@@ -20,7 +20,8 @@ def test_units_scaling_contact_mark_and_styles():
     ax = force.axes[0]
     assert ax.get_xlabel() == "Time (s)" and ax.get_ylabel() == "Force (N)"
     styles = {line.get_label(): line.get_linestyle() for line in lines(force)}
-    assert styles["measured (sensor)"] != styles["true contact force"] != styles["desired"]
+    assert len({styles[k] for k in ("measured (sensor)", "true contact force",
+                                    "desired")}) == 3
     first = log["t"][np.argmax(np.abs(log["f_contact"][:, 2]) > 0.05)]  # the threshold
     assert T_CONTACT < first <= T_CONTACT + 0.001
     mark = [line for line in lines(force) if line.get_label() == "first contact"]

@@ -2,7 +2,6 @@
 every input path: --scenario_text, a scenario file, a study's overrides. Walks every
 section of the scenario's schema (nested sections, list items, tagged variants)."""
 
-import dataclasses as dc
 import subprocess
 import sys
 import typing

@@ -196,8 +196,8 @@ def _require_known_in(kind, value, path: str) -> None:
         tag = value.get("_tag", "").lstrip("!") if isinstance(value, dict) else ""
         chosen = [a for a in options if getattr(a, "__name__", "") == tag] if tag else []
         candidates = [a for a in (chosen or options) if _schema_fields(a) is not None]
-        if len(candidates) == 1 or chosen:
-            _require_known_in(candidates[0], value, path) if candidates else None
+        if candidates and (len(candidates) == 1 or chosen):
+            _require_known_in(candidates[0], value, path)
         return
     if origin in (list, typing.List) and isinstance(value, list) and args:
         for i, item in enumerate(value):

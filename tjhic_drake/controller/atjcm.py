@@ -290,10 +290,10 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
         self._plant.SetPositions(posed.context, self._kinematics.Eval(context).q)
         posed.tau_g[:] = self._plant.CalcGravityGeneralizedForces(posed.context)
 
-    def gravity(self, context) -> np.ndarray:
-        """τ_g(q) for the kinematics ``context`` holds: the FKM's, or computed here
-        (class docstring)."""
-        kin = self._kinematics.Eval(context)
+    def gravity(self, context, kin: "Kinematics | None" = None) -> np.ndarray:
+        """τ_g(q) for the kinematics ``kin`` (default: what ``context`` holds): the
+        FKM's, or computed here (class docstring)."""
+        kin = kin if kin is not None else self._kinematics.Eval(context)
         if self._gravity_from_kinematics and kin.has_gravity:
             return kin.tau_g
         return self._gravity.Eval(context).tau_g
@@ -318,7 +318,8 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
         if self._D is not None:
             Ydot_r = np.zeros(self._n)
             Ydot_r[:TASK_DIM] = kin.Xdot if Xdot_r is None else Xdot_r
-        tau, finite = self._torque(y_err, kin.J_aug, kin.v, self.gravity(context), Ydot_r)
+        tau, finite = self._torque(y_err, kin.J_aug, kin.v, self.gravity(context, kin),
+                                   Ydot_r)
         if not finite:
             # Never command a non-finite torque: stop the run, saying where it came from.
             return EventStatus.ReachedTermination(self, (
@@ -339,15 +340,9 @@ class AugmentedTransposeJacobianController(PythonLeafSystem):
 
 
 class _PosedGravity:
-    """The ATJCM's cache entry: its model Context (posed at q) and τ_g(q) there."""
+    """The ATJCM's cache entry: its model Context (posed at q) and τ_g(q) there (a
+    cloned Context of the diagram deep-copies both, Context and array alike)."""
 
     def __init__(self, context, n: int):
         self.context = context
         self.tau_g = np.zeros(n)
-
-    def __deepcopy__(self, memo):
-        # A Context of the diagram cloned (Monte Carlo, Simulator reuse) gets its own
-        # copy, values (and so the cache's validity) included.
-        copy = _PosedGravity(self.context.Clone(), self.tau_g.size)
-        copy.tau_g[:] = self.tau_g
-        return copy

@@ -113,13 +113,15 @@ class ForwardKinematicsModule(PythonLeafSystem):
 
     def __init__(self, plant: MultibodyPlant, end_effector_frame: "Frame | str",
                  additional_tasks: typing.Sequence[AdditionalTask],
-                 plant_context=None, compiled: bool = True):
+                 plant_context=None, compiled: bool = True, gravity: bool = True):
         """``plant_context``: a Context of ``plant`` holding the controller's model
         parameters (arm_model.make_arm_model; cloned here); default: the plant's
         default Context. ``compiled``: use the compiled serial chain where the arm is
         one (class docstring); False always takes Drake's calls on the posed model
         Context (the baselines: their laws evaluate the dynamics with Drake, and their
-        kinematics then come from the same calls)."""
+        kinematics then come from the same calls). ``gravity``: compute τ_g on Drake's
+        path too (False where nothing reads it: the baselines evaluate their own);
+        the compiled chain computes it with the kinematics at no extra cost."""
         super().__init__()
         n = require_arm_plant(plant, len(additional_tasks))
         evaluators = [task.make_evaluator(plant) for task in additional_tasks]
@@ -133,6 +135,7 @@ class ForwardKinematicsModule(PythonLeafSystem):
         model = (plant_context.Clone() if plant_context is not None
                  else plant.CreateDefaultContext())
         self._evaluators = evaluators
+        self._gravity = gravity
         self._n, self._r = n, r
         self._origin = np.zeros(3)
         self._chain, self.why_not_compiled = None, "compiled is False"
@@ -175,8 +178,8 @@ class ForwardKinematicsModule(PythonLeafSystem):
         n = self._n
         kin.q[:] = q = x[:n]
         kin.v[:] = v = x[n:]
-        kin.has_gravity = True
         if self._chain is not None:                                   # eqs. (7), (8)
+            kin.has_gravity = True
             self._chain.compute(q, v, kin.X, kin.J_aug, kin.Xdot, kin.tau_g)
             for i, evaluator in enumerate(self._evaluators):
                 kin.z[i], kin.J_aug[TASK_DIM + i] = evaluator.calc(None, None, q)
@@ -190,7 +193,9 @@ class ForwardKinematicsModule(PythonLeafSystem):
         kernels.end_effector_kinematics(M, J_V_WE, v, kin.X, kin.J_aug, kin.Xdot)
         for i, evaluator in enumerate(self._evaluators):              # eq. (8)
             kin.z[i], kin.J_aug[TASK_DIM + i] = evaluator.calc(plant, ctx, q)
-        kin.tau_g[:] = plant.CalcGravityGeneralizedForces(ctx)
+        kin.has_gravity = self._gravity
+        if self._gravity:
+            kin.tau_g[:] = plant.CalcGravityGeneralizedForces(ctx)
 
     def _pose_model(self, context, value) -> None:
         self._plant.SetPositionsAndVelocities(value.get_mutable_value(),

@@ -61,13 +61,13 @@ def add_plan_and_limits(builder: DiagramBuilder, arm: ArmModel, config,
     """What every controller in the slot shares: the paper's FKM on the controller's
     model (``config``: a ControllerConfig, for its additional tasks and control period),
     fed by the exported input ``estimated_state`` (``posed_model``: its model Context
-    posed at every state, for a law that evaluates the dynamics there; else the compiled
-    chain where it applies); the CTGM's plan, started from the FKM's pose; and Drake's
+    posed at every state, for a law that evaluates the dynamics there, which also
+    computes its own g(q); else the compiled chain where it applies); the CTGM's plan, started from the FKM's pose; and Drake's
     Saturation at the effort limits, exported as ``actuation``. Returns (FKM, CTGM,
     saturation); the caller connects its torque to the saturation's input."""
     fkm = builder.AddNamedSystem("FKM", ForwardKinematicsModule(
         arm.plant, arm.end_effector_frame, config.additional_tasks, arm.context,
-        compiled=not posed_model))
+        compiled=not posed_model, gravity=not posed_model))
     ctgm = builder.AddNamedSystem("CTGM", CartesianTrajectoryGenerator(
         task, desired_force, [t.target for t in config.additional_tasks],
         config.control_period, R_WC))

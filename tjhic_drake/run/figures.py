@@ -27,7 +27,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from tjhic_drake.errors import config_error, shorten
-from tjhic_drake.run.metrics import pose_errors
+from tjhic_drake.run.metrics import force_windows, pose_errors
 from tjhic_drake.run.output_folder import FIGURES_DIR, OutputWriter
 from tjhic_drake.validation import require_finite, require_one_of
 
@@ -131,14 +131,13 @@ def _plot_posture(ax, log, label, ylim) -> float:
     return scale
 
 
-def contact_time(log: dict) -> "float | None":
-    """The first time the true contact force (or, without it, the sensor's) exceeds
-    metrics.CONTACT_THRESHOLD_N; None if the pad never touched."""
-    from tjhic_drake.run.metrics import CONTACT_THRESHOLD_N
-
+def contact_time(log: dict, n: np.ndarray) -> "float | None":
+    """metrics.json's contact_time_s: the first time the normal (along ``n``) true
+    contact force, or without it the sensor's, exceeds metrics.CONTACT_THRESHOLD_N
+    (metrics.force_windows); None if the pad never touched."""
     force = log["f_contact"] if "f_contact" in log else log["F_e"][:, :3]
-    touching = np.linalg.norm(force, axis=1) > CONTACT_THRESHOLD_N
-    return float(log["t"][int(np.argmax(touching))]) if touching.any() else None
+    first = force_windows(log["t"], force @ n, None).contact
+    return None if first is None else float(log["t"][first])
 
 
 def draw_figure(log: dict, spec: FigureSpec, R_WC, force_direction,
@@ -149,7 +148,7 @@ def draw_figure(log: dict, spec: FigureSpec, R_WC, force_direction,
     world = np.array_equal(R_WC.matrix(), np.eye(3))
     axes = ("x", "y", "z", "α", "β", "γ") if world else \
         ("x_C", "y_C", "z_C", "α_C", "β_C", "γ_C")
-    touchdown = contact_time(log)
+    touchdown = contact_time(log, n)
     end = max(float(log["t"][-1]), 1e-3)
     zoom = spec.kind == "force" and touchdown is not None and end > touchdown + 1.0
     fig = Figure(figsize=(8.4, 3.6) if zoom else (6.4, 3.6), dpi=120)

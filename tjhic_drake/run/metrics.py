@@ -84,6 +84,7 @@ class ForceWindows:
     does not exist: no contact, no force task, never settled)."""
 
     contact: typing.Optional[int] = None           # first contact
+    hold: typing.Optional[int] = None              # the hold phase's first sample
     settle: typing.Optional[int] = None            # t_s
     steady: typing.Optional[int] = None            # the steady window's first sample
     t_steady: typing.Optional[float] = None
@@ -107,12 +108,12 @@ def force_windows(t: np.ndarray, f: np.ndarray,
         return ForceWindows(i_contact)
     k = _first_index_staying_within(f[i_hold:] - F_d[i_hold:], SETTLE_BAND * abs(final))
     if k is None:
-        return ForceWindows(i_contact)
+        return ForceWindows(i_contact, i_hold)
     t_settle, t_contact = float(t[i_hold + k]), float(t[i_contact])
     t_steady = min(max(t_contact + 3 * (t_settle - t_contact), t_settle + 1.0),
                    float(t[-1]))
     steady = min(int(np.searchsorted(t, t_steady)), t.size - 1)
-    return ForceWindows(i_contact, i_hold + k, steady, t_steady, None)
+    return ForceWindows(i_contact, i_hold, i_hold + k, steady, t_steady, None)
 
 
 class RunRecord:
@@ -158,6 +159,14 @@ class RunRecord:
         """signal − F_d over the steady window, or None."""
         w = self.windows
         return None if w.steady is None else (signal - self.F_d)[w.steady:]
+
+
+def _max_abs(error: "np.ndarray | None"):
+    return None if error is None else float(np.max(np.abs(error)))
+
+
+def _rms(error: "np.ndarray | None"):
+    return None if error is None else float(np.sqrt(np.mean(error ** 2)))
 
 
 @dc.dataclass(frozen=True)
@@ -249,15 +258,13 @@ def _steady_start(run):
 @metric("force_error_steady_max_N", "N", signals=("f_contact", "F_d"), window="steady")
 def _steady_max(run):
     """max |f − F_d| over the steady window."""
-    e = run.steady(run.f)
-    return None if e is None else float(np.max(np.abs(e)))
+    return _max_abs(run.steady(run.f))
 
 
 @metric("force_error_steady_rms_N", "N", signals=("f_contact", "F_d"), window="steady")
 def _steady_rms(run):
     """RMS of f − F_d over the steady window."""
-    e = run.steady(run.f)
-    return None if e is None else float(np.sqrt(np.mean(e ** 2)))
+    return _rms(run.steady(run.f))
 
 
 @metric("force_error_moving_rms_N", "N", signals=("f_contact", "F_d", "Xdot_d"),
@@ -276,15 +283,13 @@ def _moving_rms(run):
 @metric("sensor_force_error_steady_max_N", "N", signals=("F_e", "F_d"), window="steady")
 def _sensor_steady_max(run):
     """max |F_e,n − F_d| over the steady window, on the sensor's reading."""
-    e = run.steady(run.f_sensor)
-    return None if e is None else float(np.max(np.abs(e)))
+    return _max_abs(run.steady(run.f_sensor))
 
 
 @metric("sensor_force_error_steady_rms_N", "N", signals=("F_e", "F_d"), window="steady")
 def _sensor_steady_rms(run):
     """RMS of F_e,n − F_d over the steady window, on the sensor's reading."""
-    e = run.steady(run.f_sensor)
-    return None if e is None else float(np.sqrt(np.mean(e ** 2)))
+    return _rms(run.steady(run.f_sensor))
 
 
 @metric("position_error_max_m", "m", signals=("X_d", "X", "S"))
@@ -368,11 +373,9 @@ def _contact_losses(run):
     first contact, while F_d held its final value: the run verdict's chatter; None
     without contact or a force task."""
     w = run.windows
-    if w.contact is None or run.F_d is None:
+    if w.hold is None:
         return None
-    reached = np.flatnonzero(np.abs(run.F_d - run.F_d[-1]) > 1e-9)
-    start = max(w.contact, int(reached[-1]) + 1 if reached.size else 0)
-    touching = np.abs(run.f[start:]) > CONTACT_THRESHOLD_N
+    touching = np.abs(run.f[w.hold:]) > CONTACT_THRESHOLD_N
     return int(np.count_nonzero(touching[:-1] & ~touching[1:]))
 
 
