@@ -33,6 +33,10 @@ MAIN = DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml"
 XARM7 = DIAGRAMS_DIR.parent / "scripts" / "studies" / "rates_variants_xarm7.scenario.yaml"
 ARMS = [(MAIN, "simulation_surface_cleaning"), (MAIN, "panda"), (MAIN, "ur5"),
         (XARM7, "xarm7")]
+#: the Panda with its base and its pad welded at turned, shifted poses: a weld's own
+#: X_FM (WeldFrames' X_AB) is part of the chain
+TURNED = ("arm: {base_pose: {translation: [0.1, -0.2, 0.05], rotation: !Rpy {deg: [5, -10, 30]}},"
+          " mount_offset: {translation: [0.01, 0.02, 0.03], rotation: !Rpy {deg: [0, 90, 20]}}}")
 
 
 def drake_values(plant, context, frame, q, v):
@@ -54,12 +58,18 @@ def chain_values(chain, n, q, v):
 
 
 @pytest.mark.parametrize("mass_scale", [1.0, 0.8])
-@pytest.mark.parametrize("file,name", ARMS, ids=[a[1] for a in ARMS])
-def test_the_chain_is_drake_s_kinematics_and_gravity(file, name, mass_scale):
+@pytest.mark.parametrize("file,name,welds", [a + ("",) for a in ARMS]
+                         + [(MAIN, "panda", TURNED)],
+                         ids=[a[1] for a in ARMS] + ["panda_turned_welds"])
+def test_the_chain_is_drake_s_kinematics_and_gravity(file, name, welds, mass_scale):
     """200 random joint states within the limits: X and J_e to 1e-13 (m, rad), τ_g to
-    1e-10 N·m, with the controller model's masses exact and scaled by 0.8."""
+    1e-10 N·m, with the controller model's masses exact and scaled by 0.8; also with the
+    base and the pad welded at turned poses (arm.base_pose, arm.mount_offset)."""
     scenario = load_scenario(file, name, json.dumps(
         {"controller": {"controller_model": {"mass_scale": mass_scale}}}))
+    if welds:
+        from tjhic_drake.run.scenario import apply_overrides
+        scenario = apply_overrides(scenario, welds)
     arm = scenario.arm_model()
     plant, context = arm.plant, arm.context.Clone()
     chain, why = serial_chain(plant, context, arm.end_effector_frame)

@@ -24,7 +24,7 @@ import typing
 import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import BodyIndex, Frame, PrismaticJoint, RevoluteJoint
+from pydrake.multibody.tree import BodyIndex, Frame, PrismaticJoint, RevoluteJoint, WeldJoint
 
 from tjhic_drake import kernels
 
@@ -75,9 +75,14 @@ def serial_chain(plant: MultibodyPlant, context, end_effector_frame: Frame
                                    "inboard joint (a floating body)")
             if joint.num_velocities() != 0:
                 return joint, X
+            if not isinstance(joint, WeldJoint):
+                raise _Unsupported(f"joint {joint.name()} is a {type(joint).__name__} "
+                                   "with no degrees of freedom")
             X_PF = joint.frame_on_parent().GetFixedPoseInBodyFrame()
             X_CM = joint.frame_on_child().GetFixedPoseInBodyFrame()
-            X = X_PF @ X_CM.inverse() @ X           # a weld: X_FM = I
+            # the weld's own X_FM: WeldFrames(A, B, X_AB) (the arm's base_pose, the
+            # pad's mount_offset) puts X_AB there, not in its frames
+            X = X_PF @ joint.X_FM() @ X_CM.inverse() @ X
             body_index = joint.parent_body().index()
         return None, X
 
