@@ -17,10 +17,12 @@ import typing
 from pydrake.common.schema import Transform
 
 from tjhic_drake.errors import config_error
-from tjhic_drake.validation import require_vector
+from tjhic_drake.validation import require_range, require_vector
 
 #: Model file extensions Drake parses.
 MODEL_EXTENSIONS = (".urdf", ".sdf", ".xml")
+#: ArmConfig.mount_tolerance_deg's default (also for scenes of directives, with no arm)
+MOUNT_TOLERANCE_DEG = 30.0
 
 
 @dc.dataclass
@@ -43,6 +45,10 @@ class ArmConfig:
         effort_limits: N·m (or N), one per controlled joint, used when the model has no
             actuators (a URDF without transmissions): the station adds one per joint
             with this limit; empty: the model file's own ``<limit effort>``.
+        mount_tolerance_deg: deg, how far the pad's face normal may point from the
+            flange's axis (and, with task.face_surface off, from the surface at the
+            start) before the run refuses the mount (tjhic_drake.run.checks); raise it
+            for a pad meant to sit at an angle.
         keep_collision: keep the arm's own collision geometry. Off by default: the
             task's only contact is the pad's with the surface, and the published models'
             collision meshes have no hydroelastic properties, so Drake's hydroelastic
@@ -57,6 +63,7 @@ class ArmConfig:
     locked_joints: typing.List[str] = dc.field(default_factory=list)
     effort_limits: typing.List[float] = dc.field(default_factory=list)
     keep_collision: bool = False
+    mount_tolerance_deg: float = MOUNT_TOLERANCE_DEG
 
     def validate(self, field: str) -> None:
         """Checks what can be checked without the model file (the file itself, and the
@@ -69,6 +76,8 @@ class ArmConfig:
             raise config_error(f"{field}.model", self.model, "is neither a shipped arm ("
                                f"{', '.join(SHIPPED_ARMS)}) nor a model file (a name ending "
                                f"in {', '.join(MODEL_EXTENSIONS)})")
+        require_range(f"{field}.mount_tolerance_deg", self.mount_tolerance_deg, 0.0,
+                         180.0, "deg")
         require_vector(f"{field}.effort_limits", self.effort_limits, positive=True,
                        what="effort limits in N·m, one per controlled joint")
         for i, name in enumerate(self.locked_joints):

@@ -15,7 +15,8 @@ naming the field.
 import typing
 
 import numpy as np
-from pydrake.math import RollPitchYaw, RotationMatrix
+from pydrake.common.eigen_geometry import AngleAxis
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from tjhic_drake.arms.scene import pad_box_size
 from tjhic_drake.controller import ArmModel
@@ -23,7 +24,8 @@ from tjhic_drake.controller.additional_tasks import FramePositionTask, PostureTa
 from tjhic_drake.controller.atjcm import PAPER_GAINS
 from tjhic_drake.controller.ctgm import facing_orientation
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
-from tjhic_drake.errors import config_error
+from tjhic_drake.arms.arm_config import MOUNT_TOLERANCE_DEG
+from tjhic_drake.errors import ConfigurationError, config_error
 from tjhic_drake.models import find_body, find_frame, find_model_instance, find_weld_joint
 from tjhic_drake.station.contact_model import pad_hydroelastic_modulus
 from tjhic_drake.task_space import TASK_DIM, pose_parts, rotation_log
@@ -46,6 +48,7 @@ def check_scenario_against_arm(scenario: "Scenario", arm: ArmModel,
     n = _check_arm(scenario, arm)
     q0 = _check_initial_position(scenario, arm, n)
     _check_per_joint_lists(scenario, arm, n)
+    _check_mount(scenario, arm, q0, R_WC)
     _check_start(scenario, arm, q0, R_WC)
 
 
@@ -177,6 +180,98 @@ def _check_per_joint_lists(scenario: "Scenario", arm: ArmModel, n: int) -> None:
             if value and len(value) != n:
                 raise config_error(f"{where}.{name}", value,
                                    f"must be empty or {what}, one per joint")
+
+
+def flange_axis(plant, context, tool_frame) -> "np.ndarray | None":
+    """The unit axis, in ``tool_frame``, of the last joint that moves the tool (the
+    flange's axis: a revolute joint's axis or a prismatic joint's direction), signed to
+    point from that joint out to the tool; None when the tool hangs on the axis itself
+    (less than 1 mm along it), where no side is "out". The tool is rigidly attached past
+    that joint, so the axis in its frame does not depend on the posture."""
+    parent_joint = {plant.get_joint(j).child_body().index(): plant.get_joint(j)
+                    for j in plant.GetJointIndices()}
+    body = tool_frame.body()
+    while body.index() in parent_joint:
+        joint = parent_joint[body.index()]
+        if joint.num_velocities() > 0:
+            break
+        body = joint.parent_body()
+    else:
+        return None
+    if joint.type_name() == "revolute":
+        axis_F = joint.revolute_axis()
+    elif joint.type_name() == "prismatic":
+        axis_F = joint.translation_axis()
+    else:
+        return None
+    X_EF = plant.CalcRelativeTransform(context, tool_frame, joint.frame_on_child())
+    axis = X_EF.rotation() @ np.asarray(axis_F, dtype=float)
+    along = float(axis @ -X_EF.translation())   # the joint → tool vector, along the axis
+    if abs(along) < 1e-3:
+        return None
+    return axis * np.sign(along) / np.linalg.norm(axis)
+
+
+def _mount_fix_rpy(scenario: "Scenario", arm: ArmModel, context, d_E: np.ndarray) -> str:
+    """The arm.mount_offset (YAML) whose rotation turns the pad's z axis onto ``d_E``
+    (a unit vector in E) by the smallest rotation, its translation kept."""
+    plant, E = arm.plant, arm.end_effector_frame
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, d_E)
+    angle = float(np.arctan2(np.linalg.norm(axis), z @ d_E))
+    if np.linalg.norm(axis) < 1e-9:
+        axis = np.array([1.0, 0.0, 0.0])
+    R_fix = RotationMatrix(AngleAxis(angle, axis / np.linalg.norm(axis)))
+    M = find_frame(plant, scenario.station.sensor_child_frame, "station.sensor_child_frame")
+    R_ME = plant.CalcRelativeTransform(context, M, E).rotation()
+    offset = (scenario.arm.mount_offset.GetDeterministicValue() if scenario.arm
+              else RigidTransform())
+    R_LM = offset.rotation() @ R_ME @ R_fix @ R_ME.inverse()
+    rpy = np.round(np.degrees(RollPitchYaw(R_LM).vector()), 1) + 0.0
+    p = np.round(offset.translation(), 4) + 0.0
+    where = f"translation: {p.tolist()}, " if p.any() else ""
+    return f"arm: {{mount_offset: {{{where}rotation: !Rpy {{deg: {rpy.tolist()}}}}}}}"
+
+
+def _check_mount(scenario: "Scenario", arm: ArmModel, q0: np.ndarray,
+                 R_WC: RotationMatrix) -> None:
+    """A pad mounted the wrong way round, before anything runs. The pad's z axis (its
+    face's normal, out of the arm) must be within ArmConfig.mount_tolerance_deg of
+    (1) the flange's axis (flange_axis): a tool points out along the wrist's last axis,
+    and a frame whose z is sideways there (a gripper's end-effector frame with its x
+    along the fingers) puts the pad on the wrist's side; and (2) with task.face_surface
+    off, the surface's inward normal at the start posture, which the pad then keeps.
+    Each says by how much and which arm.mount_offset fixes it (ConfigurationError)."""
+    plant, E = arm.plant, arm.end_effector_frame
+    tolerance = scenario.arm.mount_tolerance_deg if scenario.arm else MOUNT_TOLERANCE_DEG
+    field = "arm.mount_offset" if scenario.arm else "directives"
+    how = "set" if scenario.arm else f"turn the add_weld of {scenario.station.sensor_child_frame} as"
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q0)
+    z = np.array([0.0, 0.0, 1.0])
+    d_E = flange_axis(plant, context, E)
+    if d_E is not None:
+        angle = np.degrees(np.arccos(np.clip(d_E @ z, -1.0, 1.0)))
+        if angle > tolerance:
+            raise ConfigurationError(field, (
+                f"{field}: the pad's face points {angle:.0f} deg from the flange's axis "
+                f"(the wrist's last joint, out to the tool; arm.mount_tolerance_deg "
+                f"{tolerance:g}), so it would sit on the wrist's side: "
+                f"{how} {_mount_fix_rpy(scenario, arm, context, d_E)}, or raise "
+                "arm.mount_tolerance_deg for a pad meant to be at an angle"))
+    if scenario.task.face_surface:
+        return
+    n_W = R_WC @ np.asarray(scenario.task.force_direction, dtype=float)
+    R_WE = plant.CalcRelativeTransform(context, plant.world_frame(), E).rotation()
+    d_E = R_WE.inverse() @ -n_W
+    angle = np.degrees(np.arccos(np.clip(d_E @ z, -1.0, 1.0)))
+    if angle > tolerance:
+        raise ConfigurationError("initial_position", (
+            f"initial_position: the pad's face points {angle:.0f} deg from the surface "
+            f"at the start (arm.mount_tolerance_deg {tolerance:g}) and task.face_surface "
+            f"is false, so it would press edge-first: start facing the surface "
+            f"(scripts/find_start_posture.py), set task.face_surface: true, or, for a "
+            f"pad mounted wrong, {how} {_mount_fix_rpy(scenario, arm, context, d_E)}"))
 
 
 def _check_start(scenario: "Scenario", arm: ArmModel, q0: np.ndarray, R_WC: RotationMatrix) -> None:
