@@ -33,7 +33,7 @@ def metrics_of(log, status=COMPLETED):
 def test_a_clean_run_passes_and_each_rule_fails_on_its_own():
     """The synthetic run (touchdown at 2 s, settles, slides) passes; then one fault at a
     time: 10 % of the samples saturated, three dropouts of contact while F_d is held, a
-    force that never settles, an aborted run."""
+    force that never settles, a pad that never touches, an aborted run."""
     log = clean_log()
     limits = np.full(7, 100.0)
     clean = judge(metrics_of(log), log["tau_applied"], limits, VerdictConfig())
@@ -63,6 +63,16 @@ def test_a_clean_run_passes_and_each_rule_fails_on_its_own():
     # 8 s of contact: not judged on settling with the default allowance of 10 s
     assert judge(metrics_of(unsettled), unsettled["tau_applied"], limits,
                  VerdictConfig()).passed
+
+    untouched = clean_log()
+    untouched["f_contact"][:] = 0.0                        # the pad hovers: no contact
+    m = metrics_of(untouched)
+    assert m["contact_time_s"] is None and m["sim_time_s"] >= 10.0
+    verdict = judge(m, untouched["tau_applied"], limits, VerdictConfig())
+    assert not verdict.passed and "never touched the surface" in verdict.reasons[0]
+    # a run shorter than the allowance is not judged on it
+    assert judge(m, untouched["tau_applied"], limits,
+                 VerdictConfig(settle_allowance=m["sim_time_s"] + 1.0)).passed
 
     aborted = judge(metrics_of(log, RunStatus("aborted", "watchdog: x", 3.0, 1.0)),
                     log["tau_applied"], limits, VerdictConfig())

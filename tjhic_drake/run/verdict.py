@@ -13,6 +13,9 @@ console's last lines; a failed verdict exits 1 like an aborted run:
 * **settling**: the pad touched the surface, the run went on for ``settle_allowance``
   after it, and the normal force had not settled within ±5 % of F_d by then
   (metrics.force_settle_time_s, the time after which it stays in the band);
+* **no contact**: a run that commands a force, lasting at least ``settle_allowance``,
+  in which the pad never touched the surface (the reference stopped at the travel
+  limit, or the surface is elsewhere);
 * **chatter**: contact was lost and regained more than ``max_contact_losses`` times
   while F_d held its final value (metrics.contact_losses);
 
@@ -94,6 +97,11 @@ def judge(metrics: dict, tau_applied: np.ndarray, effort_limits: "np.ndarray | N
         reasons.append(f"the force never settled within ±5 % of F_d in the "
                        f"{config.settle_allowance:g} s after first contact (at "
                        f"{contact:.2f} s; verdict.settle_allowance)")
+    if (metrics.get("desired_force_N") is not None and contact is None
+            and end is not None and end >= config.settle_allowance):
+        reasons.append(f"the pad never touched the surface in the {end:.3g} s run while "
+                       f"F_d = {metrics['desired_force_N']:g} N was commanded (is the "
+                       f"surface under the pad, within controller.hicm.force_travel_limit?)")
     losses = metrics.get("contact_losses")
     if losses is not None and losses > config.max_contact_losses:
         reasons.append(f"the contact chattered: lost and regained {losses} times while "
