@@ -1,6 +1,7 @@
 """The gain rule (controller/gain_rule.py, run/gains.py) against MultibodyPlant calls and
 closed forms made here."""
 
+import dataclasses as dc
 import json
 
 import numpy as np
@@ -347,5 +348,49 @@ def test_the_check_covers_the_whole_range_of_surfaces_not_only_its_ends(monkeypa
         assert analysis.step_check < 1e-3                  # the linearization is smooth
         return min(m.damping_ratio for m in analysis.nontrivial())
 
-    assert simulated_least(before) < 0.0
+    import tjhic_drake.run.gains as gains
+    with monkeypatch.context() as bypass:   # (explicit gains this close to ζ = 0 could
+        bypass.setattr(gains, "check_explicit_gains",   # be refused by the run)
+                       lambda *a, **k: None)
+        assert simulated_least(before) < 0.0
     assert simulated_least(derived) >= 0.04
+
+
+def test_explicit_gains_the_sampled_loop_cannot_hold_are_refused(tmp_path, monkeypatch):
+    """The paper's gains (gains: explicit) at 4 ms: the rule's model of the sampled loop
+    has a growing mode (ζ < 0), so the run is refused on controller.atjcm before it
+    starts; the same gains at 1 ms are not. The simulation agrees, with the refusal
+    bypassed: 3 s at 4 ms saturate the torque over half the time and the pad strays
+    over 3 times farther than at 1 ms, which never saturates (the closed loop itself,
+    not the model)."""
+    import io
+
+    import tjhic_drake.run.gains as gains
+    from tjhic_drake.run.execute import execute_run
+
+    text = ("{controller: {gains: explicit, control_period: %g}, simulation_duration: 3.0,"
+            " visualization: {enabled: false}, figures: []}")
+    runs = {}
+    for T, refused in ((0.004, True), (0.001, False)):
+        scenario = load_scenario(MAIN, "simulation_surface_cleaning", text % T)
+        arm = scenario.arm_model()
+        R_WC = task_frame(scenario, arm)
+        explicit = dc.replace(scenario.controller,
+                              atjcm=scenario.controller.atjcm.with_paper_gains())
+        least = gains.explicit_gains_check(scenario, arm, R_WC, explicit)
+        assert (least.damping_ratio < 0) == refused, least
+        if refused:
+            with pytest.raises(ConfigurationError) as caught:
+                resolve_gains(scenario, arm, R_WC)
+            assert caught.value.field == "controller.atjcm"
+            assert "unstable at controller.control_period = 0.004 s" in str(caught.value)
+            assert "controller.gains: derived" in str(caught.value)
+        else:
+            resolve_gains(scenario, arm, R_WC)
+        with monkeypatch.context() as patch:
+            patch.setattr(gains, "check_explicit_gains", lambda *a, **k: None)
+            runs[T] = execute_run(scenario, tmp_path / f"T{T}", progress=False,
+                                  stream=io.StringIO())
+    assert runs[0.004]["torque_saturated_fraction"] > 0.5
+    assert runs[0.001]["torque_saturated_fraction"] == 0.0
+    assert runs[0.004]["position_error_max_m"] > 3 * runs[0.001]["position_error_max_m"]

@@ -72,8 +72,14 @@ def test_map_iterated_is_the_simulation(stiction):
     assert np.max(np.abs(x - start.x)) > 1e-3  # it did move
 
 
-def test_map_with_two_plant_steps_per_period():
-    """h = T / 2: the map (two plant steps) iterated is still the simulation."""
+def test_map_with_two_plant_steps_per_period(monkeypatch):
+    """h = T / 2: the map (two plant steps) iterated is still the simulation. (With
+    these hand-set gains the loop at h = T / 2 is unstable: a 118 Hz mode at ζ −0.06
+    that the 1 ms step's numerical damping hides; a run refuses them,
+    run.gains.check_explicit_gains, and 3 s of it saturate the torque 89 % of the time.
+    The map is checked over 30 periods, where that makes no difference.)"""
+    import tjhic_drake.run.gains as gains
+    monkeypatch.setattr(gains, "check_explicit_gains", lambda *a, **k: None)
     loop = ClosedLoop(short_scenario("{plant_config: {time_step: 0.0005}}"))
     state, _ = loop.settle(t_equilibrium=0.05)
     x = state.x

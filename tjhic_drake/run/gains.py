@@ -25,7 +25,15 @@ from tjhic_drake.controller import ArmModel
 from tjhic_drake.controller_slot import ControllerConfig
 from tjhic_drake.controller.ctgm import facing_orientation
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
-from tjhic_drake.controller.gain_rule import DerivedGains, NoStableGains, derive_atjcm_gains
+from tjhic_drake.controller.arm_model import model_joint_damping
+from tjhic_drake.controller.gain_rule import (
+    CheckedCase,
+    DerivedGains,
+    NoStableGains,
+    check_sampled_loop,
+    derive_atjcm_gains,
+    posture_kinematics,
+)
 from tjhic_drake.errors import config_error
 from tjhic_drake.run.checks import MIN_START_SIGMA
 from tjhic_drake.models import find_body
@@ -109,8 +117,10 @@ def resolve_gains(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix,
             controller.atjcm, joint_damping_compensation=[0.0]))
         scenario = dc.replace(scenario, controller=controller)
     if controller.gains == "explicit":
-        return ResolvedGains(dc.replace(controller,
-                                        atjcm=controller.atjcm.with_paper_gains()))
+        resolved = dc.replace(controller, atjcm=controller.atjcm.with_paper_gains())
+        if controller.kind == "tjhic":
+            check_explicit_gains(scenario, arm, R_WC, resolved)
+        return ResolvedGains(resolved)
     postures, contact = task_postures(scenario, arm, R_WC)
     T = controller.control_period
     try:
@@ -132,6 +142,73 @@ def resolve_gains(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix,
         resolved = dc.replace(resolved, raibert_craig=_raibert_craig_for_rate(
             controller.raibert_craig or RaibertCraigConfig(), derived))
     return ResolvedGains(resolved, derived)
+
+
+#: Explicit gains are refused below this least ζ of the model: a mode that grows, by
+#: more than the model's error (its least ζ is within about 0.01 of the simulated
+#: loop's, docs/rates.md), so the run is known to be unstable.
+EXPLICIT_UNSTABLE = -0.02
+
+
+def explicit_gains_check(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix,
+                         controller: ControllerConfig) -> CheckedCase:
+    """The least damped mode of the rule's model of the sampled loop (step 6,
+    gain_rule.check_sampled_loop) with the ATJCM's gains as ``controller`` gives them
+    (``gains: explicit``), at the design postures as the run meets them: in free space
+    before the surface, on the scenario's own surface from the first on it."""
+    atjcm = controller.atjcm
+    n = arm.num_joints
+    postures, contact = task_postures(scenario, arm, R_WC)
+    kinematics = [posture_kinematics(arm, controller.additional_tasks, np.asarray(q))
+                  for q in postures]
+    D = atjcm.damping_matrix()
+    K_v = np.asarray(atjcm.K_v, dtype=float) - np.broadcast_to(np.asarray(
+        atjcm.joint_damping_compensation or [0.0], dtype=float), (n,)) \
+        * model_joint_damping(arm.plant)
+    # The cases the run meets: free space before the surface, the surface after it
+    # (the rule's own check is wider: free space everywhere, the whole range).
+    free = check_sampled_loop(
+        arm, kinematics[:contact], 0.5 * np.asarray(atjcm.K_p) * np.asarray(atjcm.sigma),
+        D=np.zeros((n, n)) if D is None else D, K_v=K_v, T=controller.control_period,
+        delay=scenario.station.actuation_delay, h=scenario.plant_config.time_step,
+        hicm=controller.hicm.arrays(),
+        selection=np.asarray(scenario.task.selection[-1].S, dtype=float),
+        contact_range=[], desired_force=scenario.desired_force,
+        hunt_crossley_dissipation=scenario.surface.hunt_crossley_dissipation,
+        R_WC=R_WC.matrix(), first_on_surface=contact)
+    on_surface = check_sampled_loop(
+        arm, kinematics[contact:], 0.5 * np.asarray(atjcm.K_p) * np.asarray(atjcm.sigma),
+        D=np.zeros((n, n)) if D is None else D, K_v=K_v, T=controller.control_period,
+        delay=scenario.station.actuation_delay, h=scenario.plant_config.time_step,
+        hicm=controller.hicm.arrays(),
+        selection=np.asarray(scenario.task.selection[-1].S, dtype=float),
+        contact_range=[scenario.surface.stiffness], desired_force=scenario.desired_force,
+        hunt_crossley_dissipation=scenario.surface.hunt_crossley_dissipation,
+        R_WC=R_WC.matrix(), first_on_surface=0,
+        normal=R_WC.matrix() @ np.asarray(scenario.task.force_direction, dtype=float))
+    on_surface = [dc.replace(c, posture=c.posture + contact) for c in on_surface
+                  if c.contact_stiffness > 0]
+    return min(free + on_surface, key=lambda c: c.damping_ratio)
+
+
+def check_explicit_gains(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix,
+                         controller: ControllerConfig) -> None:
+    """Refuses (ConfigurationError on controller.atjcm) explicit gains whose sampled
+    loop the model knows to be unstable (a mode with ζ < EXPLICIT_UNSTABLE), naming the rate,
+    the mode and the fix; the rule's own gains are checked by the rule."""
+    least = explicit_gains_check(scenario, arm, R_WC, controller)
+    if least.damping_ratio >= EXPLICIT_UNSTABLE:
+        return
+    T = controller.control_period
+    where = ("in free space" if least.contact_stiffness == 0
+             else f"on the {least.contact_stiffness:g} N/m surface")
+    raise config_error(
+        "controller.atjcm", "(gains: explicit)",
+        f"make the sampled loop unstable at controller.control_period = {T:g} s "
+        f"({1 / T:g} Hz, delay {scenario.station.actuation_delay:g} s): a "
+        f"{least.frequency:.1f} Hz mode {where} grows (ζ = {least.damping_ratio:.3f}, "
+        f"design posture {least.posture}); these gains are for another rate: set "
+        f"controller.gains: derived to derive them for this one (docs/rates.md)")
 
 
 def _raibert_craig_for_rate(section: RaibertCraigConfig,
