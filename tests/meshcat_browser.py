@@ -234,3 +234,38 @@ def inspect_meshcat_recording(html_path, expected_paths=(), timeout_s: float = 3
             "commands_issued": probe["issued"], "commands_handled": probe["handled"],
             "console_errors": probe["errors"],
             "animation_clips": len(state["animated_paths"]), **state}
+
+
+# Seeks the recording's animation to arguments[0] s, pauses it there and renders one
+# frame (three.js draws on the next animation frame; this draws now).
+_SEEK_JS = r"""const v = window.viewer, a = v.animator;
+a.seek(arguments[0]); if (a.pause) a.pause();
+v.renderer.render(v.scene, v.camera); return a.duration;"""
+
+
+def screenshot_at(html_path, times_s, timeout_s: float = 60.0,
+                  browser: webdriver.Chrome | None = None) -> list:
+    """Opens a ``Meshcat.StaticHtml()`` recording (as :func:`inspect_meshcat_recording`
+    does, waiting until every command is handled) and returns, for each time in
+    ``times_s``, a screenshot of the page with the animation at that time: an
+    (height, width, 3) uint8 RGB array (the window's 1280 x 720)."""
+    import io as _io
+
+    import numpy as np
+    from PIL import Image
+
+    html_path = Path(html_path).resolve(strict=True)
+    if browser is None:
+        with start_chromium() as own:
+            return screenshot_at(html_path, times_s, timeout_s, own)
+    report = inspect_meshcat_recording(html_path, (), timeout_s, browser)
+    if not report["scene_loaded"]:
+        raise RuntimeError(f"the recording did not load: {report}")
+    shots = []
+    for t in times_s:
+        browser.execute_script(_SEEK_JS, float(t))
+        time.sleep(0.2)                     # let the page draw its own frame too
+        browser.execute_script(_SEEK_JS, float(t))
+        png = browser.get_screenshot_as_png()
+        shots.append(np.asarray(Image.open(_io.BytesIO(png)).convert("RGB")))
+    return shots

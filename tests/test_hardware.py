@@ -368,7 +368,7 @@ def test_the_recordings_show_the_arm_and_the_force_in_a_browser(tmp_path):
     robot = "/drake/visualizer/rediestro"
     expected = [f"{robot}/link{i}" for i in range(8)] + [
         "/drake/visualizer/eraser_pad/pad", "/drake/visualizer/table/table_top",
-        "/wrist_force/shaft"]
+        "/contact_force/shaft"]
     for side in ("controller", "station"):
         report = inspect_meshcat_recording(tmp_path / side / "recording.html", expected,
                                            timeout_s=90)
@@ -379,7 +379,7 @@ def test_the_recordings_show_the_arm_and_the_force_in_a_browser(tmp_path):
         assert report["animation_duration_s"] == pytest.approx(2.5, abs=2 / 32)
         animated = set(report["animated_paths"])
         assert {f"{robot}/link{i}" for i in range(1, 8)} <= animated, (side, animated)
-        assert any(path.startswith("/wrist_force") for path in animated), (side, animated)
+        assert any(path.startswith("/contact_force") for path in animated), (side, animated)
 
 
 def test_a_posture_away_from_the_start_is_refused(tmp_path):

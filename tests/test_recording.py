@@ -2,11 +2,12 @@
 is in the scene, the contact forces are drawn, and the animation spans the run."""
 
 import io
+import json
 
 import numpy as np
 import pytest
 
-from meshcat_browser import inspect_meshcat_recording
+from meshcat_browser import inspect_meshcat_recording, screenshot_at
 from tjhic_drake.run.cli import DIAGRAMS_DIR
 from tjhic_drake.run.execute import execute_run
 from tjhic_drake.run.scenario import load_scenario
@@ -56,7 +57,7 @@ def test_recording_plays_the_run_in_a_browser(recording):
     assert report["animation_duration_s"] == pytest.approx(DURATION, abs=1.5 * frame)
     animated = set(report["animated_paths"])
     assert {f"{robot}/link{i}" for i in range(1, 8)} <= animated
-    assert any("contact_forces" in path for path in animated), animated
+    assert "/contact_force" in animated, animated
     # The arm really moves in the recording (it descended about 5 cm to the table).
     motion = report["animation_motion"]["/drake/visualizer/eraser_pad/pad"]
     assert 0.02 < motion["translation_m"] < 0.10, motion
@@ -82,3 +83,35 @@ def test_another_arm_s_recording_shows_its_visual_meshes(arm, tmp_path):
     assert report["console_errors"] == [], report["console_errors"]
     missing = [path for path, found in report["found_paths"].items() if not found]
     assert missing == [], missing
+
+
+def _arrow_pixels(image: np.ndarray) -> np.ndarray:
+    """The pixels of the force arrow's red (force_arrow.ARROW_RGBA, lit: R high, G and B
+    low and alike; the arm's shaded orange has G well above B), outside the legend's
+    corner."""
+    rgb = image.astype(int)
+    red = ((rgb[..., 0] > 140) & (rgb[..., 1] < 70) & (rgb[..., 2] < 70)
+           & (np.abs(rgb[..., 1] - rgb[..., 2]) < 30))
+    red[int(0.85 * red.shape[0]):, : red.shape[1] // 2] = False      # the legend
+    return np.argwhere(red)
+
+
+def test_the_contact_force_arrow_shows_in_the_recording(recording):
+    """Screenshots of the page in Chromium: before contact no pixel has the arrow's
+    colour; at the end (F_e over 5 N on the ramp, from the log) at least 100 do,
+    they make a vertical stroke (the force is along the table's normal) longer than it
+    is wide, below the pad, and the legend names the scale."""
+    html, scenario = recording
+    log = np.load(html.parent / "log.npz")
+    t_contact = json.loads((html.parent / "metrics.json").read_text())["contact_time_s"]
+    before, after = screenshot_at(html, [0.5 * t_contact, DURATION - 0.1])
+    assert _arrow_pixels(before).size == 0
+    pixels = _arrow_pixels(after)
+    assert len(pixels) >= 100, len(pixels)
+    rows, columns = pixels[:, 0], pixels[:, 1]
+    assert np.ptp(rows) > 2 * np.ptp(columns) > 0          # a vertical stroke
+    force = np.linalg.norm(log["f_contact"][-1])
+    assert force > 5.0                                       # an arrow of over 5 cm
+    page = html.read_text()
+    assert "contact force: the force the pad exerts on the surface" in page
+    assert "1 cm per N" in page

@@ -1,6 +1,7 @@
 """The recording of a hardware-path run, drawn after it from its log: the scene (the arm,
-its pad, the table) at the logged joint positions q(t), and the logged wrist force as an
-arrow from the pad (100 N per metre, as the simulation's ContactVisualizer draws it).
+its pad, the table) at the logged joint positions q(t), and the logged force as the
+simulation's recording draws it (tjhic_drake.run.force_arrow: an arrow from the pad's
+face, 100 N per metre, into the table and drawn over it, with its legend).
 
 The loop itself draws nothing (a Meshcat frame costs milliseconds, the control period
 is one): the controller records what it measured (q from the status, the sensor's F_e),
@@ -13,24 +14,20 @@ import typing
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry import Cylinder, MeshcatVisualizer, MeshcatVisualizerParams, Rgba, Role
+from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
 from pydrake.geometry import SceneGraph
-from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
 from tjhic_drake.arms import add_scene
-from tjhic_drake.models import find_body, make_parser
+from tjhic_drake.models import find_frame, make_parser
+from tjhic_drake.run.force_arrow import add_arrow, draw_arrow, with_legend
 from tjhic_drake.run.visualization import camera_pose
 from tjhic_drake.station.make_station import placed_table_directives
 
 if typing.TYPE_CHECKING:
     from tjhic_drake.run.scenario import Scenario
-
-#: N per metre of arrow, as the simulation's ContactVisualizer draws contact forces.
-NEWTONS_PER_METER = 100.0
-ARROW_PATH = "/wrist_force"
 
 
 def write_replay(scenario: "Scenario", t: np.ndarray, q: np.ndarray, force: np.ndarray,
@@ -69,8 +66,8 @@ def write_replay(scenario: "Scenario", t: np.ndarray, q: np.ndarray, force: np.n
     pose_context = to_pose.GetMyContextFromRoot(context)
     visualizer_context = visualizer.GetMyContextFromRoot(context)
     plant_context = plant.CreateDefaultContext()
-    pad = find_body(plant, scenario.station.pad_body, "station.pad_body")
-    meshcat.SetObject(ARROW_PATH + "/shaft", Cylinder(0.004, 1.0), Rgba(1.0, 0.3, 0.1, 1.0))
+    face = find_frame(plant, scenario.station.end_effector_frame, "station.end_effector_frame")
+    add_arrow(meshcat)
     fps = 1.0 / options.publish_period
     meshcat.StartRecording(frames_per_second=fps, set_visualizations_while_recording=False)
     t = np.asarray(t, dtype=float)
@@ -81,25 +78,10 @@ def write_replay(scenario: "Scenario", t: np.ndarray, q: np.ndarray, force: np.n
         q_input.FixValue(pose_context, q[i])
         visualizer.ForcedPublish(visualizer_context)
         plant.SetPositions(plant_context, q[i])
-        p_pad = plant.EvalBodyPoseInWorld(plant_context, pad).translation()
-        _set_arrow(meshcat, p_pad, np.asarray(force[i], dtype=float), float(time))
+        p_face = face.CalcPoseInWorld(plant_context).translation()
+        draw_arrow(meshcat, p_face, np.asarray(force[i], dtype=float), float(time))
     meshcat.StopRecording()
     meshcat.PublishRecording()
     path = Path(path)
-    path.write_text(meshcat.StaticHtml())
+    path.write_text(with_legend(meshcat.StaticHtml()))
     return path
-
-
-def _set_arrow(meshcat, origin: np.ndarray, force: np.ndarray, time: float) -> None:
-    """The arrow (a unit cylinder along its z, scaled to |f| / NEWTONS_PER_METER) from
-    ``origin`` along ``force``; hidden below 0.1 N."""
-    magnitude = float(np.linalg.norm(force))
-    visible = magnitude > 0.1
-    meshcat.SetProperty(ARROW_PATH, "visible", visible, time)
-    if not visible:
-        return
-    length = magnitude / NEWTONS_PER_METER
-    z = force / magnitude
-    R = RotationMatrix.MakeFromOneVector(z, 2)
-    meshcat.SetTransform(ARROW_PATH, RigidTransform(R, origin + 0.5 * length * z), time)
-    meshcat.SetProperty(ARROW_PATH + "/shaft", "scale", [1.0, 1.0, length], time)

@@ -182,7 +182,8 @@ def _build_run(scenario: "Scenario", out_dir) -> TjhicRun:
             builder.Connect(ports[name], watchdog.GetInputPort(name))
     if out_dir is not None:
         check_outputs_fit(scenario, loggers, out_dir)
-    visualization = add_visualization(builder, station, scenario.visualization)
+    visualization = add_visualization(builder, station, scenario.visualization,
+                                      ports["X"], ports["f_contact"])
     diagram = builder.Build()
     diagram.set_name("run")
     return TjhicRun(scenario, diagram, station, controller, loggers, visualization, R_WC,

@@ -68,7 +68,8 @@ class VisualizationOptions:
     Attributes:
         enabled: add Meshcat visualizers at all (off for batch studies and tests).
         publish_period: s, visualization update period (also the recording's frame period).
-        show_contact: draw contact forces (Drake's ContactVisualizer).
+        show_contact: draw the contact force (tjhic_drake.run.force_arrow: an arrow from
+            the pad into the surface, 1 cm per N, with a legend).
         record: record the run into an animation written as a self-contained HTML file.
     """
 

@@ -1,12 +1,14 @@
 """Meshcat visualization of a run, and its recording as a self-contained HTML file.
 
-The recording uses Drake's own machinery: MeshcatVisualizer (illustration geometry) and
-ContactVisualizer (hydroelastic contact forces and moments) draw into one Meshcat from
-the station's ``query_object`` and ``contact_results`` ports, and
-``Meshcat.StartRecording`` stores every frame they send into an animation, which
-``Meshcat.StaticHtml`` embeds, with the viewer itself, in one file that plays in a
-browser with no server and no network. The camera starts framed on the scene's bodies
-(the arm and the table), not on the whole floor, and the floor grid is hidden.
+The recording uses Drake's own machinery: MeshcatVisualizer (illustration geometry, from
+the station's ``query_object`` port) draws into a Meshcat, and ``Meshcat.StartRecording``
+stores every frame into an animation, which ``Meshcat.StaticHtml`` embeds, with the
+viewer itself, in one file that plays in a browser with no server and no network. The
+contact force is tjhic_drake.run.force_arrow's arrow, from the pad's face into the
+table and drawn over it, with a legend on the page (Drake's ContactVisualizer draws it up
+through the wrist, where the arm hides it). The camera starts framed on the scene's
+bodies (the arm and the table), not on the whole floor, and the floor grid and the
+world frame's axes are hidden.
 """
 
 import dataclasses as dc
@@ -14,10 +16,11 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
-from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
+
+from tjhic_drake.run.force_arrow import ForceArrow, with_legend
 
 #: The direction the camera looks at the scene from (front-right, above), W.
 CAMERA_DIRECTION = np.array([1.2, -1.6, 0.9]) / np.linalg.norm([1.2, -1.6, 0.9])
@@ -29,7 +32,7 @@ class Visualization:
 
     meshcat: Meshcat
     illustration: MeshcatVisualizer
-    contact: "ContactVisualizer | None"
+    contact: "ForceArrow | None"
     options: object
 
     def start_recording(self) -> None:
@@ -46,7 +49,8 @@ class Visualization:
         if self.options.record:
             self.meshcat.StopRecording()
             self.meshcat.PublishRecording()
-        path.write_text(self.meshcat.StaticHtml())
+        page = self.meshcat.StaticHtml()
+        path.write_text(with_legend(page) if self.contact is not None else page)
         return path
 
 
@@ -63,10 +67,13 @@ def camera_pose(plant: MultibodyPlant) -> tuple[np.ndarray, np.ndarray]:
     return target + 2.7 * radius * CAMERA_DIRECTION, target
 
 
-def add_visualization(builder: DiagramBuilder, station: Diagram, options
+def add_visualization(builder: DiagramBuilder, station: Diagram, options,
+                      pad_pose: OutputPort, contact_force: OutputPort
                       ) -> "Visualization | None":
     """Adds the visualizers for ``options`` (scenario.VisualizationOptions) on the
-    station's ports, or nothing when they are disabled."""
+    station's ports, or nothing when they are disabled; the force arrow
+    (``options.show_contact``) from ``pad_pose`` (the FKM's X) along ``contact_force``
+    (f_contact, N in W)."""
     if not options.enabled:
         return None
     meshcat = Meshcat()
@@ -79,9 +86,8 @@ def add_visualization(builder: DiagramBuilder, station: Diagram, options
                                 publish_period=options.publish_period))
     contact = None
     if options.show_contact:
-        contact = ContactVisualizer.AddToBuilder(
-            builder, station.GetOutputPort("contact_results"),
-            station.GetOutputPort("query_object"), meshcat,
-            ContactVisualizerParams(publish_period=options.publish_period,
-                                    newtons_per_meter=100.0))
+        contact = builder.AddNamedSystem("force_arrow", ForceArrow(
+            meshcat, options.publish_period))
+        builder.Connect(pad_pose, contact.GetInputPort("X"))
+        builder.Connect(contact_force, contact.GetInputPort("f_contact"))
     return Visualization(meshcat, illustration, contact, options)
