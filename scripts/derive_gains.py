@@ -54,7 +54,7 @@ def report(scenario, arm, R_WC) -> str:
               f"# stiffness K_p sigma / 2: {np.round(d.stiffness, 1).tolist()}"
               + (f"   (lowered from the target: axes {np.flatnonzero(d.capped).tolist()})"
                  if d.capped.any() else ""),
-              f"# the spring's modes at each posture, rad/s: "
+              "# the spring's modes at each posture, rad/s: "
               + "; ".join(str(np.round(m, 1).tolist()) for m in d.modes),
               f"# Rayleigh task damping: alpha {d.alpha:.4g} 1/s, beta {d.beta:.4g} s; "
               f"along the surface normal {d.contact_damping:.4g} N s/m"]

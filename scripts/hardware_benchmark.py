@@ -102,7 +102,7 @@ def report(rate: str, f: dict) -> str:
         f"  station: late commands {f['station_late_commands']}, period overruns "
         f"{f['station_period_overruns']}, real-time factor "
         f"{f['station_realtime_factor']:.3f}",
-        f"  steady force error (station, true contact force): "
+        "  steady force error (station, true contact force): "
         + (f"{force:.4f} N" if force is not None else "— (not settled)")
         + f"   [target <= 0.05 N: {'met' if met['force_error_steady_max_N'] else 'MISSED'}]",
         f"  CPU time: controller {f['controller_cpu_s']:.1f} s in {f['controller_wall_s']:.1f}"

@@ -11,7 +11,6 @@ import sys
 
 import numpy as np
 import pytest
-from pydrake.math import RotationMatrix
 
 from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.run.checks import check_scenario_against_arm
