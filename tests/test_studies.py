@@ -376,3 +376,40 @@ def test_figures_of_a_study_swept_over_names_draw_a_bar_per_name(tmp_path):
     assert [t.get_text() for t in heat.get_xticklabels()] == ["rediestro_3ms",
                                                              "panda_4ms", "xarm7_2ms"]
     assert [t.get_text() for t in heat.get_yticklabels()] == ["-30", "-10"]
+    # the unit is named, and one cell 16-18 times the rest fits a linear scale from
+    # the data's least to its most (LOG_SPREAD 20)
+    assert heat.images[0].colorbar.ax.get_ylabel() == "position_error_max_m (m)"
+    assert heat.images[0].norm.vmin == pytest.approx(1e-4)
+    assert heat.images[0].norm.vmax == pytest.approx(1.8e-3)
+    assert ax.get_ylabel() == "position_error_max_m (m)"
+
+
+def test_a_heat_map_whose_values_spread_over_decades_has_a_logarithmic_scale(tmp_path):
+    """One cell 1000 times the others: a logarithmic colour scale from the least to the
+    most value, so the others are told apart (on a linear one, all but that cell would
+    sit in the bottom 0.3 % of it); the colour bar names the unit."""
+    from matplotlib.colors import LogNorm
+    from matplotlib.figure import Figure
+    from tjhic_drake.studies.figures import draw_study_figures
+
+    frame = pd.DataFrame({"a": [1.0, 1.0, 2.0, 2.0], "b": [10.0, 20.0, 10.0, 20.0],
+                          "status": ["completed"] * 4,
+                          "force_error_steady_max_N": [0.001, 0.002, 0.004, 1.0]})
+    drawn = []
+    original = Figure.savefig
+
+    def keep(self, *args, **kwargs):
+        drawn.append(self)
+        return original(self, *args, **kwargs)
+
+    Figure.savefig = keep
+    try:
+        draw_study_figures(frame, ["a", "b"], ["force_error_steady_max_N"], tmp_path)
+    finally:
+        Figure.savefig = original
+    image = drawn[0].axes[0].images[0]
+    assert isinstance(image.norm, LogNorm)
+    assert (image.norm.vmin, image.norm.vmax) == pytest.approx((0.001, 1.0))
+    # the two smallest cells are a tenth of the scale apart, not 0.1 % of it
+    assert image.norm(0.002) - image.norm(0.001) == pytest.approx(np.log10(2) / 3)
+    assert image.colorbar.ax.get_ylabel() == "force_error_steady_max_N (N)"
