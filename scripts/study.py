@@ -80,19 +80,21 @@ def main(args) -> int:
 
     from tjhic_drake.studies.figures import draw_study_figures
     from tjhic_drake.studies.results_table import ResultsTable
-    from tjhic_drake.studies.runner import make_local_cluster, run_study
+    from tjhic_drake.studies.runner import make_local_cluster, pending_points, run_study
     from tjhic_drake.studies.study_config import load_study
 
     study = load_study(args.study_file)           # every point checked before any runs
     print(f"{args.study_file}: {len(study.points)} points; writing to {args.out}/",
           flush=True)
-    cluster = None
+    cluster = client = None
     try:
-        if args.scheduler:
-            client = Client(args.scheduler, timeout="20s")
-        else:
-            cluster = make_local_cluster(args.workers)
-            client = Client(cluster)
+        # A finished study starts no workers: its re-run only reports (and redraws).
+        if pending_points(study, Path(args.out), args.retry_failed):
+            if args.scheduler:
+                client = Client(args.scheduler, timeout="20s")
+            else:
+                cluster = make_local_cluster(args.workers)
+                client = Client(cluster)
         outcome = run_study(study, args.out, client, progress=not args.quiet,
                             retry_failed=args.retry_failed)
     finally:
@@ -105,7 +107,7 @@ def main(args) -> int:
     print(f"ran {outcome.ran}, skipped {outcome.skipped} already finished"
           + (", stopped before the end (run the same command to resume)"
              if outcome.stopped else ""))
-    if stats["parallel_efficiency"] is not None:
+    if outcome.ran and stats.get("parallel_efficiency") is not None:
         print(f"study wall {stats['study_wall_s']:.1f} s for {stats['sum_point_wall_s']:.1f} s "
               f"of points on {stats['workers']} workers: parallel efficiency "
               f"{stats['parallel_efficiency']:.2f}; overhead per point (median) "

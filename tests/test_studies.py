@@ -210,6 +210,16 @@ def test_four_points_on_two_processes(tmp_path, client, capsys):
     assert text.count("  fail  ") == int((~frame["passed"].astype(bool)).sum())
     worst = frame.sort_values("contact_time_s", ascending=False)["id"].iloc[0]
     assert text.split("worst contact_time_s:")[1].splitlines()[1].split()[1] == worst
+    # Run again, finished: nothing pending, no worker asked (client None), the table
+    # and study.json as they were.
+    from tjhic_drake.studies.runner import pending_points
+
+    assert pending_points(study, tmp_path / "out") == []
+    before = (tmp_path / "out" / "study.json").read_text()
+    again = run_study(study, tmp_path / "out", None, progress=False)
+    assert (again.ran, again.skipped, again.stopped) == (0, 4, False)
+    assert (tmp_path / "out" / "study.json").read_text() == before
+    assert pd.read_parquet(tmp_path / "out" / "results.parquet").equals(frame)
 
 
 def test_a_point_that_kills_its_worker_is_a_failed_row(tmp_path, client):

@@ -78,21 +78,32 @@ def _warm_up() -> int:
     return os.getpid()
 
 
-def run_study(study: Study, out_dir: Path, client: Client,
+def pending_points(study: Study, out_dir: Path, retry_failed: bool = False) -> list:
+    """The points of ``study`` with no row in ``out_dir``'s table yet (and, with
+    ``retry_failed``, those whose row is ``failed``)."""
+    table = ResultsTable(Path(out_dir))
+    done = table.finished_ids if not retry_failed else {
+        r["id"] for r in table.rows if r["status"] != "failed"}
+    return [p for p in study.points if p.id not in done]
+
+
+def run_study(study: Study, out_dir: Path, client: "Client | None",
               progress: bool = True, retry_failed: bool = False,
               on_submit: typing.Callable[[str, object], None] = None) -> StudyOutcome:
     """Runs every point of ``study`` that has no row yet (module docstring).
 
     ``retry_failed`` runs again the points whose row is ``failed``. ``on_submit(id,
     future)`` is called as each point is submitted (the tests use it to find a point's
-    worker)."""
+    worker). ``client`` may be None when no point is pending (pending_points)."""
     out_dir = Path(out_dir)
     (out_dir / RUNS_DIR).mkdir(parents=True, exist_ok=True)
     write_atomically(out_dir / "study.yaml", lambda f: f.write_text(study.text))
     table = ResultsTable(out_dir)
-    done = table.finished_ids if not retry_failed else {
-        r["id"] for r in table.rows if r["status"] != "failed"}
-    todo = [p for p in study.points if p.id not in done]
+    todo = pending_points(study, out_dir, retry_failed)
+    if not todo:           # nothing to run: no worker is asked, the stats stay the run's
+        stats_file = out_dir / STUDY_STATS
+        stats = json.loads(stats_file.read_text()) if stats_file.exists() else {}
+        return StudyOutcome(0, len(study.points), False, stats)
     client.run(_warm_up)
     slots = max(1, sum(client.nthreads().values()))
     import psutil
