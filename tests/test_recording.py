@@ -115,3 +115,47 @@ def test_the_contact_force_arrow_shows_in_the_recording(recording):
     page = html.read_text()
     assert "contact force: the force the pad exerts on the surface" in page
     assert "1 cm per N" in page
+
+
+def test_runs_in_one_process_reuse_one_meshcat_and_its_port(tmp_path):
+    """Two runs one after the other in this process: the second serves on the first's
+    port (visualization.port 0: Drake's first free one from 7000), and its recording is
+    its own: it loads with the arm, the pad and the arrow, and its animation spans its
+    0.8 s, not the first run's 0.5 s."""
+    from tjhic_drake.run import visualization
+
+    name = "simulation_surface_cleaning"
+    ports, pages = [], []
+    original = visualization.acquire_meshcat
+
+    def spy(port=0):
+        meshcat = original(port)
+        ports.append(meshcat.port())
+        return meshcat
+
+    visualization.acquire_meshcat = spy
+    try:
+        for duration in (0.5, 0.8):
+            scenario = load_scenario(DIAGRAMS_DIR / f"{name}.scenario.yaml", name,
+                                     f"{{simulation_duration: {duration}}}")
+            out = tmp_path / str(duration)
+            execute_run(scenario, out, progress=False, stream=io.StringIO())
+            pages.append(out / "recording.html")
+    finally:
+        visualization.acquire_meshcat = original
+    assert len(ports) == 2 and ports[0] == ports[1]
+    robot = "/drake/visualizer/rediestro"
+    for page, duration in zip(pages, (0.5, 0.8)):
+        report = inspect_meshcat_recording(
+            page, [f"{robot}/link1", "/drake/visualizer/eraser_pad/pad",
+                   "/contact_force/shaft"], timeout_s=60)
+        assert report["scene_loaded"] and all(report["found_paths"].values()), report
+        assert report["animation_duration_s"] == pytest.approx(duration, abs=1.5 / 32)
+
+
+def test_a_bad_meshcat_port_is_refused():
+    from tjhic_drake.errors import ConfigurationError
+
+    with pytest.raises(ConfigurationError, match="visualization.port"):
+        load_scenario(DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml",
+                      "simulation_surface_cleaning", "{visualization: {port: 80}}")

@@ -23,7 +23,7 @@ from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 from tjhic_drake.arms import add_scene
 from tjhic_drake.models import find_frame, make_parser
 from tjhic_drake.run.force_arrow import add_arrow, draw_arrow, with_legend
-from tjhic_drake.run.visualization import camera_pose
+from tjhic_drake.run.visualization import acquire_meshcat, camera_pose, release_meshcat
 from tjhic_drake.station.make_station import placed_table_directives
 
 if typing.TYPE_CHECKING:
@@ -35,8 +35,6 @@ def write_replay(scenario: "Scenario", t: np.ndarray, q: np.ndarray, force: np.n
     """Writes ``path``, the recording of ``scenario``'s scene at the positions ``q``
     (samples × joints, at times ``t``) with the force ``force`` (samples × 3, N, in W)
     drawn from the pad; frames at scenario.visualization.publish_period."""
-    from pydrake.geometry import Meshcat
-
     builder = DiagramBuilder()
     scene_graph = builder.AddSystem(SceneGraph())
     plant = MultibodyPlant(0.0)
@@ -52,7 +50,7 @@ def write_replay(scenario: "Scenario", t: np.ndarray, q: np.ndarray, force: np.n
     builder.Connect(to_pose.get_output_port(),
                     scene_graph.get_source_pose_port(plant.get_source_id()))
     options = scenario.visualization
-    meshcat = Meshcat()
+    meshcat = acquire_meshcat(options.port)
     camera, target = camera_pose(plant)
     meshcat.SetCameraPose(camera, target)
     meshcat.SetProperty("/Grid", "visible", False)
@@ -84,4 +82,5 @@ def write_replay(scenario: "Scenario", t: np.ndarray, q: np.ndarray, force: np.n
     meshcat.PublishRecording()
     path = Path(path)
     path.write_text(with_legend(meshcat.StaticHtml()))
+    release_meshcat(meshcat, options.port)
     return path

@@ -71,15 +71,22 @@ class VisualizationOptions:
         show_contact: draw the contact force (tjhic_drake.run.force_arrow: an arrow from
             the pad into the surface, 1 cm per N, with a legend).
         record: record the run into an animation written as a self-contained HTML file.
+        port: the live Meshcat server's TCP port; 0: the first free one from 7000
+            (Drake's default). Runs in one process (a study's worker, a test session)
+            reuse the Meshcat of a finished run, so its port.
     """
 
     enabled: bool = True
     publish_period: float = 1.0 / 32
     show_contact: bool = True
     record: bool = True
+    port: int = 0
 
     def validate(self, field: str) -> None:
         require_positive(f"{field}.publish_period", self.publish_period, "s", 1 / 32)
+        if not (self.port == 0 or 1024 <= self.port <= 65535):
+            raise config_error(f"{field}.port", self.port, "must be 0 (the first free port "
+                               "from 7000) or a TCP port from 1024 to 65535")
 
 
 @dc.dataclass

@@ -15,7 +15,13 @@ import dataclasses as dc
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.geometry import (
+    Meshcat,
+    MeshcatParams,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    Role,
+)
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
@@ -51,7 +57,30 @@ class Visualization:
             self.meshcat.PublishRecording()
         page = self.meshcat.StaticHtml()
         path.write_text(with_legend(page) if self.contact is not None else page)
+        release_meshcat(self.meshcat, self.options.port)
         return path
+
+
+#: Meshcats of finished runs, per requested port (0: any), to be reused
+_FREE_MESHCATS: "dict[int, list[Meshcat]]" = {}
+
+
+def acquire_meshcat(port: int = 0) -> Meshcat:
+    """A Meshcat on ``port`` (0: the first free one from 7000): a finished run's,
+    emptied, if this process has one, else a new one. Each Meshcat serves on a port of
+    its own, so a process that made one per run took a new port for every run."""
+    free = _FREE_MESHCATS.get(port)
+    if free:
+        return free.pop()
+    return Meshcat(MeshcatParams(port=port or None))
+
+
+def release_meshcat(meshcat: Meshcat, port: int = 0) -> None:
+    """``meshcat``'s run is finished (its page written): empty it for the next run."""
+    meshcat.DeleteRecording()
+    meshcat.Delete()
+    meshcat.DeleteAddedControls()
+    _FREE_MESHCATS.setdefault(port, []).append(meshcat)
 
 
 def camera_pose(plant: MultibodyPlant) -> tuple[np.ndarray, np.ndarray]:
@@ -76,7 +105,7 @@ def add_visualization(builder: DiagramBuilder, station: Diagram, options,
     (f_contact, N in W)."""
     if not options.enabled:
         return None
-    meshcat = Meshcat()
+    meshcat = acquire_meshcat(options.port)
     camera, target = camera_pose(station.GetSubsystemByName("plant"))
     meshcat.SetCameraPose(camera, target)
     meshcat.SetProperty("/Grid", "visible", False)  # the table is the floor here
