@@ -28,7 +28,7 @@ from pydrake.solvers import Solve
 from tjhic_drake.controller.additional_tasks import FramePositionTask, PostureTask
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.errors import config_error
-from tjhic_drake.run.checks import reach_sphere
+from tjhic_drake.run.checks import check_pad_mount, reach_sphere
 from tjhic_drake.run.cli import floats, run_main, scenario_tool_parser
 from tjhic_drake.run.scenario import load_scenario
 
@@ -48,6 +48,7 @@ def make_parser():
 def main(args) -> int:
     scenario = load_scenario(args.scenario_file, args.scenario_name, args.scenario_text)
     arm = scenario.arm_model()
+    check_pad_mount(scenario, arm)          # a sideways pad: refused before any search
     plant, n = arm.plant, arm.num_joints
     low, high = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
     middle = np.where(np.isfinite(low) & np.isfinite(high), (low + high) / 2, 0.0)

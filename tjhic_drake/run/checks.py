@@ -233,45 +233,63 @@ def _mount_fix_rpy(scenario: "Scenario", arm: ArmModel, context, d_E: np.ndarray
     return f"arm: {{mount_offset: {{{where}rotation: !Rpy {{deg: {rpy.tolist()}}}}}}}"
 
 
+def check_pad_mount(scenario: "Scenario", arm: ArmModel) -> None:
+    """A pad mounted the wrong way round, whatever the posture: its z axis (its face's
+    normal, out of the arm) must be within ArmConfig.mount_tolerance_deg of the flange's
+    axis (flange_axis): a tool points out along the wrist's last axis, and a frame whose
+    z is sideways there (a gripper's end-effector frame with its x along the fingers)
+    puts the pad on the wrist's side. The ConfigurationError says by how much and which
+    arm.mount_offset fixes it. scripts/find_start_posture.py checks it too."""
+    plant, E = arm.plant, arm.end_effector_frame
+    context = plant.CreateDefaultContext()
+    d_E = flange_axis(plant, context, E)
+    if d_E is None:
+        return
+    tolerance = _mount_tolerance(scenario)
+    angle = np.degrees(np.arccos(np.clip(d_E[2], -1.0, 1.0)))
+    if angle > tolerance:
+        field = "arm.mount_offset" if scenario.arm else "directives"
+        raise ConfigurationError(field, (
+            f"{field}: the pad's face points {angle:.0f} deg from the flange's axis "
+            f"(the wrist's last joint, out to the tool; arm.mount_tolerance_deg "
+            f"{tolerance:g}), so it would sit on the wrist's side: "
+            f"{_how_to_turn(scenario)} {_mount_fix_rpy(scenario, arm, context, d_E)}, or "
+            "raise arm.mount_tolerance_deg for a pad meant to be at an angle"))
+
+
+def _mount_tolerance(scenario: "Scenario") -> float:
+    return scenario.arm.mount_tolerance_deg if scenario.arm else MOUNT_TOLERANCE_DEG
+
+
+def _how_to_turn(scenario: "Scenario") -> str:
+    return ("set" if scenario.arm else
+            f"turn the add_weld of {scenario.station.sensor_child_frame} as")
+
+
 def _check_mount(scenario: "Scenario", arm: ArmModel, q0: np.ndarray,
                  R_WC: RotationMatrix) -> None:
-    """A pad mounted the wrong way round, before anything runs. The pad's z axis (its
-    face's normal, out of the arm) must be within ArmConfig.mount_tolerance_deg of
-    (1) the flange's axis (flange_axis): a tool points out along the wrist's last axis,
-    and a frame whose z is sideways there (a gripper's end-effector frame with its x
-    along the fingers) puts the pad on the wrist's side; and (2) with task.face_surface
-    off, the surface's inward normal at the start posture, which the pad then keeps.
-    Each says by how much and which arm.mount_offset fixes it (ConfigurationError)."""
-    plant, E = arm.plant, arm.end_effector_frame
-    tolerance = scenario.arm.mount_tolerance_deg if scenario.arm else MOUNT_TOLERANCE_DEG
-    field = "arm.mount_offset" if scenario.arm else "directives"
-    how = "set" if scenario.arm else f"turn the add_weld of {scenario.station.sensor_child_frame} as"
-    context = plant.CreateDefaultContext()
-    plant.SetPositions(context, q0)
-    z = np.array([0.0, 0.0, 1.0])
-    d_E = flange_axis(plant, context, E)
-    if d_E is not None:
-        angle = np.degrees(np.arccos(np.clip(d_E @ z, -1.0, 1.0)))
-        if angle > tolerance:
-            raise ConfigurationError(field, (
-                f"{field}: the pad's face points {angle:.0f} deg from the flange's axis "
-                f"(the wrist's last joint, out to the tool; arm.mount_tolerance_deg "
-                f"{tolerance:g}), so it would sit on the wrist's side: "
-                f"{how} {_mount_fix_rpy(scenario, arm, context, d_E)}, or raise "
-                "arm.mount_tolerance_deg for a pad meant to be at an angle"))
+    """check_pad_mount, and with task.face_surface off (the pad then keeps its start
+    orientation) the pad's face within ArmConfig.mount_tolerance_deg of the surface's
+    inward normal at the start posture (ConfigurationError on initial_position)."""
+    check_pad_mount(scenario, arm)
     if scenario.task.face_surface:
         return
+    plant, E = arm.plant, arm.end_effector_frame
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q0)
     n_W = R_WC @ np.asarray(scenario.task.force_direction, dtype=float)
     R_WE = plant.CalcRelativeTransform(context, plant.world_frame(), E).rotation()
     d_E = R_WE.inverse() @ -n_W
-    angle = np.degrees(np.arccos(np.clip(d_E @ z, -1.0, 1.0)))
+    angle = np.degrees(np.arccos(np.clip(d_E[2], -1.0, 1.0)))
+    tolerance = _mount_tolerance(scenario)
     if angle > tolerance:
         raise ConfigurationError("initial_position", (
             f"initial_position: the pad's face points {angle:.0f} deg from the surface "
             f"at the start (arm.mount_tolerance_deg {tolerance:g}) and task.face_surface "
             f"is false, so it would press edge-first: start facing the surface "
             f"(scripts/find_start_posture.py), set task.face_surface: true, or, for a "
-            f"pad mounted wrong, {how} {_mount_fix_rpy(scenario, arm, context, d_E)}"))
+            f"pad mounted wrong, {_how_to_turn(scenario)} "
+            f"{_mount_fix_rpy(scenario, arm, context, d_E)}"))
 
 
 def _check_start(scenario: "Scenario", arm: ArmModel, q0: np.ndarray, R_WC: RotationMatrix) -> None:
