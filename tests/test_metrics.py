@@ -53,6 +53,10 @@ def test_the_held_force_and_the_end_effector_s_extent():
                                                             rel=1e-6)
     assert metrics["force_error_moving_rms_N"] == pytest.approx(0.3 / np.sqrt(2), rel=0.02)
     assert metrics["torque_peak_Nm"] == pytest.approx(3.5)
+    # the fixed window, 2 s after contact to the end: the exponential's value there, or
+    # the sliding ripple's 0.3 N peak, whichever is larger
+    assert metrics["force_error_after_contact_max_N"] == pytest.approx(
+        max(abs(F_D) * np.exp(-2.0 / TAU), 0.3), rel=0.01)
 
 
 def test_depth_and_travel_are_taken_along_a_tilted_surface_s_normal():

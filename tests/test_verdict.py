@@ -81,15 +81,21 @@ def test_a_clean_run_passes_and_each_rule_fails_on_its_own():
 
 def test_a_joint_near_its_effort_limit_is_warned_of():
     """Joint 2 peaks at 3.5 N·m (the synthetic log's): warned of with a 3.8 N·m limit
-    (92 %), not with 4 N·m (88 %); a warning does not fail the run."""
+    (92 %), not with 4 N·m (88 %); a warning does not fail the run; the verdict's
+    torque_peak_fraction is that peak over its limit."""
     log = clean_log()
     limits = np.full(7, 100.0)
     limits[1] = 3.8
     verdict = judge(metrics_of(log), log["tau_applied"], limits, VerdictConfig())
     assert verdict.passed and verdict.warnings == [
         "joint 2's peak torque 3.5 N·m is 92 % of its effort limit 3.8 N·m"]
+    # the ranking figure: the largest peak over its limit, joint 2's 3.5 / 3.8
+    assert verdict.torque_peak_fraction == pytest.approx(3.5 / 3.8, rel=1e-3)
+    assert verdict.as_metrics()["torque_peak_fraction"] == verdict.torque_peak_fraction
     limits[1] = 4.0
-    assert not judge(metrics_of(log), log["tau_applied"], limits, VerdictConfig()).warnings
+    relaxed = judge(metrics_of(log), log["tau_applied"], limits, VerdictConfig())
+    assert not relaxed.warnings
+    assert relaxed.torque_peak_fraction == pytest.approx(3.5 / 4.0, rel=1e-3)
 
 
 @pytest.mark.parametrize("text", ["{verdict: {max_saturated_fraction: 2}}",

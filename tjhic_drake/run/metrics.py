@@ -32,7 +32,11 @@ The force windows (:class:`ForceWindows`):
   a second (right at t_s the error is 5 % of F_d by definition, 1 N at 20 N, which says
   nothing about the plateau the paper's ±0.05 N refers to);
 * the static window: from t_s + 1 s until the desired pose starts to move (or the end):
-  the held force before any sliding (the steady window runs on into a slide).
+  the held force before any sliding (the steady window runs on into a slide);
+* the fixed window: from max(t_c + FIXED_WINDOW_AFTER_CONTACT_S, the hold phase's start)
+  to the end, the same span for every run whatever its settling: the steady window
+  starts where each run's force entered the 5 % band, so a controller that settles
+  later is judged on a shorter, later window; compare controllers on this one.
 """
 
 import dataclasses as dc
@@ -46,6 +50,8 @@ from tjhic_drake.task_space import orientation_error
 
 CONTACT_THRESHOLD_N = 0.05
 SETTLE_BAND = 0.05
+#: s after first contact at which the fixed window starts (the rate issue's settle bound)
+FIXED_WINDOW_AFTER_CONTACT_S = 2.0
 
 
 def _first_index_staying_within(error: np.ndarray, band: float):
@@ -280,6 +286,19 @@ def _moving_rms(run):
     return float(np.sqrt(np.mean((run.f - run.F_d)[in_motion] ** 2)))
 
 
+@metric("force_error_after_contact_max_N", "N", signals=("f_contact", "F_d"),
+        window="fixed")
+def _fixed_window_max(run):
+    """max |f − F_d| over the fixed window (module docstring): from 2 s after first
+    contact to the end, the same for every controller; None for a run that ends before."""
+    w = run.windows
+    if w.hold is None:
+        return None
+    start = max(w.hold, int(np.searchsorted(
+        run.t, run.t[w.contact] + FIXED_WINDOW_AFTER_CONTACT_S)))
+    return None if start >= run.t.size else _max_abs((run.f - run.F_d)[start:])
+
+
 @metric("sensor_force_error_steady_max_N", "N", signals=("F_e", "F_d"), window="steady")
 def _sensor_steady_max(run):
     """max |F_e,n − F_d| over the steady window, on the sensor's reading."""
@@ -399,7 +418,10 @@ def _lateral_travel(run):
 
 @metric("torque_peak_Nm", "N·m", signals=("tau_applied",))
 def _torque_peak(run):
-    """The largest |τ| any joint was given (applied, after saturation)."""
+    """The largest |τ| any joint was given (applied, after saturation). On a task that
+    presses gently this is mostly the arm's gravity load, the same for every point; to
+    rank points by how near they came to the actuators' limits, use the verdict's
+    torque_peak_fraction (the peak over the limit, joint by joint)."""
     return float(np.max(np.abs(run.log["tau_applied"])))
 
 

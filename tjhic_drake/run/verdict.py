@@ -63,10 +63,13 @@ class Verdict(typing.NamedTuple):
     passed: bool
     reasons: typing.List[str]
     warnings: typing.List[str]
+    #: max over the joints of peak |τ_j| / effort limit_j (None: no limits known)
+    torque_peak_fraction: "float | None" = None
 
     def as_metrics(self) -> dict:
         return {"verdict": "passed" if self.passed else "failed",
-                "verdict_reasons": self.reasons, "warnings": self.warnings}
+                "verdict_reasons": self.reasons, "warnings": self.warnings,
+                "torque_peak_fraction": self.torque_peak_fraction}
 
     def summary(self) -> str:
         """The console's last lines."""
@@ -107,11 +110,15 @@ def judge(metrics: dict, tau_applied: np.ndarray, effort_limits: "np.ndarray | N
         reasons.append(f"the contact chattered: lost and regained {losses} times while "
                        f"F_d was held (more than verdict.max_contact_losses = "
                        f"{config.max_contact_losses})")
+    fraction = None
     if effort_limits is not None and tau_applied.size:
         peaks = np.max(np.abs(tau_applied), axis=0)
+        limited = np.asarray(effort_limits) > 0
+        if limited.any():
+            fraction = float(np.max(peaks[limited] / np.asarray(effort_limits)[limited]))
         for j, (peak, limit) in enumerate(zip(peaks, effort_limits)):
             if limit > 0 and peak > config.torque_headroom * limit:
                 warnings.append(f"joint {j + 1}'s peak torque {peak:.3g} N·m is "
                                 f"{100 * peak / limit:.0f} % of its effort limit "
                                 f"{limit:.3g} N·m")
-    return Verdict(not reasons, reasons, warnings)
+    return Verdict(not reasons, reasons, warnings, fraction)
