@@ -21,7 +21,7 @@ import json
 import numpy as np
 from tjhic_drake.errors import TjhicDrakeError
 from tjhic_drake.run.checks import check_scenario_against_arm
-from tjhic_drake.run.cli import run_main, scenario_tool_parser
+from tjhic_drake.run.cli import docstring_summary, run_main, scenario_tool_parser
 from tjhic_drake.run.execute import task_frame
 from tjhic_drake.run.gains import resolve_gains
 from tjhic_drake.run.scenario import apply_overrides, load_scenario
@@ -31,7 +31,7 @@ RATES = (0.001, 0.002, 0.004, 0.008)
 
 
 def make_parser():
-    parser = scenario_tool_parser(__doc__.splitlines()[0])
+    parser = scenario_tool_parser(docstring_summary(__doc__))
     parser.add_argument("--rates", type=float, nargs="*", default=None, metavar="T",
                         help="tabulate over these control periods (s; default 0.001 "
                              "0.002 0.004 0.008), with no delay and a delay of one period")

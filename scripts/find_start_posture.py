@@ -29,12 +29,12 @@ from tjhic_drake.controller.additional_tasks import FramePositionTask, PostureTa
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.errors import config_error
 from tjhic_drake.run.checks import check_pad_mount, reach_sphere
-from tjhic_drake.run.cli import floats, run_main, scenario_tool_parser
+from tjhic_drake.run.cli import docstring_summary, floats, run_main, scenario_tool_parser
 from tjhic_drake.run.scenario import load_scenario
 
 
 def make_parser():
-    parser = scenario_tool_parser(__doc__.splitlines()[0])
+    parser = scenario_tool_parser(docstring_summary(__doc__))
     parser.add_argument("--point", type=floats, required=True,
                         help="m, x,y,z in W of the centre of the pad's face")
     parser.add_argument("--nominal", type=floats, default=None,

@@ -9,6 +9,7 @@ that names the field (or file), the bad value and what would be valid, and exit 
 
 import argparse
 import sys
+import textwrap
 import traceback
 import typing
 from pathlib import Path
@@ -16,8 +17,46 @@ from pathlib import Path
 from tjhic_drake.errors import TjhicDrakeError, shorten
 from tjhic_drake.models import data_dir
 
+#: --help's line width
+HELP_WIDTH = 88
 #: The folder holding the diagram scripts and their scenario files.
 DIAGRAMS_DIR = data_dir("diagrams")
+
+
+def docstring_summary(doc: str) -> str:
+    """A script docstring's first paragraph, as one line (its first line alone can stop
+    mid-sentence)."""
+    paragraph = (doc or "").strip().split("\n\n")[0]
+    return " ".join(line.strip() for line in paragraph.splitlines())
+
+
+def scenario_fields_help() -> str:
+    """The scenario's top-level fields with their one-line meanings, from Scenario's
+    docstring (its Attributes), for --help's epilog."""
+    import re
+
+    from tjhic_drake.run.scenario import Scenario
+
+    text = Scenario.__doc__.split("Attributes:")[1]
+    entries = re.findall(r"^ {8}(\w+): (.*?)(?=^ {8}\w+: |\Z)", text, flags=re.M | re.S)
+    width = max(len(name) for name, _ in entries)
+    lines = textwrap.wrap(
+        "scenario fields (YAML; --scenario_text overrides any of them, nested, e.g. "
+        "\"{controller: {control_period: 0.002}}\"; a misspelled one is refused with "
+        "the valid names; docs/own_arm.md, docs/rates.md):", HELP_WIDTH)
+    for name, meaning in entries:
+        first = " ".join(meaning.split()).split(". ")[0].rstrip(".")
+        lines += textwrap.wrap(first, HELP_WIDTH, initial_indent=f"  {name:<{width}}  ",
+                               subsequent_indent=" " * (width + 4))
+    return "\n".join(lines)
+
+
+def _parser(description: str) -> argparse.ArgumentParser:
+    """An ArgumentParser with ``description`` wrapped and the scenario's fields as its
+    epilog (kept as laid out)."""
+    return argparse.ArgumentParser(
+        description=textwrap.fill(description, HELP_WIDTH), epilog=scenario_fields_help(),
+        formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
 def make_argument_parser(script: str, description: str,
@@ -26,7 +65,7 @@ def make_argument_parser(script: str, description: str,
     """The standard arguments; defaults point at diagrams/<script>.scenario.yaml and
     out/<script>/. ``--scenario_name`` defaults to None: a file holding one scenario
     needs none (see run_script for the script's own file)."""
-    parser = argparse.ArgumentParser(description=description)
+    parser = _parser(description)
     parser.add_argument(
         "--scenario_file", type=Path,
         default=scenario_file or DIAGRAMS_DIR / f"{script}.scenario.yaml",
@@ -51,7 +90,7 @@ def scenario_tool_parser(description: str) -> argparse.ArgumentParser:
     """The arguments of the tools that read a scenario without running it
     (scripts/derive_gains.py, scripts/find_start_posture.py): the scenario file, its
     name, overrides, and --debug."""
-    parser = argparse.ArgumentParser(description=description)
+    parser = _parser(description)
     parser.add_argument("scenario_file", type=Path, help="YAML file of named scenarios")
     parser.add_argument("--scenario_name", default=None,
                         help="which scenario of the file (needed only when it holds "
