@@ -110,6 +110,17 @@ def test_contact_force_beyond_the_limit(tmp_path):
     assert metrics["sim_time_s"] - first_over <= 0.02 + 1e-9
 
 
+def test_a_force_limit_scaled_to_the_desired_force(tmp_path):
+    """watchdog.max_force_ratio 0.25 on the sliding experiment (F_d −20 N): the limit is
+    5 N, a quarter of |F_d|, below max_contact_force, and the run stops within one
+    watchdog period of the force first passing it, naming the ratio."""
+    metrics, log = run(tmp_path, SLIDE, "watchdog: {max_force_ratio: 0.25}")
+    check_aborted(metrics, log, ["contact force", "max_force_ratio = 0.25",
+                                 "|F_d| 20 N"], 4.0)
+    first_over = log["t"][np.argmax(np.linalg.norm(log["f_contact"], axis=1) > 5.0)]
+    assert metrics["sim_time_s"] - first_over <= 0.02 + 1e-9
+
+
 def test_joint_at_its_limit(tmp_path):
     text = ("task: {waypoints: [{time: 0}, {time: 0.3, offset: [0.3, 0.0, 0.0]}]}, "
             "controller: {atjcm: {K_p: [4000, 4000, 4000, 900, 900, 900, 400], "

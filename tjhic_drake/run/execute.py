@@ -175,7 +175,8 @@ def _build_run(scenario: "Scenario", out_dir) -> TjhicRun:
     if scenario.watchdog.enabled:
         watchdog = builder.AddNamedSystem("watchdog", Watchdog(
             scenario.watchdog, plant.GetPositionLowerLimits(),
-            plant.GetPositionUpperLimits()))
+            plant.GetPositionUpperLimits(),
+            scenario.task.max_force_between(0.0, np.inf, scenario.desired_force)))
         builder.Connect(station.GetOutputPort(f"{robot}.state_estimated"),
                         watchdog.GetInputPort("state"))
         for name in ("tau_command", "F_e", "X", "sigma_min", "f_contact"):

@@ -25,6 +25,11 @@ class WatchdogConfig:
         enabled: check at all.
         period: s between checks.
         max_contact_force: N, largest allowed |true contact force|.
+        max_force_ratio: 0 (off), or the force limit scaled to the task: a run is also
+            stopped once |true contact force| exceeds this many times the task's
+            largest |F_d| (a pad that chatters between 0 and −67 N at F_d = −20 N stays
+            under 200 N; with 3 it stops at 60 N). Touchdown on a stiff surface at the
+            approach speed peaks above |F_d|: leave room for it.
         joint_limit_tolerance: rad; a joint within this of a position limit counts as
             having hit it.
         min_sigma: smallest allowed σ_min of the augmented Jacobian (full rank, eq. 11) …
@@ -35,6 +40,7 @@ class WatchdogConfig:
     enabled: bool = True
     period: float = 0.02
     max_contact_force: float = 200.0
+    max_force_ratio: float = 0.0
     joint_limit_tolerance: float = 1e-3
     min_sigma: float = 1e-3
     singular_duration: float = 0.1
@@ -46,6 +52,8 @@ class WatchdogConfig:
             require_positive(f"{field}.{name}", getattr(self, name))
         require_nonnegative(f"{field}.joint_limit_tolerance", self.joint_limit_tolerance,
                             "rad")
+        require_nonnegative(f"{field}.max_force_ratio", self.max_force_ratio, "",
+                            " (0: off)")
         low = require_vector(f"{field}.workspace_min", self.workspace_min, 3)
         high = require_vector(f"{field}.workspace_max", self.workspace_max, 3)
         if (low >= high).any():
@@ -58,7 +66,7 @@ class Watchdog(PythonLeafSystem):
     """Ends the simulation at the first of:
 
     * NaN or Inf in the arm's state, the commanded torque, F_e or the end-effector pose;
-    * |true contact force| > max_contact_force;
+    * |true contact force| > max_contact_force (or max_force_ratio |F_d|, when lower);
     * a joint within joint_limit_tolerance of a position limit;
     * σ_min(J_aug) < min_sigma for longer than singular_duration;
     * the end-effector outside [workspace_min, workspace_max].
@@ -70,8 +78,18 @@ class Watchdog(PythonLeafSystem):
     """
 
     def __init__(self, config: WatchdogConfig, lower_limits: np.ndarray,
-                 upper_limits: np.ndarray):
+                 upper_limits: np.ndarray, largest_desired_force: float = 0.0):
         super().__init__()
+        # the force limit and the field that sets it (module docstring)
+        scaled = config.max_force_ratio * abs(largest_desired_force)
+        if 0.0 < scaled < config.max_contact_force:
+            self._max_force = scaled
+            self._max_force_field = (f"watchdog.max_force_ratio = {config.max_force_ratio:g}"
+                                     f" times |F_d| {abs(largest_desired_force):g} N")
+        else:
+            self._max_force = config.max_contact_force
+            self._max_force_field = (f"watchdog.max_contact_force = "
+                                     f"{config.max_contact_force} N")
         n = len(lower_limits)
         self._config = config
         self._lower = np.asarray(lower_limits, dtype=float)
@@ -102,10 +120,9 @@ class Watchdog(PythonLeafSystem):
                 return self._stop(f"non-finite {name} (entries {bad.tolist()}) at "
                                   f"t = {t:.3f} s")
         force = float(np.linalg.norm(self._f_contact.Eval(context)))
-        if force > self._config.max_contact_force:
-            return self._stop(f"contact force {force:.1f} N exceeds watchdog."
-                              f"max_contact_force = {self._config.max_contact_force} N "
-                              f"at t = {t:.3f} s")
+        if force > self._max_force:
+            return self._stop(f"contact force {force:.1f} N exceeds "
+                              f"{self._max_force_field} at t = {t:.3f} s")
         q = x[:n]
         tol = self._config.joint_limit_tolerance
         hit = np.flatnonzero((q <= self._lower + tol) | (q >= self._upper - tol))
