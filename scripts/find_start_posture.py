@@ -28,7 +28,7 @@ from pydrake.solvers import Solve
 from tjhic_drake.controller.additional_tasks import FramePositionTask, PostureTask
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.errors import config_error
-from tjhic_drake.run.checks import check_pad_mount, reach_sphere
+from tjhic_drake.run.checks import check_additional_task_count, check_pad_mount, reach_sphere
 from tjhic_drake.run.cli import docstring_summary, floats, run_main, scenario_tool_parser
 from tjhic_drake.run.scenario import load_scenario
 
@@ -49,6 +49,7 @@ def main(args) -> int:
     scenario = load_scenario(args.scenario_file, args.scenario_name, args.scenario_text)
     arm = scenario.arm_model()
     check_pad_mount(scenario, arm)          # a sideways pad: refused before any search
+    check_additional_task_count(scenario, arm.num_joints)
     plant, n = arm.plant, arm.num_joints
     low, high = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
     middle = np.where(np.isfinite(low) & np.isfinite(high), (low + high) / 2, 0.0)

@@ -104,3 +104,52 @@ def test_the_diagram_script_refuses_a_turned_pad_in_one_line_with_exit_2(tmp_pat
     errors = [line for line in result.stderr.splitlines() if line.startswith("error:")]
     assert len(errors) == 1 and "arm.mount_offset" in errors[0]
     assert "!Rpy" in errors[0]
+
+
+Z1 = """
+z1:
+  arm:
+    model: package://example-robot-data/robots/z1_description/urdf/z1.urdf
+    mount_link: link06
+    locked_joints: [jointGripper]
+  station: {robot_model: z1}
+  directives:
+  - add_model: {name: table, file: package://tjhic_drake/table/table_plane.sdf}
+  - add_weld: {parent: world, child: table::table_top, X_PC: {translation: [0.4, 0, 0]}}
+  initial_position: [0.0, 1.0, -1.0, 0.0, 0.0, 0.0]
+"""
+
+
+def test_a_pad_beside_the_flange_axis_is_told_by_the_joint_before_it(tmp_path):
+    """The Unitree Z1's link06 has its origin on joint 6's axis (x) and its z across it,
+    so the pad hangs from the axis' side, not along it: the side is told by joint 5,
+    behind joint 6 along −x, and the pad is refused at 90 deg; the suggested offset
+    turns it to measure under 1e-3 deg and passes."""
+    path = tmp_path / "z1.scenario.yaml"
+    path.write_text(Z1)
+    scenario = load_scenario(path, "z1")
+    assert measured_flange_angle_deg(scenario) == pytest.approx(90.0, abs=1e-3)
+    with pytest.raises(ConfigurationError) as caught:
+        check(scenario)
+    assert caught.value.field == "arm.mount_offset"
+    suggestion = re.search(r"(arm: \{mount_offset: .*\}\}\})", str(caught.value)).group(1)
+    fixed = apply_overrides(scenario, "{" + suggestion + "}")
+    assert measured_flange_angle_deg(fixed) < 1e-3
+    check(fixed)
+
+
+def test_a_start_on_a_joint_limit_is_refused_before_the_watchdog_stops_it_at_t_0():
+    """The Panda's joint 4 put on its upper limit: refused on initial_position, naming
+    the joint and the watchdog's tolerance; 0.01 rad inside it is accepted."""
+    scenario = load_scenario(MAIN, "panda")
+    arm = scenario.arm_model()
+    upper = arm.plant.GetPositionUpperLimits()
+    q = list(scenario.initial_position)
+    q[3] = float(upper[3])
+    with pytest.raises(ConfigurationError) as caught:
+        check(apply_overrides(scenario, f"{{initial_position: {q}}}"))
+    assert caught.value.field == "initial_position"
+    assert "joint 4" in str(caught.value) and "watchdog.joint_limit_tolerance" in str(
+        caught.value)
+    q[3] = float(upper[3]) - 0.01
+    check(apply_overrides(scenario, f"{{initial_position: {q}}}"))

@@ -100,9 +100,9 @@ def _check_arm(scenario: "Scenario", arm: ArmModel) -> int:
 def _check_initial_position(scenario: "Scenario", arm: ArmModel, n: int) -> np.ndarray:
     plant = arm.plant
     lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
-    if not scenario.initial_position:
-        return plant.GetDefaultPositions()
-    q0 = np.asarray(scenario.initial_position, dtype=float)
+    given = bool(scenario.initial_position)
+    q0 = (np.asarray(scenario.initial_position, dtype=float) if given
+          else plant.GetDefaultPositions())
     if q0.shape != (n,):
         raise config_error("initial_position", scenario.initial_position,
                            f"must be {n} finite joint angles in rad (one per joint of "
@@ -113,12 +113,28 @@ def _check_initial_position(scenario: "Scenario", arm: ArmModel, n: int) -> np.n
         raise config_error("initial_position", scenario.initial_position,
                            f"joint {j + 1} is at {q0[j]:.4f} rad, outside its limits "
                            f"[{lower[j]:.4f}, {upper[j]:.4f}] rad")
+    if scenario.watchdog.enabled:
+        # a start on a limit: the watchdog would stop the run at t = 0
+        tolerance = scenario.watchdog.joint_limit_tolerance
+        at = np.flatnonzero((q0 <= lower + tolerance) | (q0 >= upper - tolerance))
+        if at.size:
+            j = int(at[0])
+            where = ("" if given else "empty, so the model's default posture, where ")
+            raise config_error(
+                "initial_position", scenario.initial_position,
+                f"is {where}joint {j + 1} is at {q0[j]:.4f} rad, on its limit "
+                f"[{lower[j]:.4f}, {upper[j]:.4f}] rad (within "
+                f"watchdog.joint_limit_tolerance = {tolerance:g}): the watchdog would "
+                "stop the run at t = 0; start away from the limits "
+                "(scripts/find_start_posture.py)")
     return q0
 
 
-def _check_per_joint_lists(scenario: "Scenario", arm: ArmModel, n: int) -> None:
-    controller = scenario.controller
-    tasks = controller.additional_tasks
+def check_additional_task_count(scenario: "Scenario", n: int) -> None:
+    """controller.additional_tasks holds n − 6 tasks for an n-joint arm (eq. 11); a
+    ConfigurationError naming the field otherwise (scripts/find_start_posture.py checks
+    it too)."""
+    tasks = scenario.controller.additional_tasks
     if len(tasks) != n - TASK_DIM:
         example = ", ".join(["!PostureTask {joint: J, target: 0.0}"] * (n - TASK_DIM))
         raise config_error(
@@ -127,6 +143,12 @@ def _check_per_joint_lists(scenario: "Scenario", arm: ArmModel, n: int) -> None:
             "augmented Jacobian is square (eq. 11)" + (
                 f": name the redundant joint(s), e.g. [{example}] (J a joint number; "
                 "REDIESTRO's scenarios hold q2 = 0)" if n > TASK_DIM else ": set []"))
+
+
+def _check_per_joint_lists(scenario: "Scenario", arm: ArmModel, n: int) -> None:
+    controller = scenario.controller
+    tasks = controller.additional_tasks
+    check_additional_task_count(scenario, n)
     for i, task in enumerate(tasks):
         field = f"controller.additional_tasks[{i}]"
         if isinstance(task, PostureTask) and not 1 <= task.joint <= n:
@@ -185,18 +207,24 @@ def _check_per_joint_lists(scenario: "Scenario", arm: ArmModel, n: int) -> None:
 def flange_axis(plant, context, tool_frame) -> "np.ndarray | None":
     """The unit axis, in ``tool_frame``, of the last joint that moves the tool (the
     flange's axis: a revolute joint's axis or a prismatic joint's direction), signed to
-    point from that joint out to the tool; None when the tool hangs on the axis itself
-    (less than 1 mm along it), where no side is "out". The tool is rigidly attached past
-    that joint, so the axis in its frame does not depend on the posture."""
+    point out of the wrist: from that joint towards the tool, or, where the tool sits
+    beside the axis rather than along it (less than 1 mm along it: the Unitree Z1's pad
+    on link06), away from the joint before it. None where neither tells a side. The
+    tool is rigidly attached past that joint, so the axis in its frame, and each
+    distance along it, do not depend on the posture."""
     parent_joint = {plant.get_joint(j).child_body().index(): plant.get_joint(j)
                     for j in plant.GetJointIndices()}
-    body = tool_frame.body()
-    while body.index() in parent_joint:
-        joint = parent_joint[body.index()]
-        if joint.num_velocities() > 0:
-            break
-        body = joint.parent_body()
-    else:
+
+    def moving_joint_above(body):
+        while body.index() in parent_joint:
+            joint = parent_joint[body.index()]
+            if joint.num_velocities() > 0:
+                return joint
+            body = joint.parent_body()
+        return None
+
+    joint = moving_joint_above(tool_frame.body())
+    if joint is None:
         return None
     if joint.type_name() == "revolute":
         axis_F = joint.revolute_axis()
@@ -206,10 +234,18 @@ def flange_axis(plant, context, tool_frame) -> "np.ndarray | None":
         return None
     X_EF = plant.CalcRelativeTransform(context, tool_frame, joint.frame_on_child())
     axis = X_EF.rotation() @ np.asarray(axis_F, dtype=float)
+    axis /= np.linalg.norm(axis)
     along = float(axis @ -X_EF.translation())   # the joint → tool vector, along the axis
     if abs(along) < 1e-3:
-        return None
-    return axis * np.sign(along) / np.linalg.norm(axis)
+        before = moving_joint_above(joint.parent_body())
+        if before is None:
+            return None
+        p_before = plant.CalcRelativeTransform(context, tool_frame,
+                                               before.frame_on_child()).translation()
+        along = float(axis @ (X_EF.translation() - p_before))   # previous → last joint
+        if abs(along) < 1e-3:
+            return None
+    return axis * np.sign(along)
 
 
 def _mount_fix_rpy(scenario: "Scenario", arm: ArmModel, context, d_E: np.ndarray) -> str:
