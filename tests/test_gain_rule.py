@@ -383,8 +383,15 @@ def test_explicit_gains_the_sampled_loop_cannot_hold_are_refused(tmp_path, monke
             with pytest.raises(ConfigurationError) as caught:
                 resolve_gains(scenario, arm, R_WC)
             assert caught.value.field == "controller.atjcm"
-            assert "unstable at controller.control_period = 0.004 s" in str(caught.value)
+            assert "unstable at control_period 0.004 s" in str(caught.value)
+            assert "on task axis" in str(caught.value)
             assert "controller.gains: derived" in str(caught.value)
+            # the axis it names is the one to soften: a quarter of its stiffness holds
+            axis = "xyzαβγ".index(str(caught.value).split("on task axis ")[1][0])
+            sigma = list(explicit.atjcm.sigma)
+            sigma[axis] /= 4
+            softer = dc.replace(explicit, atjcm=dc.replace(explicit.atjcm, sigma=sigma))
+            assert gains.explicit_gains_check(scenario, arm, R_WC, softer).damping_ratio > 0.05
         else:
             resolve_gains(scenario, arm, R_WC)
         with monkeypatch.context() as patch:

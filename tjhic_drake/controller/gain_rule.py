@@ -108,6 +108,7 @@ from tjhic_drake.controller.sampled_loop import (
     fastest_dampable_mode,
     one_period_map,
     robust_mode_damping,
+    least_mode_shape,
     sampled_modes,
 )
 from tjhic_drake.errors import TjhicDrakeError, config_error
@@ -214,6 +215,9 @@ class CheckedCase:
     contact_stiffness: float          # 0: free space
     damping_ratio: float
     frequency: float
+    #: the joint and the task coordinate (0-based) that move most in that mode (−1: none)
+    joint: int = -1
+    task_axis: int = -1
 
 
 @dc.dataclass
@@ -555,11 +559,13 @@ def check_sampled_loop(arm: ArmModel, kinematics: typing.Sequence[PostureKinemat
                        hunt_crossley_dissipation: float,
                        R_WC: "np.ndarray | None" = None,
                        normal: typing.Sequence[float] = (0.0, 0.0, 1.0),
-                       first_on_surface: int = 0) -> typing.List[CheckedCase]:
+                       first_on_surface: int = 0,
+                       mode_shapes: bool = False) -> typing.List[CheckedCase]:
     """Step 6: the least damping ratio of the sampled loop (sampled_loop) at every
     posture in free space, and at the postures on the surface (from
     ``first_on_surface`` on) on each stiffness of ``contact_range`` (along ``normal``,
-    in W)."""
+    in W). ``mode_shapes``: also which joint and task coordinate move most in each
+    case's least damped mode (sampled_loop.least_mode_shape)."""
     gains = LoopGains(np.asarray(stiffness), np.asarray(D), np.asarray(K_v),
                       np.asarray(selection, dtype=float), hicm)
     B_j = model_joint_damping(arm.plant)
@@ -572,5 +578,6 @@ def check_sampled_loop(arm: ArmModel, kinematics: typing.Sequence[PostureKinemat
                 tuple(float(c) for c in normal))
             A = one_period_map(M, J, gains, T, delay, h, contact, B_j, R_WC)
             zeta, frequency = sampled_modes(A, T).least
-            cases.append(CheckedCase(j, K_c, zeta, frequency))
+            shape = least_mode_shape(A, T, J) if mode_shapes else (-1, -1)
+            cases.append(CheckedCase(j, K_c, zeta, frequency, *shape))
     return cases

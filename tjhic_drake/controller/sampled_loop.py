@@ -215,6 +215,24 @@ def sampled_modes(A: np.ndarray, T: float) -> SampledModes:
     return SampledModes(s, np.abs(s.imag) / (2 * math.pi), -s.real / np.abs(s))
 
 
+def least_mode_shape(A: np.ndarray, T: float, J: np.ndarray) -> typing.Tuple[int, int]:
+    """(the joint, the task coordinate) that move most in the least damped mode of the
+    map A (as sampled_modes picks it): the largest |δq_j| of its eigenvector, and the
+    largest |δy_i| of δy = J δq (task order x y z α β γ, then the additional tasks);
+    (−1, −1) for a mode the joints take no part in (the HICM's alone)."""
+    n = J.shape[1]
+    z, w = np.linalg.eig(A)
+    keep = (np.abs(z) > 1e-9) & (np.abs(z - 1.0) > 1e-10)
+    if not keep.any():
+        return -1, -1
+    s = np.log(z[keep].astype(complex)) / T
+    i = int(np.argmin(-s.real / np.abs(s)))
+    dq = w[:n, np.flatnonzero(keep)[i]]
+    if np.linalg.norm(dq) < 1e-9 * np.linalg.norm(w[:, np.flatnonzero(keep)[i]]):
+        return -1, -1
+    return int(np.argmax(np.abs(dq))), int(np.argmax(np.abs(J @ dq)))
+
+
 def scalar_damping_ratios(a, b, delay_T: float, step_T: float, a_physical=0.0,
                           b_physical=0.0) -> np.ndarray:
     """The least sampled ζ of one coordinate of mass m in the loop of the module

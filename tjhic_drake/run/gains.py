@@ -34,7 +34,7 @@ from tjhic_drake.controller.gain_rule import (
     derive_atjcm_gains,
     posture_kinematics,
 )
-from tjhic_drake.errors import config_error
+from tjhic_drake.errors import ConfigurationError, config_error
 from tjhic_drake.run.checks import MIN_START_SIGMA
 from tjhic_drake.models import find_body
 from tjhic_drake.task_space import pose_parts, pose_vector
@@ -144,6 +144,8 @@ def resolve_gains(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix,
     return ResolvedGains(resolved, derived)
 
 
+TASK_AXES = ("x", "y", "z", "α", "β", "γ")
+
 #: Explicit gains are refused below this least ζ of the model: a mode that grows, by
 #: more than the model's error (its least ζ is within about 0.01 of the simulated
 #: loop's, docs/rates.md), so the run is known to be unstable.
@@ -175,7 +177,7 @@ def explicit_gains_check(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatr
         selection=np.asarray(scenario.task.selection[-1].S, dtype=float),
         contact_range=[], desired_force=scenario.desired_force,
         hunt_crossley_dissipation=scenario.surface.hunt_crossley_dissipation,
-        R_WC=R_WC.matrix(), first_on_surface=contact)
+        R_WC=R_WC.matrix(), first_on_surface=contact, mode_shapes=True)
     on_surface = check_sampled_loop(
         arm, kinematics[contact:], 0.5 * np.asarray(atjcm.K_p) * np.asarray(atjcm.sigma),
         D=np.zeros((n, n)) if D is None else D, K_v=K_v, T=controller.control_period,
@@ -184,7 +186,7 @@ def explicit_gains_check(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatr
         selection=np.asarray(scenario.task.selection[-1].S, dtype=float),
         contact_range=[scenario.surface.stiffness], desired_force=scenario.desired_force,
         hunt_crossley_dissipation=scenario.surface.hunt_crossley_dissipation,
-        R_WC=R_WC.matrix(), first_on_surface=0,
+        R_WC=R_WC.matrix(), first_on_surface=0, mode_shapes=True,
         normal=R_WC.matrix() @ np.asarray(scenario.task.force_direction, dtype=float))
     on_surface = [dc.replace(c, posture=c.posture + contact) for c in on_surface
                   if c.contact_stiffness > 0]
@@ -202,13 +204,20 @@ def check_explicit_gains(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatr
     T = controller.control_period
     where = ("in free space" if least.contact_stiffness == 0
              else f"on the {least.contact_stiffness:g} N/m surface")
-    raise config_error(
-        "controller.atjcm", "(gains: explicit)",
-        f"make the sampled loop unstable at controller.control_period = {T:g} s "
-        f"({1 / T:g} Hz, delay {scenario.station.actuation_delay:g} s): a "
-        f"{least.frequency:.1f} Hz mode {where} grows (ζ = {least.damping_ratio:.3f}, "
-        f"design posture {least.posture}); these gains are for another rate: set "
-        f"controller.gains: derived to derive them for this one (docs/rates.md)")
+    moves, fix = "", ""
+    if least.task_axis >= 0:
+        i = least.task_axis
+        axis = TASK_AXES[i] if i < len(TASK_AXES) else f"additional task {i - 5}"
+        atjcm = controller.atjcm
+        moves = (f", mostly joint {least.joint + 1} on task axis {axis} (K_p σ/2 = "
+                 f"{0.5 * atjcm.K_p[i] * atjcm.sigma[i]:.4g}, K_v "
+                 f"{atjcm.K_v[least.joint]:.3g})")
+        fix = f" or lower {axis}'s K_p σ/2"
+    raise ConfigurationError("controller.atjcm", (
+        f"controller.atjcm (gains: explicit) is unstable at control_period {T:g} s "
+        f"(delay {scenario.station.actuation_delay:g} s): a {least.frequency:.1f} Hz mode "
+        f"{where} grows (ζ {least.damping_ratio:.3f}, design posture {least.posture})"
+        f"{moves}; set controller.gains: derived (docs/rates.md){fix}"))
 
 
 def _raibert_craig_for_rate(section: RaibertCraigConfig,
