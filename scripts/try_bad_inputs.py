@@ -71,6 +71,14 @@ def input_cases(folder: Path):
         ("figure name 'a/b'", ["--scenario_text", "{figures: [{kind: force, name: a/b}]}"]),
         ("initial_position beyond a joint limit", [
             "--scenario_text", "{initial_position: [0, 0, 0, 3.5, 0, 0, 0]}"]),
+        ("initial_position on a joint limit", [
+            "--scenario_text", "{initial_position: [0, 0, 0, 0, 0, 0, 3.054326]}"]),
+        ("the Panda's pad turned 90 deg off its flange", [
+            "--scenario_name", "panda", "--scenario_text",
+            "{arm: {mount_offset: {rotation: !Rpy {deg: [90, 0, 0]}}}}"]),
+        ("the paper's gains at 250 Hz (gains: explicit)", [
+            "--scenario_text", "{controller: {gains: explicit, control_period: 0.004}}"]),
+        ("visualization.port 80", ["--scenario_text", "{visualization: {port: 80}}"]),
         ("simulation_duration: 1e9", ["--scenario_text", "{simulation_duration: 1e9}"]),
         ("logging period below the plant step", ["--scenario_text",
                                                  "{logging: {period: 0.0005}}"]),

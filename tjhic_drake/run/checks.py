@@ -119,10 +119,10 @@ def _check_initial_position(scenario: "Scenario", arm: ArmModel, n: int) -> np.n
         at = np.flatnonzero((q0 <= lower + tolerance) | (q0 >= upper - tolerance))
         if at.size:
             j = int(at[0])
-            where = ("" if given else "empty, so the model's default posture, where ")
+            where = "has" if given else "is empty, so the model's default posture, which has"
             raise config_error(
                 "initial_position", scenario.initial_position,
-                f"is {where}joint {j + 1} is at {q0[j]:.4f} rad, on its limit "
+                f"{where} joint {j + 1} at {q0[j]:.4f} rad, on its limit "
                 f"[{lower[j]:.4f}, {upper[j]:.4f}] rad (within "
                 f"watchdog.joint_limit_tolerance = {tolerance:g}): the watchdog would "
                 "stop the run at t = 0; start away from the limits "
