@@ -350,7 +350,23 @@ def test_a_noisy_point_repeats_whatever_ran_before_it_in_the_process(tmp_path):
     np.testing.assert_array_equal(readings[0], readings[1])
 
 
-def test_figures_of_a_study_swept_over_names_draw_a_bar_per_name(tmp_path):
+@pytest.fixture
+def drawn(monkeypatch):
+    """The matplotlib Figures saved while the test runs, in order."""
+    from matplotlib.figure import Figure
+
+    figures = []
+    original = Figure.savefig
+
+    def keep(self, *args, **kwargs):
+        figures.append(self)
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", keep)
+    return figures
+
+
+def test_figures_of_a_study_swept_over_names_draw_a_bar_per_name(tmp_path, drawn):
     """A study of cases alone sweeps the column ``case`` (names, not numbers): one bar
     per completed case, at its metric's value, in the table's order; a case and a number
     make a heat map labelled with both (the runner drew nothing of the kind before: it
@@ -361,22 +377,9 @@ def test_figures_of_a_study_swept_over_names_draw_a_bar_per_name(tmp_path):
                           "status": ["completed"] * 3 + ["failed"],
                           "position_error_max_m": [1e-4, 1.6e-3, 1.8e-3, None],
                           "desired_force": [-10.0, -30.0, -10.0, -30.0]})
-    from matplotlib.figure import Figure
-    drawn = []
-    original = Figure.savefig
-
-    def keep(self, *args, **kwargs):
-        drawn.append(self)
-        return original(self, *args, **kwargs)
-
-    Figure.savefig = keep
-    try:
-        (bars,) = draw_study_figures(frame, ["case"], ["position_error_max_m"],
-                                     tmp_path / "one")
-        (grid,) = draw_study_figures(frame, ["case", "desired_force"],
-                                     ["position_error_max_m"], tmp_path / "two")
-    finally:
-        Figure.savefig = original
+    (bars,) = draw_study_figures(frame, ["case"], ["position_error_max_m"], tmp_path / "one")
+    (grid,) = draw_study_figures(frame, ["case", "desired_force"],
+                                 ["position_error_max_m"], tmp_path / "two")
     assert bars.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and grid.stat().st_size > 0
     ax = drawn[0].axes[0]
     assert [t.get_text() for t in ax.get_xticklabels()] == ["rediestro_3ms", "panda_4ms",
@@ -394,29 +397,18 @@ def test_figures_of_a_study_swept_over_names_draw_a_bar_per_name(tmp_path):
     assert ax.get_ylabel() == "position_error_max_m (m)"
 
 
-def test_a_heat_map_whose_values_spread_over_decades_has_a_logarithmic_scale(tmp_path):
+def test_a_heat_map_whose_values_spread_over_decades_has_a_logarithmic_scale(tmp_path,
+                                                                            drawn):
     """One cell 1000 times the others: a logarithmic colour scale from the least to the
     most value, so the others are told apart (on a linear one, all but that cell would
     sit in the bottom 0.3 % of it); the colour bar names the unit."""
     from matplotlib.colors import LogNorm
-    from matplotlib.figure import Figure
     from tjhic_drake.studies.figures import draw_study_figures
 
     frame = pd.DataFrame({"a": [1.0, 1.0, 2.0, 2.0], "b": [10.0, 20.0, 10.0, 20.0],
                           "status": ["completed"] * 4,
                           "force_error_steady_max_N": [0.001, 0.002, 0.004, 1.0]})
-    drawn = []
-    original = Figure.savefig
-
-    def keep(self, *args, **kwargs):
-        drawn.append(self)
-        return original(self, *args, **kwargs)
-
-    Figure.savefig = keep
-    try:
-        draw_study_figures(frame, ["a", "b"], ["force_error_steady_max_N"], tmp_path)
-    finally:
-        Figure.savefig = original
+    draw_study_figures(frame, ["a", "b"], ["force_error_steady_max_N"], tmp_path)
     image = drawn[0].axes[0].images[0]
     assert isinstance(image.norm, LogNorm)
     assert (image.norm.vmin, image.norm.vmax) == pytest.approx((0.001, 1.0))
