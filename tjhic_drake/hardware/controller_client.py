@@ -78,7 +78,7 @@ from tjhic_drake.run.execute import (
     write_results,
 )
 from tjhic_drake.run.gains import resolve_gains
-from tjhic_drake.run.output_folder import OutputWriter, check_output_dir, prepare_output_dir
+from tjhic_drake.run.output_folder import OutputWriter, claim_output_dir, prepare_output_dir
 from tjhic_drake.run.outputs import write_diagrams, write_scenario
 from tjhic_drake.run.signal_log import SIGNALS, add_signal_loggers
 from tjhic_drake.run.simulate import RunStatus
@@ -522,7 +522,7 @@ def run_controller(scenario: "Scenario", out_dir, lcm_url: str, stop, stream=Non
     stream = stream or sys.stdout
     out_dir = Path(out_dir)
     check_hardware_scenario(scenario)
-    check_output_dir(out_dir)
+    claim = claim_output_dir(out_dir)           # released when the outputs are written
     bus = LcmBus(lcm_url)
     loop = ControllerLoop(scenario, bus, stream)
     loop.wait_for_messages(scenario.hardware.wait_for_messages)
@@ -554,4 +554,5 @@ def run_controller(scenario: "Scenario", out_dir, lcm_url: str, stop, stream=Non
         reason = f"{type(e).__name__}: {e}"
     finally:
         loop.stop()
-    return loop.finish(reason, out_dir, writer)
+    with claim:
+        return loop.finish(reason, out_dir, writer)

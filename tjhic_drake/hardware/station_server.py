@@ -356,11 +356,11 @@ def serve_station(scenario: "Scenario", out_dir, lcm_url: str, stop, stream=None
     then writes its outputs to ``out_dir`` (module docstring) and returns its metrics."""
     from tjhic_drake.hardware import check_hardware_scenario
     from tjhic_drake.hardware.bus import LcmBus
-    from tjhic_drake.run.output_folder import check_output_dir
+    from tjhic_drake.run.output_folder import claim_output_dir
 
     stream = stream or sys.stdout
     check_hardware_scenario(scenario)
-    check_output_dir(Path(out_dir))
+    claim = claim_output_dir(Path(out_dir))     # held to the process's end
     bus = LcmBus(lcm_url)
     server = StationServer(scenario, bus)
     messages = server.served.messages
@@ -408,7 +408,8 @@ def serve_station(scenario: "Scenario", out_dir, lcm_url: str, stop, stream=None
         status, reason = "aborted", f"{type(e).__name__}: {e}"
     wall = time.perf_counter() - wall
     gc.enable()
-    return server.finish(status, reason, wall, out_dir, stream)
+    with claim:
+        return server.finish(status, reason, wall, out_dir, stream)
 
 
 def _wait_until(deadline: float) -> None:

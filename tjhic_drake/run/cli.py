@@ -51,10 +51,19 @@ def scenario_fields_help() -> str:
     return "\n".join(lines)
 
 
+class OneLineErrors(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr ("error: ..., see --help")
+    and exit status 2, as every other bad input here (argparse prints its usage first)."""
+
+    def error(self, message: str) -> typing.NoReturn:
+        print(f"error: {message} (see {self.prog} --help)", file=sys.stderr)
+        raise SystemExit(2)
+
+
 def _parser(description: str) -> argparse.ArgumentParser:
     """An ArgumentParser with ``description`` wrapped and the scenario's fields as its
     epilog (kept as laid out)."""
-    return argparse.ArgumentParser(
+    return OneLineErrors(
         description=textwrap.fill(description, HELP_WIDTH), epilog=scenario_fields_help(),
         formatter_class=argparse.RawDescriptionHelpFormatter)
 
@@ -78,7 +87,7 @@ def make_argument_parser(script: str, description: str,
         "--scenario_text", default="{}",
         help="YAML overriding fields of the scenario, e.g. "
              "\"{simulation_duration: 20, desired_force: -10}\"")
-    parser.add_argument("--out", type=Path, default=Path("out") / script,
+    parser.add_argument("--out", type=output_folder_argument, default=Path("out") / script,
                         help="output folder; an earlier run's outputs there are "
                              "replaced (default: %(default)s)")
     parser.add_argument("--debug", action="store_true",
@@ -100,6 +109,14 @@ def scenario_tool_parser(description: str) -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true",
                         help="show Python tracebacks of errors")
     return parser
+
+
+def output_folder_argument(text: str) -> Path:
+    """An argparse type for --out: a folder path, not empty (``--out ""`` would write into
+    the working folder and clear its figures)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("is empty: give a folder, e.g. --out out/my_run")
+    return Path(text)
 
 
 def floats(text: str) -> list:

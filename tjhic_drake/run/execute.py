@@ -45,7 +45,7 @@ from tjhic_drake.run.figures import default_figures, write_figures
 from tjhic_drake.run.metrics import compute_metrics, metrics_json
 from tjhic_drake.run.output_folder import (
     OutputWriter,
-    check_output_dir,
+    claim_output_dir,
     prepare_output_dir,
 )
 from tjhic_drake.run.outputs import write_diagrams, write_scenario
@@ -299,9 +299,9 @@ def execute_run(scenario: "Scenario", out_dir: Path, progress: bool = True, stre
     while the outputs are written, each file atomically, metrics.json last. ``stop``:
     the caller's active StopSignals, to keep signals deferred beyond this call (default:
     its own)."""
-    out_dir = Path(out_dir)
-    with contextlib.nullcontext(stop) if stop is not None else StopSignals() as stop:
-        check_output_dir(out_dir)
+    with contextlib.nullcontext(stop) if stop is not None else StopSignals() as stop, \
+            claim_output_dir(out_dir):
+        out_dir = Path(out_dir)
         run = build_run(scenario, out_dir)
         prepare_output_dir(out_dir)
         writer = OutputWriter(out_dir)

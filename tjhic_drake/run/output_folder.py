@@ -11,8 +11,15 @@
 
 metrics.json is written last (tjhic_drake.run.execute): its presence marks a complete
 folder.
+
+* :func:`claim_output_dir`: one writer per folder. A run (or a study) holds an exclusive
+  lock on its folder while it writes there (``fcntl.flock`` on the folder itself; the OS
+  releases it when the process ends, however it ends); a second writer is refused with
+  one line naming the holder's PID, before it touches anything.
 """
 
+import fcntl
+import os
 import sys
 import typing
 from pathlib import Path
@@ -25,6 +32,53 @@ from tjhic_drake.errors import ConfigurationError
 RUN_OUTPUTS = ("metrics.json", "log.npz", "recording.html", "scenario.yaml", "gains.yaml",
                "diagram.dot", "diagram.svg", "controller.dot", "controller.svg")
 FIGURES_DIR = "figures"
+class FolderClaim:
+    """The exclusive lock on a folder (claim_output_dir): held until :meth:`release`, the
+    end of a ``with`` block, or the process's end."""
+
+    def __init__(self, folder: Path, fd: int):
+        self.folder, self._fd = folder, fd
+
+    def release(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)                    # closing drops the flock
+            self._fd = None
+
+    def __enter__(self) -> "FolderClaim":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+
+def _lock_holder(folder: Path) -> str:
+    """The PID holding a flock on ``folder`` (Linux's /proc/locks), or "unknown"."""
+    inode = os.stat(folder).st_ino
+    try:
+        for line in Path("/proc/locks").read_text().splitlines():
+            fields = line.split()
+            if len(fields) > 5 and fields[1] == "FLOCK" and \
+                    fields[5].rsplit(":", 1)[-1] == str(inode):
+                return fields[4]
+    except OSError:
+        pass
+    return "unknown"
+
+
+def claim_output_dir(path: "str | Path", field: str = "--out") -> FolderClaim:
+    """check_output_dir, then the folder's exclusive lock (module docstring: a flock on
+    the folder itself, so no file is left in it); a ConfigurationError on ``field``
+    naming the holder's PID when another process holds it."""
+    path = check_output_dir(path, field)
+    fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise ConfigurationError(field, (
+            f"{field} = '{path}': another run or study (PID {_lock_holder(path)}) is "
+            f"writing there; wait for it to end, or give another {field}")) from None
+    return FolderClaim(path, fd)
 
 
 class OutputWriter:
@@ -76,13 +130,17 @@ def earlier_outputs(folder: Path) -> list[Path]:
     return found
 
 
-def check_output_dir(path: "str | Path") -> Path:
+def check_output_dir(path: "str | Path", field: str = "--out") -> Path:
     """Creates ``path`` (and parents) and checks that files can be written in it; raises
-    ConfigurationError (field --out) when they cannot. Touches nothing already there."""
+    ConfigurationError (``field``) when they cannot, or when it is empty (which would
+    write into the working folder). Touches nothing already there."""
+    if str(path) == "":
+        raise ConfigurationError(field, f"{field} = '': give a folder, e.g. {field} "
+                                 "out/my_run (an empty one would be the working folder)")
     path = Path(path)
     if path.exists() and not path.is_dir():
-        raise ConfigurationError("--out", f"--out = '{path}': is a file, not a folder; "
-                                 "give a folder, e.g. --out out/my_run")
+        raise ConfigurationError(field, f"{field} = '{path}': is a file, not a folder; "
+                                 f"give a folder, e.g. {field} out/my_run")
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / f".write_test{_TMP_SUFFIX}"
@@ -90,8 +148,8 @@ def check_output_dir(path: "str | Path") -> Path:
         probe.unlink()
     except OSError as e:
         raise ConfigurationError(
-            "--out", f"--out = '{path}': cannot write there ({e.strerror or e}); give a "
-            "folder you can write to, e.g. --out out/my_run") from None
+            field, f"{field} = '{path}': cannot write there ({e.strerror or e}); give a "
+            f"folder you can write to, e.g. {field} out/my_run") from None
     return path
 
 

@@ -1,0 +1,88 @@
+"""One writer per folder (tjhic_drake.run.output_folder.claim_output_dir), with real
+processes: a second run into a folder a run is writing is refused in one line naming the
+first's PID, before it touches anything, and the first run's folder is all its own; once
+the first has ended (or been killed: the OS drops its lock) the folder takes a new run.
+``--out ""`` is refused."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+MAIN = ROOT / "diagrams" / "simulation_surface_cleaning.py"
+
+
+def start(out: Path, text: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, str(MAIN), "--out", str(out),
+                             "--scenario_text", text], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def wait_until_writing(process: subprocess.Popen) -> None:
+    """Until the run prints its gains: it has claimed and emptied its folder then."""
+    for line in process.stdout:
+        if line.startswith("gains:"):
+            return
+    raise AssertionError(process.stderr.read())
+
+
+A = "{simulation_duration: 12.0, desired_force: -20.0, visualization: {enabled: false}}"
+B = "{simulation_duration: 0.3, desired_force: -30.0, visualization: {enabled: false}}"
+
+
+def test_a_second_run_into_a_folder_being_written_is_refused(tmp_path):
+    out = tmp_path / "out"
+    first = start(out, A)
+    try:
+        wait_until_writing(first)
+        second = subprocess.run([sys.executable, str(MAIN), "--out", str(out),
+                                 "--scenario_text", B], cwd=ROOT, capture_output=True,
+                                text=True, timeout=300)
+        assert second.returncode == 2
+        errors = [l for l in second.stderr.splitlines() if l.startswith("error:")]
+        assert len(errors) == 1 and f"(PID {first.pid})" in errors[0], second.stderr
+        first.communicate(timeout=600)
+    finally:
+        first.kill()
+    assert first.returncode == 0
+    # the folder is the first run's alone
+    assert yaml.safe_load((out / "scenario.yaml").read_text())["desired_force"] == -20.0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["sim_time_s"] == 12.0 and metrics["desired_force_N"] == -20.0
+    # ended: the folder takes the next run
+    again = subprocess.run([sys.executable, str(MAIN), "--out", str(out),
+                            "--scenario_text", B], cwd=ROOT, capture_output=True,
+                           text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert yaml.safe_load((out / "scenario.yaml").read_text())["desired_force"] == -30.0
+
+
+def test_a_killed_writer_leaves_the_folder_free(tmp_path):
+    out = tmp_path / "out"
+    first = start(out, A)
+    wait_until_writing(first)
+    os.kill(first.pid, signal.SIGKILL)
+    first.wait(timeout=60)
+    again = subprocess.run([sys.executable, str(MAIN), "--out", str(out),
+                            "--scenario_text", B], cwd=ROOT, capture_output=True,
+                           text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+
+
+def test_an_empty_out_is_refused_in_one_line(tmp_path):
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "figures" / "mine.png").write_bytes(b"a user's own")
+    done = subprocess.run([sys.executable, str(MAIN), "--out", ""], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        l for l in done.stderr.splitlines() if l.startswith("error:")]
+    assert "--out" in done.stderr and "is empty" in done.stderr
+    assert (tmp_path / "figures" / "mine.png").read_bytes() == b"a user's own"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["figures"]
