@@ -21,13 +21,16 @@ import argparse
 from pathlib import Path
 
 from tjhic_drake.errors import ConfigurationError
-from tjhic_drake.run.cli import run_main
+from tjhic_drake.run.cli import OneLineErrors, docstring_summary, output_folder_argument, run_main
 
 
 def make_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = OneLineErrors(description=docstring_summary(__doc__))
     parser.add_argument("study_file", type=Path, nargs="?", help="the study's YAML file")
-    parser.add_argument("--out", type=Path, help="the study's folder")
+    parser.add_argument("--out", type=output_folder_argument, help="the study's folder")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace another study's results in --out (never files a "
+                             "study does not write)")
     parser.add_argument("--workers", type=int, default=None,
                         help="local worker processes (default: one per core)")
     parser.add_argument("--scheduler", default=None,
@@ -78,29 +81,42 @@ def main(args) -> int:
         raise ConfigurationError("--workers", f"--workers = {args.workers}: must be >= 1")
     from distributed import Client
 
-    from tjhic_drake.studies.figures import draw_study_figures
-    from tjhic_drake.studies.results_table import ResultsTable
-    from tjhic_drake.studies.runner import make_local_cluster, pending_points, run_study
+    from tjhic_drake.studies.runner import (
+        claim_study_dir,
+        make_local_cluster,
+        pending_points,
+        run_study,
+    )
     from tjhic_drake.studies.study_config import load_study
 
     study = load_study(args.study_file)           # every point checked before any runs
     print(f"{args.study_file}: {len(study.points)} points; writing to {args.out}/",
           flush=True)
-    cluster = client = None
-    try:
-        # A finished study starts no workers: its re-run only reports (and redraws).
-        if pending_points(study, Path(args.out), args.retry_failed):
-            if args.scheduler:
-                client = Client(args.scheduler, timeout="20s")
-            else:
-                cluster = make_local_cluster(args.workers)
-                client = Client(cluster)
-        outcome = run_study(study, args.out, client, progress=not args.quiet,
-                            retry_failed=args.retry_failed)
-    finally:
-        if cluster is not None:
-            client.close()
-            cluster.close()
+    with claim_study_dir(study, Path(args.out), args.overwrite):   # one writer, this study
+        cluster = client = None
+        try:
+            # A finished study starts no workers: its re-run only reports (and redraws).
+            if pending_points(study, Path(args.out), args.retry_failed):
+                if args.scheduler:
+                    client = Client(args.scheduler, timeout="20s")
+                else:
+                    cluster = make_local_cluster(args.workers)
+                    client = Client(cluster)
+            outcome = run_study(study, args.out, client, progress=not args.quiet,
+                                retry_failed=args.retry_failed)
+        finally:
+            if cluster is not None:
+                client.close()
+                cluster.close()
+        return _report(args, study, outcome)
+
+
+def _report(args, study, outcome) -> int:
+    """The figures, the run's figures of merit, the --doc table and the summary."""
+    from tjhic_drake.studies.figures import draw_study_figures
+    from tjhic_drake.studies.results_table import ResultsTable
+    from tjhic_drake.studies.summary import print_summary
+
     table = ResultsTable(args.out)
     figures = draw_study_figures(table.frame(), study.swept, study.metrics, args.out)
     stats = outcome.stats

@@ -48,6 +48,65 @@ from tjhic_drake.studies.study_config import Study, passes
 
 RUNS_DIR = "runs"
 STUDY_STATS = "study.json"
+#: the study a folder holds: its identity (study_identity) and its file
+STUDY_IDENTITY = "study_identity.json"
+#: what a study writes at the top of its folder (all of it its own)
+STUDY_OUTPUTS = ("study.yaml", STUDY_STATS, STUDY_IDENTITY, "results.csv",
+                 "results.parquet", RUNS_DIR, "figures")
+
+
+def study_identity(study: Study) -> str:
+    """The SHA-256 of the study's points (their ids, each the hash of its resolved
+    scenario, so of the base and the axes), in order: two studies with the same points
+    are the same study, whatever their files' comments."""
+    import hashlib
+
+    return hashlib.sha256("\n".join(p.id for p in study.points).encode()).hexdigest()
+
+
+def claim_study_dir(study: Study, out_dir: Path, overwrite: bool = False):
+    """The study's folder, claimed for this process (output_folder.claim_output_dir: one
+    writer per folder) and checked to be this study's: a new or empty folder, or one
+    whose STUDY_IDENTITY is this study's (a resume). A folder holding files the study did
+    not write, or another study's results, is refused (ConfigurationError on --out)
+    unless ``overwrite``, which removes the other study's files first (never a file a
+    study does not write). Returns the claim (a context manager; keep it to the end)."""
+    import shutil
+
+    from tjhic_drake.errors import ConfigurationError
+    from tjhic_drake.run.output_folder import claim_output_dir
+
+    out_dir = Path(out_dir)
+    claim = claim_output_dir(out_dir)
+    identity = study_identity(study)
+    present = sorted(p.name for p in out_dir.iterdir())
+    foreign = [name for name in present if name not in STUDY_OUTPUTS]
+    marker = out_dir / STUDY_IDENTITY
+    recorded = json.loads(marker.read_text()).get("identity") if marker.exists() else None
+    try:
+        if foreign:
+            raise ConfigurationError("--out", (
+                f"--out = '{out_dir}': holds files a study did not write "
+                f"({', '.join(foreign[:3])}{', ...' if len(foreign) > 3 else ''}); give a "
+                "new or empty folder"))
+        if present and recorded != identity:
+            if not overwrite:
+                what = (f"another study's results (its identity {recorded[:12]}, this "
+                        f"one's {identity[:12]})" if recorded else
+                        "a study's files but no study identity")
+                raise ConfigurationError("--out", (
+                    f"--out = '{out_dir}': holds {what}; give another --out, or "
+                    "--overwrite to replace them"))
+            for name in present:                     # every one a study's own
+                target = out_dir / name
+                shutil.rmtree(target) if target.is_dir() else target.unlink()
+    except BaseException:
+        claim.release()
+        raise
+    if recorded != identity:
+        write_atomically(marker, lambda f: f.write_text(json.dumps(
+            {"identity": identity, "points": len(study.points)}) + "\n"))
+    return claim
 
 
 @dc.dataclass

@@ -1,0 +1,88 @@
+"""A study's folder is its own (tjhic_drake.studies.runner.claim_study_dir), with real
+processes: a second runner on a study's --out is refused naming the first's PID; another
+study there is refused unless --overwrite; a folder holding a user's files is refused and
+left untouched; the same study resumes there."""
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPT = ROOT / "scripts" / "study.py"
+def study(tmp_path, forces, name) -> Path:
+    path = tmp_path / name
+    path.write_text(f"""\
+base:
+  scenario_file: {ROOT / "diagrams" / "experiment_surface_cleaning.scenario.yaml"}
+  scenario_name: experiment_surface_cleaning
+  overrides: {{simulation_duration: 3.0, visualization: {{enabled: false}}}}
+grid:
+  desired_force: {forces}
+metrics: [contact_time_s]
+""")
+    return path
+
+
+def run(*arguments, timeout=600):
+    return subprocess.run([sys.executable, str(SCRIPT), *map(str, arguments), "--quiet",
+                           "--workers", "1"], cwd=ROOT, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def one_error(result) -> str:
+    errors = [l for l in result.stderr.splitlines() if l.startswith("error:")]
+    assert result.returncode == 2 and len(errors) == 1, (result.returncode, result.stderr)
+    return errors[0]
+
+
+def test_a_second_runner_on_a_study_s_folder_is_refused(tmp_path):
+    a = study(tmp_path, [-10.0, -20.0, -30.0], "a.study.yaml")
+    out = tmp_path / "out"
+    first = subprocess.Popen([sys.executable, str(SCRIPT), str(a), "--out", str(out),
+                              "--quiet", "--workers", "1"], cwd=ROOT,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (out / "study_identity.json").exists():
+            assert time.monotonic() < deadline and first.poll() is None, first.stderr.read()
+            time.sleep(0.1)
+        second = run(a, "--out", out)
+        assert f"(PID {first.pid})" in one_error(second)
+        first.communicate(timeout=600)
+    finally:
+        first.kill()
+    assert first.returncode == 0
+    rows = pd.read_csv(out / "results.csv")
+    assert len(rows) == 3 and rows["id"].is_unique        # each point ran once
+
+
+def test_another_study_is_refused_unless_overwrite_and_the_same_one_resumes(tmp_path):
+    a = study(tmp_path, [-10.0], "a.study.yaml")
+    b = study(tmp_path, [-20.0], "b.study.yaml")
+    out = tmp_path / "out"
+    assert run(a, "--out", out).returncode == 0
+    again = run(a, "--out", out)                          # the same study: resumes
+    assert again.returncode == 0 and "ran 0, skipped 1" in again.stdout
+    line = one_error(run(b, "--out", out))
+    assert "another study's results" in line and "--overwrite" in line
+    assert len(pd.read_csv(out / "results.csv")) == 1      # a's row, untouched
+    replaced = run(b, "--out", out, "--overwrite")
+    assert replaced.returncode == 0, replaced.stderr
+    rows = pd.read_csv(out / "results.csv")
+    assert list(rows["desired_force"]) == [-20.0]          # b's alone, no mixing
+
+
+def test_a_folder_of_a_user_s_files_is_refused_and_left_alone(tmp_path):
+    a = study(tmp_path, [-10.0], "a.study.yaml")
+    user = tmp_path / "mine"
+    (user / "figures").mkdir(parents=True)
+    (user / "notes.txt").write_text("my notes")
+    (user / "results.csv").write_text("x,y\n1,2\n")
+    before = {p: p.read_bytes() for p in user.rglob("*") if p.is_file()}
+    line = one_error(run(a, "--out", user))
+    assert "holds files a study did not write (notes.txt)" in line
+    assert {p: p.read_bytes() for p in user.rglob("*") if p.is_file()} == before
+    assert sorted(p.name for p in user.iterdir()) == ["figures", "notes.txt", "results.csv"]
