@@ -96,6 +96,29 @@ def test_the_cache_is_keyed_by_what_the_file_was_made_from(packages, tmp_path):
     assert cache_dir() == tmp_path / "cache"
 
 
+def test_an_edited_mesh_gets_a_new_entry_and_a_new_obj(packages, tmp_path):
+    """The key covers the meshes too: a URDF whose STL is edited in place (another box)
+    gets a new cache entry, whose OBJ has the new mesh's area; the old entry had the
+    old one's (before, the cached OBJ was used with no message)."""
+    trimesh = pytest.importorskip("trimesh")
+    stl = tmp_path / "part.stl"
+    trimesh.creation.box(extents=[0.1, 0.1, 0.1]).export(stl)
+    urdf = tmp_path / "one_link.urdf"
+    urdf.write_text('<robot name="r"><link name="a"><visual><geometry><mesh '
+                    'filename="part.stl"/></geometry></visual></link></robot>')
+
+    def obj_area(prepared):
+        mesh = ET.parse(prepared).getroot().find(".//mesh").get("filename")
+        return ReadObjToTriangleSurfaceMesh(mesh[len("file://"):]).total_area()
+
+    first = prepared_model(urdf, packages, False, [], "arm.model")
+    assert obj_area(first) == pytest.approx(6 * 0.1 ** 2)
+    trimesh.creation.box(extents=[0.2, 0.1, 0.1]).export(stl)      # edited in place
+    second = prepared_model(urdf, packages, False, [], "arm.model")
+    assert second != first
+    assert obj_area(second) == pytest.approx(2 * (0.02 + 0.02 + 0.01))
+
+
 def test_package_and_file_errors_name_the_field(packages, tmp_path):
     with pytest.raises(ConfigurationError, match="arm.model.*no such file"):
         locate(str(tmp_path / "none.urdf"), packages, "arm.model")
@@ -103,7 +126,7 @@ def test_package_and_file_errors_name_the_field(packages, tmp_path):
         locate("package://nowhere/arm.urdf", packages, "arm.model")
     other = tmp_path / "other.urdf"
     other.write_text("<model/>")
-    with pytest.raises(ConfigurationError, match="neither a URDF <robot> nor an <sdf>"):
+    with pytest.raises(ConfigurationError, match="neither a URDF <robot>, an <sdf> nor an MJCF"):
         prepared_model(other, packages, False, [], "arm.model")
     missing_mesh = tmp_path / "missing_mesh.urdf"
     missing_mesh.write_text('<robot name="r"><link name="a"><visual><geometry>'

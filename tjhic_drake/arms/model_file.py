@@ -27,7 +27,8 @@ The rewritten file, and the converted meshes, go to a cache outside the reposito
 ``~/.cache/tjhic_drake``), named by the SHA-256 of what they were made from, so a model
 is converted once and an edited source file gets a new entry. Files are written whole
 (a temporary file, then os.replace). Every mesh reference in the rewritten file is an
-absolute ``file://`` URL. MJCF files are used as they are.
+absolute ``file://`` URL (an absolute path in MJCF). In an MJCF file each geom is both a
+drawing and a collision shape: unless ``keep_collision`` it is made a drawing only.
 """
 
 import hashlib
@@ -45,7 +46,7 @@ from tjhic_drake.atomic_files import write_atomically
 _LOG = logging.getLogger("tjhic_drake")
 
 #: The version of the rewrite below; part of every cache key.
-REWRITE_VERSION = "3"
+REWRITE_VERSION = "4"
 #: Namespaces kept with their prefixes when an SDF file is rewritten.
 ET.register_namespace("drake", "http://drake.mit.edu")
 
@@ -82,26 +83,33 @@ def locate(model: str, package_map: PackageMap, field: str) -> Path:
 
 def prepared_model(source: Path, package_map: PackageMap, keep_collision: bool,
                    locked_joints: list, field: str) -> Path:
-    """The file Drake should parse for ``source`` (module docstring): ``source`` itself
-    for MJCF, else its rewritten copy in the cache."""
-    if source.suffix.lower() == ".xml":
-        return source
+    """The file Drake should parse for ``source`` (module docstring): its rewritten copy
+    in the cache."""
     text = source.read_bytes()
-    key = hashlib.sha256(b"\0".join([REWRITE_VERSION.encode(), str(source).encode(),
-                                     b"k" if keep_collision else b"d",
-                                     " ".join(sorted(locked_joints)).encode(),
-                                     text])).hexdigest()
-    target = cache_dir() / "models" / key[:16] / source.name
-    if target.is_file():
-        return target
     try:
         root = parse_xml(text)
     except ET.ParseError as e:
         raise ConfigurationError(field, f"{field} = '{source}': is not valid XML ({e}); "
                                  "give a URDF, SDF or MJCF file") from None
-    if root.tag not in ("robot", "sdf"):
+    # The key covers every file the rewrite reads: the model and each mesh it names (an
+    # edited STL gets a new entry, and a new OBJ), with the rewrite's own settings.
+    folder = _mesh_folder(root, source)
+    meshes = [_mesh_bytes(reference, folder, package_map)
+              for reference in _mesh_references(root)]
+    key = hashlib.sha256(b"\0".join([REWRITE_VERSION.encode(), str(source).encode(),
+                                     b"k" if keep_collision else b"d",
+                                     " ".join(sorted(locked_joints)).encode(),
+                                     text, *meshes])).hexdigest()
+    target = cache_dir() / "models" / key[:16] / source.name
+    if target.is_file():
+        return target
+    if root.tag not in ("robot", "sdf", "mujoco"):
         raise ConfigurationError(field, f"{field} = '{source}': its root element is "
-                                 f"<{root.tag}>, neither a URDF <robot> nor an <sdf>")
+                                 f"<{root.tag}>, neither a URDF <robot>, an <sdf> nor an "
+                                 "MJCF <mujoco>")
+    if root.tag == "mujoco":
+        _rewrite_mjcf(root, source, keep_collision, field)
+        return _write_model(root, target)
     if not keep_collision:
         _drop_all(root, "collision")
     if root.tag == "robot":
@@ -110,12 +118,83 @@ def prepared_model(source: Path, package_map: PackageMap, keep_collision: bool,
         _drop_all(root, "safety_controller")
         _keep_first_material_definitions(root, source)
     for element in root.iter():
-        if element.tag in ("mesh", "uri") or element.tag.endswith("}uri"):
+        # URDF: <mesh filename=...>; SDF: <mesh><uri>...</uri></mesh>, whose <mesh>
+        # has no filename (its <uri> is the reference)
+        urdf_mesh = element.tag == "mesh" and element.get("filename") is not None
+        if urdf_mesh or element.tag == "uri" or element.tag.endswith("}uri"):
             _point_at_usable_mesh(element, source, package_map, field)
+    return _write_model(root, target)
+
+
+def _mesh_references(root: ET.Element) -> list:
+    """The mesh references of a model file, as written: URDF ``<mesh filename>``, SDF
+    ``<uri>`` (model:// includes aside), MJCF ``<mesh file>``."""
+    found = []
+    for element in root.iter():
+        if element.tag == "mesh":
+            found.append(element.get("filename") or element.get("file") or "")
+        elif element.tag == "uri" or element.tag.endswith("}uri"):
+            found.append(element.text or "")
+    return [r.strip() for r in found if r.strip() and not r.strip().startswith("model://")]
+
+
+def _mesh_folder(root: ET.Element, source: Path) -> Path:
+    """The folder a model's relative mesh references start from: the file's, or for MJCF
+    its ``<compiler meshdir>`` (else ``assetdir``) under it."""
+    compiler = root.find("compiler") if root.tag == "mujoco" else None
+    if compiler is None:
+        return source.parent
+    return source.parent / (compiler.get("meshdir") or compiler.get("assetdir") or ".")
+
+
+def _mesh_bytes(reference: str, folder: Path, package_map: PackageMap) -> bytes:
+    """What a mesh reference's file holds, for the cache key (b"" when it cannot be found
+    here: the rewrite then says which, in one line)."""
+    try:
+        if reference.startswith("package://"):
+            path = Path(package_map.ResolveUrl(reference))
+        elif reference.startswith("file://"):
+            path = Path(reference[len("file://"):])
+        else:
+            path = folder / reference
+        return path.read_bytes() if path.is_file() else b""
+    except (RuntimeError, OSError):
+        return b""
+
+
+def _write_model(root: ET.Element, target: Path) -> Path:
     target.parent.mkdir(parents=True, exist_ok=True)
     text = ET.tostring(root, encoding="unicode")
     write_atomically(target, lambda f: f.write_text(text, encoding="utf-8"))
     return target
+
+
+def _rewrite_mjcf(root: ET.Element, source: Path, keep_collision: bool,
+                  field: str) -> None:
+    """An MJCF file's part of the module docstring: its geoms (each both a drawing and a
+    collision shape in MJCF) made drawings only (``contype`` and ``conaffinity`` 0,
+    unless ``keep_collision``), and its meshes absolute, STL converted to OBJ (relative
+    to ``<compiler meshdir>``, else ``assetdir``, else the file's folder)."""
+    if not keep_collision:
+        for geom in root.iter("geom"):
+            geom.set("contype", "0")
+            geom.set("conaffinity", "0")
+    folder = _mesh_folder(root, source)
+    compiler = root.find("compiler")
+    if compiler is not None:                       # the meshes are made absolute below
+        for name in ("meshdir", "assetdir"):
+            compiler.attrib.pop(name, None)
+    for mesh in root.iter("mesh"):
+        reference = (mesh.get("file") or "").strip()
+        if not reference:
+            continue
+        path = (folder / reference).resolve()
+        if not path.is_file():
+            raise ConfigurationError(field, f"{field} = '{source}': its mesh '{reference}' "
+                                     f"does not exist ({path})")
+        if path.suffix.lower() == ".stl":
+            path = _obj_of_stl(path, field)
+        mesh.set("file", str(path))
 
 
 def parse_xml(text: bytes) -> ET.Element:

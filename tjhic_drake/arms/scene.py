@@ -77,8 +77,7 @@ def add_arm(plant: MultibodyPlant, parser: Parser, arm: ArmConfig,
     robot = _parse_arm(parser, model_file, source, robot_model)
     base = _find_link(plant, robot, arm.base_link or _root_link(plant, robot),
                       "arm.base_link")
-    plant.WeldFrames(plant.world_frame(), base.body_frame(),
-                     arm.base_pose.GetDeterministicValue())
+    _weld_base(plant, base, arm)
     (pad,) = parser.AddModels(str(PAD_FILE))
     plant.RenameModelInstance(pad, PAD_MODEL)
     plant.WeldFrames(_find_mount(plant, robot, arm.mount_link),
@@ -105,9 +104,34 @@ def _parse_arm(parser: Parser, model_file, source, robot_model: str) -> ModelIns
     return instances[0]
 
 
+def _welded_to_world(plant: MultibodyPlant, body) -> bool:
+    """Whether the parser already welded ``body`` to the world (Drake's MJCF parser does
+    so with every body under <worldbody> that has no joint: "world_welds_to_<body>")."""
+    return any(plant.get_joint(j).child_body().index() == body.index()
+               and plant.get_joint(j).parent_body().index() == plant.world_body().index()
+               for j in plant.GetJointIndices())
+
+
+def _weld_base(plant: MultibodyPlant, base, arm: ArmConfig) -> None:
+    """The base link welded to the world at arm.base_pose, unless the model file did it
+    (an MJCF arm): then its pose is the file's, and a base_pose is refused."""
+    X_WB = arm.base_pose.GetDeterministicValue()
+    if not _welded_to_world(plant, base):
+        plant.WeldFrames(plant.world_frame(), base.body_frame(), X_WB)
+        return
+    if not X_WB.IsExactlyIdentity():
+        raise config_error("arm.base_pose", "(a pose)", (
+            f"cannot place {base.name()}: the model file already fixes it to the world (an "
+            "MJCF body with no joint, which Drake's parser welds where the file puts "
+            "it); leave base_pose out and set the pose in the file"))
+
+
 def _root_link(plant: MultibodyPlant, robot: ModelInstanceIndex) -> str:
-    """The name of the arm's one link that is no joint's child."""
-    children = {plant.get_joint(j).child_body().index() for j in plant.GetJointIndices(robot)}
+    """The name of the arm's one link that is no joint's child (a weld from the world,
+    which the MJCF parser makes, does not count)."""
+    world = plant.world_body().index()
+    children = {plant.get_joint(j).child_body().index() for j in plant.GetJointIndices(robot)
+                if plant.get_joint(j).parent_body().index() != world}
     roots = [plant.get_body(b).name() for b in plant.GetBodyIndices(robot)
              if b not in children]
     if len(roots) != 1:
