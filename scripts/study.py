@@ -18,6 +18,7 @@ stopped.
 """
 
 import argparse
+import sys
 from pathlib import Path
 
 from tjhic_drake.errors import ConfigurationError
@@ -112,10 +113,16 @@ def main(args) -> int:
 
 
 def _report(args, study, outcome) -> int:
-    """The figures, the run's figures of merit, the --doc table and the summary."""
+    """The figures, the run's figures of merit, the --doc table and the summary; a
+    study that stopped itself on a fault (its table could not be written) says why in
+    one line and exits 1, its finished rows kept."""
     from tjhic_drake.studies.figures import draw_study_figures
     from tjhic_drake.studies.results_table import ResultsTable
     from tjhic_drake.studies.summary import print_summary
+
+    if outcome.fault:
+        print(f"error: {outcome.fault}", file=sys.stderr)
+        return 1
 
     table = ResultsTable(args.out)
     figures = draw_study_figures(table.frame(), study.swept, study.metrics, args.out)

@@ -86,3 +86,51 @@ def test_a_folder_of_a_user_s_files_is_refused_and_left_alone(tmp_path):
     assert "holds files a study did not write (notes.txt)" in line
     assert {p: p.read_bytes() for p in user.rglob("*") if p.is_file()} == before
     assert sorted(p.name for p in user.iterdir()) == ["figures", "notes.txt", "results.csv"]
+
+
+def test_a_full_disk_mid_study_stops_it_with_exit_1_and_one_truth(tmp_path):
+    """A study whose files may not grow past 22 kB (RLIMIT_FSIZE, as a full disk: a write
+    past it fails), its points' logs included: the points' rows name the files their
+    runs could not write; when the table itself can no longer be written the study
+    stops with one line and exit 1 (not 2, the bad-input code), and the rows written are
+    read back the same from the CSV and through load_results."""
+    import resource
+
+    from tjhic_drake.studies.results_table import load_results
+
+    a = study(tmp_path, [-10.0, -15.0, -20.0, -25.0, -30.0, -35.0], "a.study.yaml")
+    out = tmp_path / "out"
+
+    def small_files():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (22_000, 22_000))
+
+    done = subprocess.run([sys.executable, str(SCRIPT), str(a), "--out", str(out),
+                           "--quiet", "--workers", "1"], cwd=ROOT, capture_output=True,
+                          text=True, timeout=600, preexec_fn=small_files)
+    errors = [l for l in done.stderr.splitlines() if l.startswith("error:")]
+    assert done.returncode == 1, done.stderr
+    assert len(errors) == 1 and "results table" in errors[0], done.stderr
+    rows = pd.read_csv(out / "results.csv", dtype={"id": str})
+    assert 0 < len(rows) < 6
+    assert rows["files_not_written"].fillna("").str.contains("log.npz").all()
+    assert sorted(load_results(out)["id"]) == sorted(rows["id"])
+
+
+def test_a_parquet_left_behind_is_caught_and_the_csv_read(tmp_path, caplog):
+    """The table's two files disagree (the parquet was not rewritten after the last
+    row): load_results reads the CSV, the one truth, and says so."""
+    import shutil
+
+    from tjhic_drake.studies.results_table import ResultsTable, load_results
+
+    table = ResultsTable(tmp_path)
+    for i in range(2):
+        table.add({"id": f"p{i}", "status": "completed", "x": float(i)})
+    shutil.copy(tmp_path / "results.parquet", tmp_path / "old.parquet")
+    table.add({"id": "p2", "status": "completed", "x": 2.0})
+    shutil.copy(tmp_path / "old.parquet", tmp_path / "results.parquet")
+    assert len(pd.read_parquet(tmp_path / "results.parquet")) == 2
+    with caplog.at_level("WARNING", logger="tjhic_drake"):
+        frame = load_results(tmp_path)
+    assert list(frame["id"]) == ["p0", "p1", "p2"]
+    assert "reading the CSV" in caplog.text

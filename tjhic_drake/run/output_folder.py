@@ -86,9 +86,9 @@ class OutputWriter:
     relative to the folder) and ``failed`` (relative path → why). A failing file does
     not stop the next one; :meth:`report` sums the failures up in one line."""
 
-    def __init__(self, folder: Path, stream=sys.stderr):
+    def __init__(self, folder: Path, stream=None):
         self.folder = Path(folder)
-        self.stream = stream
+        self.stream = stream if stream is not None else sys.stderr   # (at call time)
         self.written: list[str] = []
         self.failed: dict[str, str] = {}
 

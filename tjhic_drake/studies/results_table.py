@@ -1,8 +1,13 @@
 """A study's results table: one row per finished point, in ``DIR/results.csv`` and
 ``DIR/results.parquet``, each rewritten whole (write_atomically: a temporary file, then
-os.replace) every
-time a point finishes, so that a stopped study keeps every finished row and a reader
-never sees half a file.
+os.replace) every time a point finishes, so that a stopped study keeps every finished
+row and a reader never sees half a file.
+
+**One truth.** Both files are written from the same rows, the CSV first: if it cannot be
+written (a full disk) the parquet is not written either, and the study stops
+(ResultsTableError), so the parquet is never ahead of the CSV. A parquet that is behind
+(the CSV was written, the parquet was not) is caught by :func:`load_results`, which
+reads both and, where their ids differ, takes the CSV, with a warning.
 
 Columns: the point's id and label, its fields (the swept paths; ``name`` and ``what``
 for listed points), status and reason, wall and CPU seconds, ``passed`` and ``failed``
@@ -10,14 +15,22 @@ for listed points), status and reason, wall and CPU seconds, ``passed`` and ``fa
 """
 
 import json
+import logging
 from pathlib import Path
 
 import pandas as pd
 
-from tjhic_drake.atomic_files import write_atomically
+from tjhic_drake.atomic_files import OutputWriteError, write_atomically
+from tjhic_drake.errors import TjhicDrakeError
+
+_LOG = logging.getLogger("tjhic_drake")
 
 RESULTS_CSV = "results.csv"
 RESULTS_PARQUET = "results.parquet"
+
+
+class ResultsTableError(TjhicDrakeError):
+    """The table could not be written: the study stops, with every row written so far."""
 
 
 class ResultsTable:
@@ -48,10 +61,20 @@ class ResultsTable:
         if "failed" in frame:
             frame["failed"] = frame["failed"].map(
                 lambda v: v if isinstance(v, str) else json.dumps(v or []))
-        self.folder.mkdir(parents=True, exist_ok=True)
-        write_atomically(self.folder / RESULTS_CSV, lambda f: frame.to_csv(f, index=False))
-        write_atomically(self.folder / RESULTS_PARQUET,
-                         lambda f: frame.to_parquet(f, index=False))
+        kept = len(self.rows) - 1                # in the CSV, should its write fail
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            write_atomically(self.folder / RESULTS_CSV,
+                             lambda f: frame.to_csv(f, index=False))
+            kept += 1
+            write_atomically(self.folder / RESULTS_PARQUET,
+                             lambda f: frame.to_parquet(f, index=False))
+        except (OutputWriteError, OSError) as e:
+            why = e.why if isinstance(e, OutputWriteError) else (e.strerror or str(e))
+            raise ResultsTableError(
+                f"the results table in {self.folder}/ could not be written ({why}): the "
+                f"study stopped with {kept} rows in results.csv; free space and run the "
+                "same command again to resume") from None
 
 
 def _from_csv(row: dict) -> dict:
@@ -63,8 +86,19 @@ def _from_csv(row: dict) -> dict:
 
 
 def load_results(folder: "str | Path") -> pd.DataFrame:
-    """The results table of a study folder (results.parquet, else results.csv)."""
+    """The results table of a study folder: results.parquet (typed), checked against
+    results.csv (the one truth: module docstring), whose rows win where the two hold
+    different points."""
     folder = Path(folder)
-    if (folder / RESULTS_PARQUET).exists():
-        return pd.read_parquet(folder / RESULTS_PARQUET)
-    return pd.read_csv(folder / RESULTS_CSV, dtype={"id": str})
+    csv, parquet = folder / RESULTS_CSV, folder / RESULTS_PARQUET
+    if not parquet.exists():
+        return pd.read_csv(csv, dtype={"id": str})
+    frame = pd.read_parquet(parquet)
+    if csv.exists():
+        truth = pd.read_csv(csv, dtype={"id": str})
+        if sorted(truth["id"]) != sorted(frame["id"]):
+            _LOG.warning("%s: results.parquet holds %d rows, results.csv %d (the parquet "
+                         "was not rewritten after the last point); reading the CSV",
+                         folder, len(frame), len(truth))
+            return truth
+    return frame

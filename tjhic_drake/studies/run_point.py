@@ -3,6 +3,7 @@ row of the results table. Nothing of pydrake crosses a process boundary: the wor
 gets text and returns a dict of numbers and strings.
 """
 
+import contextlib
 import io
 import math
 import time
@@ -57,7 +58,9 @@ def run_point(point_id: str, scenario_yaml: str, out_dir: str, time_limit: float
     row = {"id": point_id}
     try:
         scenario = load_scenario(scenario_text=scenario_yaml)
-        with TimeLimit(time_limit) as stop:
+        # the run's own console lines (a file it could not write) stay in the worker:
+        # the row says what they would
+        with TimeLimit(time_limit) as stop, contextlib.redirect_stderr(io.StringIO()):
             metrics = execute_run(scenario, Path(out_dir), progress=False,
                                   stream=io.StringIO(), stop=stop)
         row["status"], row["reason"] = metrics["status"], metrics["reason"]
@@ -65,6 +68,8 @@ def run_point(point_id: str, scenario_yaml: str, out_dir: str, time_limit: float
             row["status"] = "failed"
         row.update({key: _cell(value) for key, value in metrics.items()
                     if key not in ("status", "reason") and _is_scalar(value)})
+        # a file the run could not write (a full disk) is named in its row
+        row["files_not_written"] = ", ".join(metrics.get("files_not_written") or [])
     except TjhicDrakeError as e:
         row["status"], row["reason"] = "failed", str(e)
     except Exception as e:  # noqa: BLE001 -- a point's failure must not end the study

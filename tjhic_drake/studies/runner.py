@@ -42,7 +42,7 @@ from tqdm import tqdm
 
 from tjhic_drake.atomic_files import write_atomically
 from tjhic_drake.run.simulate import StopSignals
-from tjhic_drake.studies.results_table import ResultsTable
+from tjhic_drake.studies.results_table import ResultsTable, ResultsTableError
 from tjhic_drake.studies.run_point import run_point
 from tjhic_drake.studies.study_config import Study, passes
 
@@ -115,8 +115,9 @@ class StudyOutcome:
 
     ran: int                # points run now
     skipped: int            # points that already had a row
-    stopped: bool           # stopped by a signal before the end
+    stopped: bool           # stopped by a signal (or a fault) before the end
     stats: dict             # the figures of the module docstring
+    fault: str = ""         # why the study stopped itself (its table could not be written)
 
 
 def make_local_cluster(workers: "int | None" = None) -> LocalCluster:
@@ -173,7 +174,7 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
     bar = tqdm(total=len(study.points), initial=len(study.points) - len(todo),
                disable=not progress, unit="point", dynamic_ncols=True)
     pending = iter(todo)
-    stopped = False
+    stopped, fault = False, ""
 
     def submit_next(queue) -> bool:
         point = next(pending, None)
@@ -193,7 +194,7 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
         for _ in range(slots):
             if not submit_next(queue):
                 break
-        while not queue.is_empty():
+        while not queue.is_empty() and not fault:
             if stop.received:
                 stopped = True
                 break
@@ -213,7 +214,11 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
                 row = {"id": point.id, "label": point.label, **point.fields,
                        **row, "passed": ok if point.pass_if else None,
                        "failed": failed}
-                table.add(row)
+                try:
+                    table.add(row)
+                except ResultsTableError as e:   # a full disk: stop, keep what is written
+                    fault, stopped = str(e), True
+                    break
                 counts["failed" if row["status"] == "failed" else "done"] += 1
                 if counts["done"] + counts["failed"] == 10:
                     rss_after_10 = me.memory_info().rss
@@ -239,9 +244,10 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
         "runner_rss_after_10_points_MB": rss_after_10 / 1e6 if rss_after_10 else None,
         "runner_rss_end_MB": me.memory_info().rss / 1e6,
     }
-    write_atomically(out_dir / STUDY_STATS,
-                     lambda f: f.write_text(json.dumps(stats, indent=2) + "\n"))
-    return StudyOutcome(ran, len(study.points) - len(todo), stopped, stats)
+    if not fault:                 # (a full disk would refuse this file too)
+        write_atomically(out_dir / STUDY_STATS,
+                         lambda f: f.write_text(json.dumps(stats, indent=2) + "\n"))
+    return StudyOutcome(ran, len(study.points) - len(todo), stopped, stats, fault)
 
 
 def _collect(future, point) -> "dict | None":
