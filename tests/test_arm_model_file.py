@@ -5,6 +5,7 @@ STL read here with numpy; the rewritten file is compared with its source element
 element."""
 
 import struct
+from pathlib import Path
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -172,3 +173,38 @@ def test_a_material_defined_twice_keeps_its_first_colour(packages, tmp_path, cap
     assert "material 'carbon_fiber' is defined again" in caplog.text
     for rgba in colours(rewritten):
         np.testing.assert_allclose(rgba, [0.1, 0.1, 0.1, 1.0])
+
+
+def test_a_corrupt_entry_is_made_again_and_a_corrupt_stl_is_one_line(packages, tmp_path):
+    """A cached model truncated on disk (its SHA-256 beside it no longer matches) is
+    rewritten, not used; an STL that is not one is refused naming the mesh and the
+    field; an unwritable TJHIC_DRAKE_CACHE is refused naming it, and with no cache given
+    and no HOME a temporary cache is used, with one warning."""
+    source = locate(UR5, packages, "arm.model")
+    first = prepared_model(source, packages, False, [], "arm.model")
+    good = first.read_bytes()
+    first.write_bytes(good[: len(good) // 2])                  # a crash mid-copy, say
+    again = prepared_model(source, packages, False, [], "arm.model")
+    assert again == first and again.read_bytes() == good
+    bad = tmp_path / "bad.stl"
+    bad.write_bytes(b"solid nothing\nfacet garbage\n")
+    urdf = tmp_path / "bad.urdf"
+    urdf.write_text('<robot name="r"><link name="a"><visual><geometry><mesh '
+                    'filename="bad.stl"/></geometry></visual></link></robot>')
+    with pytest.raises(ConfigurationError, match="bad.stl' cannot be read as an STL"):
+        prepared_model(urdf, packages, False, [], "arm.model")
+
+
+def test_a_cache_that_cannot_be_written(monkeypatch, tmp_path, caplog):
+    blocked = tmp_path / "a_file"
+    blocked.write_text("")
+    monkeypatch.setenv("TJHIC_DRAKE_CACHE", str(blocked / "cache"))
+    with pytest.raises(ConfigurationError, match="TJHIC_DRAKE_CACHE"):
+        cache_dir()
+    monkeypatch.delenv("TJHIC_DRAKE_CACHE")
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+    monkeypatch.setenv("HOME", "")
+    with caplog.at_level("WARNING", logger="tjhic_drake"):
+        folder = cache_dir()
+    assert folder.name.startswith("tjhic_drake_cache_") and folder != Path("/.cache")
+    assert "cannot be written" in caplog.text

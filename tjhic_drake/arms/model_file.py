@@ -24,8 +24,11 @@ Published arm models need six changes before Drake's hydroelastic station can us
 
 The rewritten file, and the converted meshes, go to a cache outside the repository
 (``$TJHIC_DRAKE_CACHE``, else ``$XDG_CACHE_HOME/tjhic_drake``, else
-``~/.cache/tjhic_drake``), named by the SHA-256 of what they were made from, so a model
-is converted once and an edited source file gets a new entry. Files are written whole
+``~/.cache/tjhic_drake``; where that cannot be written, a temporary folder, with one
+warning), named by the SHA-256 of what they were made from (the model file and every
+mesh it names), so a model is converted once and an edited source file or mesh gets a
+new entry. Each entry has its own SHA-256 beside it, checked when it is used: a
+truncated or corrupt entry is made again. Files are written whole
 (a temporary file, then os.replace). Every mesh reference in the rewritten file is an
 absolute ``file://`` URL (an absolute path in MJCF). In an MJCF file each geom is both a
 drawing and a collision shape: unless ``keep_collision`` it is made a drawing only.
@@ -35,6 +38,7 @@ import hashlib
 import logging
 import os
 import re
+import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -52,11 +56,67 @@ ET.register_namespace("drake", "http://drake.mit.edu")
 
 
 def cache_dir() -> Path:
-    """The folder of converted models (module docstring)."""
+    """The folder of converted models (module docstring), checked to be writable.
+    ``$TJHIC_DRAKE_CACHE`` that cannot be written is a ConfigurationError naming it; the
+    default place (``$XDG_CACHE_HOME``, else ``~/.cache``; an empty or unset ``HOME``
+    has none) that cannot be, a temporary folder with one warning."""
     if os.environ.get("TJHIC_DRAKE_CACHE"):
-        return Path(os.environ["TJHIC_DRAKE_CACHE"])
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "tjhic_drake"
+        folder = Path(os.environ["TJHIC_DRAKE_CACHE"])
+        if not _writable(folder):
+            raise ConfigurationError("TJHIC_DRAKE_CACHE", (
+                f"TJHIC_DRAKE_CACHE = '{folder}': the model cache cannot be written there; "
+                "point it at a folder you can write to, or unset it"))
+        return folder
+    home = os.environ.get("HOME", "")
+    base = os.environ.get("XDG_CACHE_HOME") or (Path(home) / ".cache" if home.strip()
+                                                else None)
+    if base is not None and _writable(Path(base) / "tjhic_drake"):
+        return Path(base) / "tjhic_drake"
+    fallback = Path(tempfile.gettempdir()) / f"tjhic_drake_cache_{os.getuid()}"
+    if fallback not in _WARNED:
+        _WARNED.add(fallback)
+        _LOG.warning("the model cache %s cannot be written; using %s for this process "
+                     "(set TJHIC_DRAKE_CACHE to keep converted models)",
+                     base and Path(base) / "tjhic_drake" or "(no HOME)", fallback)
+    if not _writable(fallback):
+        raise ConfigurationError("TJHIC_DRAKE_CACHE", (
+            f"no writable model cache (tried {base} and {fallback}): set "
+            "TJHIC_DRAKE_CACHE to a folder you can write to"))
+    return fallback
+
+
+_WARNED: set = set()
+
+
+def _writable(folder: Path) -> bool:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / f".probe_{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+        return True
+    except OSError:
+        return False
+
+
+def _cached(target: Path) -> bool:
+    """Whether a cache entry is there and whole: its content matches the SHA-256 written
+    beside it when it was made (a truncated or edited entry is made again)."""
+    digest = target.with_name(target.name + ".sha256")
+    try:
+        return (target.is_file() and digest.is_file() and digest.read_text().strip()
+                == hashlib.sha256(target.read_bytes()).hexdigest())
+    except OSError:
+        return False
+
+
+def _write_cached(target: Path, text: str) -> None:
+    """A cache entry and its SHA-256 beside it, each written whole."""
+    data = text.encode("utf-8")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    write_atomically(target, lambda f: f.write_bytes(data))
+    write_atomically(target.with_name(target.name + ".sha256"),
+                     lambda f: f.write_text(hashlib.sha256(data).hexdigest()))
 
 
 def locate(model: str, package_map: PackageMap, field: str) -> Path:
@@ -101,7 +161,7 @@ def prepared_model(source: Path, package_map: PackageMap, keep_collision: bool,
                                      " ".join(sorted(locked_joints)).encode(),
                                      text, *meshes])).hexdigest()
     target = cache_dir() / "models" / key[:16] / source.name
-    if target.is_file():
+    if _cached(target):
         return target
     if root.tag not in ("robot", "sdf", "mujoco"):
         raise ConfigurationError(field, f"{field} = '{source}': its root element is "
@@ -163,9 +223,7 @@ def _mesh_bytes(reference: str, folder: Path, package_map: PackageMap) -> bytes:
 
 
 def _write_model(root: ET.Element, target: Path) -> Path:
-    target.parent.mkdir(parents=True, exist_ok=True)
-    text = ET.tostring(root, encoding="unicode")
-    write_atomically(target, lambda f: f.write_text(text, encoding="utf-8"))
+    _write_cached(target, ET.tostring(root, encoding="unicode"))
     return target
 
 
@@ -285,17 +343,28 @@ def _obj_of_stl(stl: Path, field: str) -> Path:
     """The OBJ conversion of ``stl`` (trimesh), cached by the STL's hash."""
     data = stl.read_bytes()
     target = cache_dir() / "meshes" / f"{hashlib.sha256(data).hexdigest()[:16]}.obj"
-    if target.is_file():
+    if _cached(target):
         return target
     try:
         import trimesh
     except ImportError:
         raise ConfigurationError(field, f"{field}: the model has STL meshes, which need "
                                  'trimesh to convert: pip install -e ".[arms]"') from None
-    mesh = trimesh.load(str(stl), file_type="stl", force="mesh")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    obj = mesh.export(file_type="obj", include_normals=True)
-    write_atomically(target, lambda f: f.write_text(obj, encoding="utf-8"))
+    quiet = logging.getLogger("trimesh")
+    level = quiet.level
+    quiet.setLevel(logging.ERROR)       # its optional-dependency tracebacks, per mesh
+    try:
+        mesh = trimesh.load(str(stl), file_type="stl", force="mesh")
+        if not len(mesh.faces):
+            raise ValueError("no faces")
+        obj = mesh.export(file_type="obj", include_normals=True)
+    except Exception as e:  # noqa: BLE001 -- whatever a corrupt file makes trimesh raise
+        raise ConfigurationError(field, (
+            f"{field}: its mesh '{stl}' cannot be read as an STL file "
+            f"({type(e).__name__}: {e}); repair or replace it")) from None
+    finally:
+        quiet.setLevel(level)
+    _write_cached(target, obj)
     return target
 
 
