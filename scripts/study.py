@@ -78,8 +78,8 @@ def main(args) -> int:
     if args.study_file is None or args.out is None:
         raise ConfigurationError("study_file", "study_file and --out: give both (or "
                                  "--summary DIR)")
-    if args.workers is not None and args.workers < 1:
-        raise ConfigurationError("--workers", f"--workers = {args.workers}: must be >= 1")
+    if args.workers is not None:
+        _check_workers(args.workers)
     from distributed import Client
 
     from tjhic_drake.studies.runner import (
@@ -99,7 +99,7 @@ def main(args) -> int:
             # A finished study starts no workers: its re-run only reports (and redraws).
             if pending_points(study, Path(args.out), args.retry_failed):
                 if args.scheduler:
-                    client = Client(args.scheduler, timeout="20s")
+                    client = _connect(Client, args.scheduler)
                 else:
                     cluster = make_local_cluster(args.workers)
                     client = Client(cluster)
@@ -110,6 +110,56 @@ def main(args) -> int:
                 client.close()
                 cluster.close()
         return _report(args, study, outcome)
+
+
+#: a local worker's memory, about (the package, pydrake and a run)
+WORKER_MB = 300
+#: s to wait for a scheduler to answer, whatever it is
+CONNECT_TIMEOUT = 30.0
+
+
+def _check_workers(workers: int) -> None:
+    """--workers within 1 and the smaller of the CPU count and the memory available for
+    WORKER_MB each (1000 were accepted, at 300 MB each)."""
+    import os
+
+    import psutil
+
+    cpus = os.cpu_count() or 1
+    memory = int(psutil.virtual_memory().available / (WORKER_MB * 1e6))
+    most = max(1, min(cpus, memory))
+    if not 1 <= workers <= most:
+        raise ConfigurationError("--workers", (
+            f"--workers = {workers}: must be from 1 to {most} on this machine ({cpus} CPUs, "
+            f"memory for {memory} workers of about {WORKER_MB} MB)"))
+
+
+def _connect(client_type, address: str):
+    """A Dask client on ``address``, or one line within CONNECT_TIMEOUT s: a listener
+    that is not a Dask scheduler can hold the handshake past the client's own timeout
+    (the attempt is left to a daemon thread, which does not hold the exit)."""
+    import threading
+
+    result = {}
+
+    def attempt():
+        try:
+            result["client"] = client_type(address, timeout="20s")
+        except Exception as e:  # noqa: BLE001 -- reported below, in one line
+            result["error"] = e
+
+    thread = threading.Thread(target=attempt, daemon=True)
+    thread.start()
+    thread.join(CONNECT_TIMEOUT)
+    if "client" in result:
+        return result["client"]
+    if "error" in result:
+        raise ConfigurationError("--scheduler", (
+            f"--scheduler = {address}: cannot connect ({type(result['error']).__name__}: "
+            f"{result['error']})")) from None
+    raise ConfigurationError("--scheduler", (
+        f"--scheduler = {address}: no Dask scheduler answered within "
+        f"{CONNECT_TIMEOUT:g} s; is it one, and is it running?"))
 
 
 def _report(args, study, outcome) -> int:

@@ -415,3 +415,31 @@ def test_a_heat_map_whose_values_spread_over_decades_has_a_logarithmic_scale(tmp
     # the two smallest cells are a tenth of the scale apart, not 0.1 % of it
     assert image.norm(0.002) - image.norm(0.001) == pytest.approx(np.log10(2) / 3)
     assert image.colorbar.ax.get_ylabel() == "force_error_steady_max_N (N)"
+
+
+@pytest.mark.parametrize("text,words", [
+    ("grid: {desired_force: [" + ", ".join(["-10.0"] * 1000) + "], surface.stiffness: ["
+     + ", ".join(str(1000.0 + i) for i in range(1000)) + "]}\n", ["1,000,000 points", "grid"]),
+    ("random: {samples: 1000000000, fields: {desired_force: {uniform: [-40, -5]}}}\n",
+     ["random.samples", "1,000,000,000 points"]),
+    ("grid: {}\n", ["grid", "is empty"]),
+    ("grid: {desired_force: [-10.0, -20.0]}\npass_if: {contact_tme_s: {max: 2.0}}\n",
+     ["pass_if.contact_tme_s", "did you mean contact_time_s"]),
+    ("grid: {desired_force: [-10.0, -20.0]}\npass_if: {status: complete}\n",
+     ["pass_if.status", "completed, aborted, failed"]),
+])
+def test_unbounded_or_mistyped_studies_are_refused_before_any_point_resolves(
+        tmp_path, text, words):
+    """Sizes counted from the axes' lengths (a 10⁶ grid, 10⁹ samples: refused at once,
+    not after resolving), an empty grid, a misspelled criterion, a status no point has."""
+    with pytest.raises(ConfigurationError) as caught:
+        load_study(study_file(tmp_path, BASE + text))
+    assert all(w in str(caught.value) for w in words), str(caught.value)
+
+
+def test_random_draws_that_coincide_are_one_point(tmp_path):
+    """choice over two values, 6 samples: the draws repeat, as they will; the study holds
+    each distinct scenario once (2 points), not a refusal."""
+    study = load_study(study_file(tmp_path, BASE + (
+        "random: {samples: 6, seed: 1, fields: {desired_force: {choice: [-10.0, -20.0]}}}\n")))
+    assert sorted(p.fields["desired_force"] for p in study.points) == [-20.0, -10.0]

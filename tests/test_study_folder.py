@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "scripts" / "study.py"
@@ -134,3 +135,45 @@ def test_a_parquet_left_behind_is_caught_and_the_csv_read(tmp_path, caplog):
         frame = load_results(tmp_path)
     assert list(frame["id"]) == ["p0", "p1", "p2"]
     assert "reading the CSV" in caplog.text
+
+
+def _study_script():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("study_script", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_workers_are_bounded_by_the_machine(tmp_path):
+    import os
+
+    done = run(ROOT / "scripts" / "studies" / "smallest.study.yaml", "--out", tmp_path / "o")
+    assert done.returncode == 0
+    too_many = subprocess.run([sys.executable, str(SCRIPT), str(ROOT / "scripts" / "studies"
+                               / "smallest.study.yaml"), "--out", str(tmp_path / "p"),
+                               "--workers", "1000"], cwd=ROOT, capture_output=True,
+                              text=True, timeout=120)
+    line = one_error(too_many)
+    assert "--workers = 1000" in line and f"{os.cpu_count()} CPUs" in line
+    assert not (tmp_path / "p").exists()                   # refused before any folder
+
+
+def test_a_scheduler_that_never_answers_is_one_line_within_the_timeout(monkeypatch):
+    """A client whose handshake never returns (as with a listener that is not Dask):
+    one line on --scheduler once the hard timeout has passed, the attempt left behind."""
+    import threading
+
+    from tjhic_drake.errors import ConfigurationError
+
+    study = _study_script()
+    monkeypatch.setattr(study, "CONNECT_TIMEOUT", 0.5)
+    never = threading.Event()
+
+    def hangs(address, timeout):
+        never.wait()
+
+    with pytest.raises(ConfigurationError, match="no Dask scheduler answered within 0.5 s"):
+        study._connect(hangs, "tcp://127.0.0.1:1")
+    never.set()

@@ -145,6 +145,7 @@ def load_study(path: "str | Path") -> Study:
     if not isinstance(by, list) or not all(isinstance(c, str) for c in by):
         raise config_error("pass_if_by", by, "must be a list of column names (grid "
                            "fields, case tags), e.g. [task, controller.control_period]")
+    _check_size(data)
     points, swept = [], []
     cases = _cases(data.get("cases"), data.get("base"), path,
                    bool(data.get("record", False))) if data.get("cases") else [(None, {}, base)]
@@ -159,8 +160,11 @@ def load_study(path: "str | Path") -> Study:
             swept = ["case"] + swept
     for i, entry in enumerate(data.get("points", []) or []):
         points.append(_listed(entry, i, sets) + (base,))
+    random_points = []
     if data.get("random"):
-        points += [point + (base,) for point in _random(data["random"], base)]
+        drawn = _random(data["random"], base)
+        random_points = [(label, fields) for label, fields, _, _ in drawn]
+        points += [point + (base,) for point in drawn]
     if not any(data.get(key) for key in ("grid", "cases", "points", "random")):
         points.append(("base", {}, {}, {}, base))
     resolved, seen = [], {}
@@ -170,6 +174,9 @@ def load_study(path: "str | Path") -> Study:
         scenario_yaml = yaml_dump_typed(scenario)
         point_id = hashlib.sha256(scenario_yaml.encode()).hexdigest()[:12]
         if point_id in seen:
+            if label is None and fields and random_points and \
+                    (label, fields) in random_points:
+                continue            # a random draw that repeats one: the same point
             raise ConfigurationError(where, f"{where}: resolves to the same scenario as "
                                      f"{seen[point_id]}; every point must differ")
         seen[point_id] = where
@@ -261,6 +268,41 @@ def _base_scenario(base, path: Path, record: bool):
     scenario = load_scenario(file, base.get("scenario_name"), json.dumps(overrides))
     return apply_overrides(scenario, json.dumps({"visualization": {
         "enabled": record, "record": record}}))
+
+
+#: the most points a study may hold: each is resolved (about 56 ms and 3 kB) before any
+#: runs, and run for its simulated time; past this, split the study
+MAX_STUDY_POINTS = 20_000
+
+
+def _check_size(data: dict) -> None:
+    """The number of points the study file asks for, counted from its axes' lengths
+    before any point is resolved (a 10⁶-point grid resolved for 16 hours with no output,
+    10¹² raised a MemoryError): refused past MAX_STUDY_POINTS, naming the field."""
+    if "grid" in data and data["grid"] in ({}, None, []):
+        raise config_error("grid", data["grid"], "is empty: give fields and their values, "
+                           "e.g. {surface.stiffness: [5000.0, 20000.0]}, or leave grid out")
+    grid = data.get("grid") or {}
+    size = 1
+    if isinstance(grid, dict):
+        for values in grid.values():
+            if isinstance(values, dict):
+                values = values.get("scale", values.get("times", []))
+            size *= len(values) if isinstance(values, list) else 1
+    cases = data.get("cases") or []
+    total = size * (len(cases) if isinstance(cases, list) and cases else 1) \
+        if grid or cases else 0
+    points = data.get("points") or []
+    total += len(points) if isinstance(points, list) else 0
+    random = data.get("random") or {}
+    samples = random.get("samples", 0) if isinstance(random, dict) else 0
+    total += samples if isinstance(samples, int) and not isinstance(samples, bool) else 0
+    if total > MAX_STUDY_POINTS:
+        field = "random.samples" if samples > MAX_STUDY_POINTS else "grid"
+        raise ConfigurationError(field, (
+            f"{field}: the study asks for {total:,} points, more than {MAX_STUDY_POINTS:,}"
+            f" (resolving them alone would take about {total * 0.056 / 3600:.1f} h, before "
+            "any runs); split it into studies of fewer points"))
 
 
 def _grid(grid, base) -> tuple[list, list]:
@@ -413,8 +455,37 @@ def _criteria(criteria, field: str) -> dict:
                 next(iter(rule)) not in COMPARISONS:
             raise config_error(f"{field}.{metric}", rule, "must be {max: value}, {min: "
                                "value} or {equals: value}")
+        _check_criterion_name(metric, f"{field}.{metric}")
+        (comparison, value), = rule.items()
+        if metric == "status" and (comparison != "equals" or value not in STATUSES):
+            raise config_error(f"{field}.status", rule, "must be one of "
+                               f"{', '.join(STATUSES)} (a point's status)")
         checked[metric] = rule
     return checked
+
+
+#: a point's status in the table
+STATUSES = ("completed", "aborted", "failed")
+#: the columns a criterion may name besides the metrics registry's: the runner's own and
+#: what a run's metrics.json adds to the registry's (its verdict)
+ROW_COLUMNS = ("status", "wall_s", "cpu_s", "verdict", "torque_peak_fraction",
+               "files_not_written")
+
+
+def _check_criterion_name(name: str, field: str) -> None:
+    """A criterion names a column the table will have (a misspelled one would fail every
+    point, after all of them had run)."""
+    import difflib
+
+    from tjhic_drake.run.metrics import METRICS
+
+    known = list(METRICS) + list(ROW_COLUMNS)
+    if name not in known:
+        close = difflib.get_close_matches(name, known, n=3)
+        raise ConfigurationError(field, (
+            f"{field}: '{name}' is no metric nor column of the results table"
+            + (f"; did you mean {', '.join(close)}?" if close else
+               "; the metrics are tjhic_drake/run/metrics.py's")))
 
 
 def passes(row: dict, criteria: dict) -> tuple[bool, list]:
