@@ -13,6 +13,8 @@ import copy
 import dataclasses as dc
 import io
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -302,3 +304,38 @@ def test_a_runs_scenario_yaml_repeats_the_run(capsys, tmp_path):
     assert log1.keys() == log2.keys()
     for name in log1:
         np.testing.assert_array_equal(log1[name], log2[name], err_msg=name)
+
+
+def test_a_baseline_target_of_the_wrong_length_is_bad_input_and_leaves_no_folder(tmp_path):
+    """impedance targets with three posture stiffnesses on a 7-joint arm (one additional
+    task): exit 2 naming the field (it ran, and aborted on a numpy broadcasting error),
+    and the --out it would have made is not left behind empty."""
+    out = tmp_path / "never"
+    done = subprocess.run(
+        [sys.executable, str(DIAGRAMS_DIR / "simulation_surface_cleaning.py"), "--out",
+         str(out), "--scenario_text", "{controller: {kind: impedance, impedance: {targets: "
+         "{posture_stiffness: [1, 2, 3]}}}, simulation_duration: 0.2}"],
+        capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2
+    errors = [l for l in done.stderr.splitlines() if l.startswith("error:")]
+    assert len(errors) == 1 and "controller.impedance.targets.posture_stiffness" in errors[0]
+    assert "must hold 1 numbers" in errors[0]
+    assert not out.exists()
+
+
+def test_arm_model_paths_a_folder_and_a_relative_file(tmp_path, monkeypatch):
+    """A folder given as arm.model says it is one (and what is in it); a relative file is
+    made absolute at load, so the scenario.yaml a run writes repeats from any folder."""
+    from tjhic_drake.errors import ConfigurationError
+    from tjhic_drake.models import MODELS_DIR
+    from tjhic_drake.run.scenario import apply_overrides, load_scenario
+
+    main = DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml"
+    scenario = load_scenario(main, "panda")
+    folder = MODELS_DIR / "rediestro"
+    with pytest.raises(ConfigurationError, match=r"arm.model = .*is a folder.*rediestro.sdf"):
+        apply_overrides(scenario, f"{{arm: {{model: '{folder}'}}}}").arm_model()
+    monkeypatch.chdir(MODELS_DIR)
+    relative = apply_overrides(scenario, "{arm: {model: rediestro/rediestro.sdf, "
+                                         "base_link: link0, mount_link: flange}}")
+    assert relative.arm.model == str(MODELS_DIR / "rediestro" / "rediestro.sdf")

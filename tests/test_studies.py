@@ -3,6 +3,7 @@ points, run on a Dask LocalCluster of 2 processes, its table against each run's 
 metrics.json, resumed after a stop, a point that kills its worker, a bad field."""
 
 import json
+import re
 import os
 import signal
 import subprocess
@@ -443,3 +444,17 @@ def test_random_draws_that_coincide_are_one_point(tmp_path):
     study = load_study(study_file(tmp_path, BASE + (
         "random: {samples: 6, seed: 1, fields: {desired_force: {choice: [-10.0, -20.0]}}}\n")))
     assert sorted(p.fields["desired_force"] for p in study.points) == [-20.0, -10.0]
+
+
+def test_the_doc_table_shows_grid_values_as_text():
+    """Grid values reach --doc's Markdown as text: HTML escaped (an <img onerror> is
+    not markup), a | escaped (it does not split the cell): each row keeps its cells."""
+    from tjhic_drake.studies.summary import markdown_table
+
+    frame = pd.DataFrame({"id": ["a", "b"], "what": ["<img src=x onerror=alert(1)>", "a|b"],
+                          "status": ["completed"] * 2, "passed": [True, True]})
+    table = markdown_table(frame, ["what"], [])
+    assert "<img" not in table and "&lt;img src=x onerror=alert(1)&gt;" in table
+    rows = table.splitlines()[2:]
+    # three cells each: what, status, result (an escaped | splits none)
+    assert all(len(re.split(r"(?<!\\)\|", row.strip("|"))) == 3 for row in rows), rows

@@ -13,6 +13,7 @@ link, mount link and locked joints. Files of ``example-robot-data`` (the ``arms`
 import dataclasses as dc
 import re
 import typing
+from pathlib import Path
 
 from pydrake.common.schema import Transform
 
@@ -71,6 +72,12 @@ class ArmConfig:
         if not self.model:
             raise config_error(f"{field}.model", self.model, "must name an arm: one of "
                                f"{', '.join(SHIPPED_ARMS)}, or a URDF, SDF or MJCF file")
+        folder = Path(self.model).expanduser()
+        if self.model not in SHIPPED_ARMS and folder.is_dir():
+            inside = sorted(p.name for p in folder.iterdir()
+                            if p.suffix.lower() in MODEL_EXTENSIONS)[:3]
+            raise config_error(f"{field}.model", self.model, "is a folder; give the model "
+                               "file in it" + (f" ({', '.join(inside)})" if inside else ""))
         if self.model not in SHIPPED_ARMS and not self.model.lower().endswith(
                 MODEL_EXTENSIONS):
             raise config_error(f"{field}.model", self.model, "is neither a shipped arm ("

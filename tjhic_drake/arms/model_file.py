@@ -135,6 +135,12 @@ def locate(model: str, package_map: PackageMap, field: str) -> Path:
         path = Path(model[len("file://"):])
     else:
         path = Path(model).expanduser().resolve()
+    if path.is_dir():
+        inside = sorted(p.name for p in path.iterdir() if p.suffix.lower() in
+                        (".urdf", ".sdf", ".xml"))[:3]
+        raise ConfigurationError(field, f"{field} = '{model}': is a folder; give the "
+                                 "model file in it" + (f" ({', '.join(inside)})"
+                                                       if inside else ""))
     if not path.is_file():
         raise ConfigurationError(field, f"{field} = '{model}': no such file ({path}); give "
                                  "the path of a URDF, SDF or MJCF file")

@@ -34,6 +34,7 @@ import typing
 
 import numpy as np
 
+from tjhic_drake.errors import config_error
 from tjhic_drake.validation import require_nonnegative, require_positive, require_vector
 
 
@@ -92,11 +93,22 @@ class ResolvedTargets:
 DEFAULT_DAMPING_RATIO = 0.15
 
 
-def resolve_targets(targets: TaskSpaceTargets, controller) -> ResolvedTargets:
+def resolve_targets(targets: TaskSpaceTargets, controller,
+                    field: str = "targets") -> ResolvedTargets:
     """``targets`` completed from the ControllerConfig ``controller`` (its atjcm and
-    hicm sections: TJ-HIC's tuning)."""
+    hicm sections: TJ-HIC's tuning); a ConfigurationError on ``field``'s entry whose
+    length is not the arm's (one per additional task, one per joint)."""
     atjcm, hicm = controller.atjcm, controller.hicm
     K_t = 0.5 * np.asarray(atjcm.K_p, dtype=float) * np.asarray(atjcm.sigma, dtype=float)
+    n = K_t.size
+    for name, size, what in (("posture_stiffness", n - 6, "one per additional task"),
+                             ("posture_damping", n - 6, "one per additional task"),
+                             ("joint_damping", n, "one per joint")):
+        given = getattr(targets, name)
+        if given and len(given) != size:
+            raise config_error(f"{field}.{name}", given,
+                               f"must hold {size} numbers ({what} of this {n}-joint arm)"
+                               ", or be left empty for TJ-HIC's")
     matrix = atjcm.damping_matrix()
     D = None if matrix is None else np.diag(matrix)
 

@@ -34,7 +34,8 @@ class CartesianImpedanceController(TaskSpaceController):
         """The law of the slot's ControllerConfig ``controller``: its impedance section
         (or the defaults), the targets completed from its TJ-HIC sections."""
         section = controller.impedance or CartesianImpedanceConfig()
-        return cls(arm, resolve_targets(section.targets, controller),
+        return cls(arm, resolve_targets(section.targets, controller,
+                                        "controller.impedance.targets"),
                    len(controller.additional_tasks), controller.control_period, R_WC,
                    section)
 

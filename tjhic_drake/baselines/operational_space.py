@@ -34,7 +34,8 @@ class OperationalSpaceController(TaskSpaceController):
         """The law of the slot's ControllerConfig ``controller``: its osc section (or the
         defaults), the targets completed from its TJ-HIC sections (resolve_targets)."""
         section = controller.osc or OperationalSpaceConfig()
-        return cls(arm, section, resolve_targets(section.targets, controller),
+        return cls(arm, section, resolve_targets(section.targets, controller,
+                                                 "controller.osc.targets"),
                    len(controller.additional_tasks), controller.control_period, R_WC)
 
     def __init__(self, arm, config, targets, num_tasks: int, control_period: float,

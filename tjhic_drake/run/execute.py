@@ -299,10 +299,16 @@ def execute_run(scenario: "Scenario", out_dir: Path, progress: bool = True, stre
     while the outputs are written, each file atomically, metrics.json last. ``stop``:
     the caller's active StopSignals, to keep signals deferred beyond this call (default:
     its own)."""
+    out_dir = Path(out_dir)
+    existed = out_dir.exists()
     with contextlib.nullcontext(stop) if stop is not None else StopSignals() as stop, \
             claim_output_dir(out_dir):
-        out_dir = Path(out_dir)
-        run = build_run(scenario, out_dir)
+        try:
+            run = build_run(scenario, out_dir)
+        except ConfigurationError:
+            if not existed and not any(out_dir.iterdir()):
+                out_dir.rmdir()            # bad input leaves no empty folder behind
+            raise
         prepare_output_dir(out_dir)
         writer = OutputWriter(out_dir)
         write_scenario(scenario, writer)

@@ -405,7 +405,7 @@ def load_scenario(
                            f"--scenario_text {scenario_text!r}")
     require_all_finite(scenario)
     scenario.validate()
-    return _name_the_arm(scenario)
+    return _complete_the_arm(scenario)
 
 
 def _load_typed(schema, text: str, child_name, defaults, where: str):
@@ -453,13 +453,22 @@ def apply_overrides(scenario: "Scenario", scenario_text: str):
                            f"overrides {scenario_text!r}")
     require_all_finite(scenario)
     scenario.validate()
-    return _name_the_arm(scenario)
+    return _complete_the_arm(scenario)
 
 
-def _name_the_arm(scenario: "Scenario") -> "Scenario":
-    """``scenario`` with station.robot_model filled in from its ``arm`` when it names
-    none (the arm's model instance, and its ports, are named after it)."""
-    if scenario.arm is None or scenario.station.robot_model:
+def _complete_the_arm(scenario: "Scenario") -> "Scenario":
+    """``scenario`` with a relative arm.model path made absolute (against the working
+    folder, where it is looked for: so the scenario.yaml a run writes repeats from any
+    folder) and station.robot_model filled in from its ``arm`` when it names none (the
+    arm's model instance, and its ports, are named after it)."""
+    if scenario.arm is None:
+        return scenario
+    model = scenario.arm.model
+    if model and not model.startswith(("package://", "file://", "/")) and \
+            model not in SHIPPED_ARMS:
+        scenario = dc.replace(scenario, arm=dc.replace(
+            scenario.arm, model=str(Path(model).expanduser().resolve())))
+    if scenario.station.robot_model:
         return scenario
     return dc.replace(scenario, station=dc.replace(
         scenario.station, robot_model=scenario.arm.instance_name()))

@@ -67,16 +67,28 @@ def markdown_table(frame: pd.DataFrame, fields: list, metrics: list) -> str:
     """The table as Markdown: the point's fields, its status, the metrics, the verdict."""
     columns = [c for c in fields if c in frame] + ["status"] + \
         [m for m in metrics if m in frame]
-    lines = ["| " + " | ".join(columns + ["result"]) + " |",
+    lines = ["| " + " | ".join([markdown_text(c) for c in columns] + ["result"]) + " |",
              "|" + "---|" * (len(columns) + 1)]
     for _, row in frame.sort_values([c for c in fields if c in frame] or ["id"]).iterrows():
-        cells = [format_cell(row[c]) for c in columns]
+        cells = [markdown_text(format_cell(row[c])) for c in columns]
         failed = row.get("failed")
         failed = json.loads(failed) if isinstance(failed, str) else (failed or [])
-        verdict = ("—" if pd.isna(row.get("passed")) else
-                   "pass" if row["passed"] else "**fail** (" + ", ".join(failed) + ")")
+        verdict = ("—" if pd.isna(row.get("passed")) else "pass" if row["passed"] else
+                   "**fail** (" + ", ".join(markdown_text(f) for f in failed) + ")")
         lines.append("| " + " | ".join(cells + [verdict]) + " |")
     return "\n".join(lines)
+
+
+def markdown_text(text: str) -> str:
+    """``text`` as a Markdown table cell that shows it as written: HTML escaped (a grid
+    value ``<img onerror=...>`` is text, not markup), ``|`` escaped (it would split the
+    cell), and the Markdown marks that would format it escaped."""
+    import html
+
+    text = html.escape(str(text), quote=False)
+    for mark in ("\\", "|", "*", "_", "`", "[", "]"):
+        text = text.replace(mark, "\\" + mark)
+    return text.replace("\n", " ")
 
 
 def format_cell(value, scale: float = 1.0) -> str:
