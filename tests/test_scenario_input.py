@@ -339,3 +339,18 @@ def test_arm_model_paths_a_folder_and_a_relative_file(tmp_path, monkeypatch):
     relative = apply_overrides(scenario, "{arm: {model: rediestro/rediestro.sdf, "
                                          "base_link: link0, mount_link: flange}}")
     assert relative.arm.model == str(MODELS_DIR / "rediestro" / "rediestro.sdf")
+
+
+def test_a_scenario_named_like_a_field_is_read_by_its_name(tmp_path):
+    """A file whose one scenario is called ``arm`` (a field's name), asked for by
+    --scenario_name: read as that scenario, not as bare fields with an odd arm."""
+    from tjhic_drake.run.scenario import load_scenario
+
+    path = tmp_path / "named.yaml"
+    path.write_text("arm:\n  simulation_duration: 0.3\n  desired_force: -12.0\n"
+                    "  directives:\n  - add_directives: {file: "
+                    "'package://tjhic_drake/surface_cleaning.dmd.yaml'}\n"
+                    "  station: {robot_model: rediestro}\n")
+    scenario = load_scenario(path, "arm")
+    assert scenario.simulation_duration == 0.3 and scenario.desired_force == -12.0
+    assert scenario.arm is None

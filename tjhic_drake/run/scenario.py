@@ -430,7 +430,9 @@ def _load_typed(schema, text: str, child_name, defaults, where: str):
 def _child_name(data, name, schema, filename):
     """The key of ``data`` to read (None: the file's top level is the scenario)."""
     fields = {field.name for field in dc.fields(schema)}
-    if data and set(data) <= fields:
+    named_like_a_field = (name is not None and name in data and isinstance(data[name], dict)
+                          and data[name] and set(data[name]) <= fields)
+    if data and set(data) <= fields and not named_like_a_field:
         return None                       # a bare scenario, e.g. a run's scenario.yaml
     names = sorted(str(key) for key in data)
     if name is None and len(names) == 1:
