@@ -36,6 +36,8 @@ from tjhic_drake import kernels
 
 #: Number of task-space coordinates of an end-effector pose (m in the paper).
 TASK_DIM = 6
+#: Their names, in order: position along x, y, z, then the orientation error about them.
+TASK_AXES = ("x", "y", "z", "α", "β", "γ")
 #: The size of a pose on a vector port: [p (3); R (9)] (module docstring).
 POSE_DIM = 12
 

@@ -101,12 +101,12 @@ from tjhic_drake.errors import TjhicDrakeError, config_error
 from tjhic_drake.run.execute import add_closed_loop, hold_first_command
 from tjhic_drake.run.scenario import apply_overrides
 from tjhic_drake.station import WRENCH_PORT
-from tjhic_drake.task_space import TASK_DIM
+from tjhic_drake.task_space import TASK_AXES, TASK_DIM
 
 if typing.TYPE_CHECKING:
     from tjhic_drake.run.scenario import Scenario
 
-AXES = ("x", "y", "z", "α", "β", "γ")
+AXES = TASK_AXES
 
 #: Per state kind: (typical magnitude, finite-difference step), in the state's units.
 #: The typical magnitudes go together (1 mrad of joint angle moves the pad about 0.5 mm;

@@ -174,7 +174,7 @@ def prepared_model(source: Path, package_map: PackageMap, keep_collision: bool,
                                  f"<{root.tag}>, neither a URDF <robot>, an <sdf> nor an "
                                  "MJCF <mujoco>")
     if root.tag == "mujoco":
-        _rewrite_mjcf(root, source, keep_collision, field)
+        _rewrite_mjcf(root, source, package_map, keep_collision, field)
         return _write_model(root, target)
     if not keep_collision:
         _drop_all(root, "collision")
@@ -217,14 +217,8 @@ def _mesh_bytes(reference: str, folder: Path, package_map: PackageMap) -> bytes:
     """What a mesh reference's file holds, for the cache key (b"" when it cannot be found
     here: the rewrite then says which, in one line)."""
     try:
-        if reference.startswith("package://"):
-            path = Path(package_map.ResolveUrl(reference))
-        elif reference.startswith("file://"):
-            path = Path(reference[len("file://"):])
-        else:
-            path = folder / reference
-        return path.read_bytes() if path.is_file() else b""
-    except (RuntimeError, OSError):
+        return _mesh_path(reference, folder, package_map, folder, "").read_bytes()
+    except (ConfigurationError, OSError):
         return b""
 
 
@@ -233,8 +227,8 @@ def _write_model(root: ET.Element, target: Path) -> Path:
     return target
 
 
-def _rewrite_mjcf(root: ET.Element, source: Path, keep_collision: bool,
-                  field: str) -> None:
+def _rewrite_mjcf(root: ET.Element, source: Path, package_map: PackageMap,
+                  keep_collision: bool, field: str) -> None:
     """An MJCF file's part of the module docstring: its geoms (each both a drawing and a
     collision shape in MJCF) made drawings only (``contype`` and ``conaffinity`` 0,
     unless ``keep_collision``), and its meshes absolute, STL converted to OBJ (relative
@@ -252,13 +246,7 @@ def _rewrite_mjcf(root: ET.Element, source: Path, keep_collision: bool,
         reference = (mesh.get("file") or "").strip()
         if not reference:
             continue
-        path = (folder / reference).resolve()
-        if not path.is_file():
-            raise ConfigurationError(field, f"{field} = '{source}': its mesh '{reference}' "
-                                     f"does not exist ({path})")
-        if path.suffix.lower() == ".stl":
-            path = _obj_of_stl(path, field)
-        mesh.set("file", str(path))
+        mesh.set("file", str(_usable_mesh(reference, folder, package_map, source, field)))
 
 
 def parse_xml(text: bytes) -> ET.Element:
@@ -315,14 +303,11 @@ def _drop_world_link(robot: ET.Element) -> None:
                 robot.remove(child)
 
 
-def _point_at_usable_mesh(element: ET.Element, source: Path, package_map: PackageMap,
-                          field: str) -> None:
-    """Rewrites one mesh reference (URDF ``<mesh filename>``, SDF ``<uri>``) as an
-    absolute file:// URL, converted to OBJ if it is an STL."""
-    reference = element.get("filename") if element.tag == "mesh" else (element.text or "")
-    reference = reference.strip()
-    if not reference or reference.startswith("model://"):
-        return
+def _mesh_path(reference: str, folder: Path, package_map: PackageMap, source: Path,
+               field: str) -> Path:
+    """The file a mesh reference names (a ``package://`` or ``file://`` URL, or a path
+    relative to ``folder``); a ConfigurationError on ``field`` naming the reference when
+    there is none."""
     if reference.startswith("package://"):
         try:
             path = Path(package_map.ResolveUrl(reference))
@@ -332,13 +317,29 @@ def _point_at_usable_mesh(element: ET.Element, source: Path, package_map: Packag
     elif reference.startswith("file://"):
         path = Path(reference[len("file://"):])
     else:
-        path = (source.parent / reference).resolve()
+        path = (folder / reference).resolve()
     if not path.is_file():
         raise ConfigurationError(field, f"{field} = '{source}': its mesh '{reference}' "
                                  f"does not exist ({path})")
-    if path.suffix.lower() == ".stl":
-        path = _obj_of_stl(path, field)
-    url = f"file://{path}"
+    return path
+
+
+def _usable_mesh(reference: str, folder: Path, package_map: PackageMap, source: Path,
+                 field: str) -> Path:
+    """_mesh_path, an STL converted to OBJ."""
+    path = _mesh_path(reference, folder, package_map, source, field)
+    return _obj_of_stl(path, field) if path.suffix.lower() == ".stl" else path
+
+
+def _point_at_usable_mesh(element: ET.Element, source: Path, package_map: PackageMap,
+                          field: str) -> None:
+    """Rewrites one mesh reference (URDF ``<mesh filename>``, SDF ``<uri>``) as an
+    absolute file:// URL, converted to OBJ if it is an STL."""
+    reference = element.get("filename") if element.tag == "mesh" else (element.text or "")
+    reference = reference.strip()
+    if not reference or reference.startswith("model://"):
+        return
+    url = f"file://{_usable_mesh(reference, source.parent, package_map, source, field)}"
     if element.tag == "mesh":
         element.set("filename", url)
     else:

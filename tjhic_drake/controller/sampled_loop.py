@@ -207,12 +207,17 @@ class SampledModes:
         return float(self.damping_ratio[i]), float(self.frequency[i])
 
 
+def _modes(z: np.ndarray, T: float) -> typing.Tuple[np.ndarray, SampledModes]:
+    """The indices of the eigenvalues ``z`` that are modes (deadbeat and pure-integrator
+    ones left out), and those modes (SampledModes)."""
+    kept = np.flatnonzero((np.abs(z) > 1e-9) & (np.abs(z - 1.0) > 1e-10))
+    s = np.log(z[kept].astype(complex)) / T
+    return kept, SampledModes(s, np.abs(s.imag) / (2 * math.pi), -s.real / np.abs(s))
+
+
 def sampled_modes(A: np.ndarray, T: float) -> SampledModes:
     """The modes of the map A over a period T (SampledModes)."""
-    z = np.linalg.eigvals(A)
-    z = z[(np.abs(z) > 1e-9) & (np.abs(z - 1.0) > 1e-10)]
-    s = np.log(z.astype(complex)) / T
-    return SampledModes(s, np.abs(s.imag) / (2 * math.pi), -s.real / np.abs(s))
+    return _modes(np.linalg.eigvals(A), T)[1]
 
 
 def least_mode_shape(A: np.ndarray, T: float, J: np.ndarray) -> typing.Tuple[int, int]:
@@ -220,15 +225,13 @@ def least_mode_shape(A: np.ndarray, T: float, J: np.ndarray) -> typing.Tuple[int
     map A (as sampled_modes picks it): the largest |δq_j| of its eigenvector, and the
     largest |δy_i| of δy = J δq (task order x y z α β γ, then the additional tasks);
     (−1, −1) for a mode the joints take no part in (the HICM's alone)."""
-    n = J.shape[1]
     z, w = np.linalg.eig(A)
-    keep = (np.abs(z) > 1e-9) & (np.abs(z - 1.0) > 1e-10)
-    if not keep.any():
+    kept, modes = _modes(z, T)
+    if not kept.size:
         return -1, -1
-    s = np.log(z[keep].astype(complex)) / T
-    i = int(np.argmin(-s.real / np.abs(s)))
-    dq = w[:n, np.flatnonzero(keep)[i]]
-    if np.linalg.norm(dq) < 1e-9 * np.linalg.norm(w[:, np.flatnonzero(keep)[i]]):
+    vector = w[:, kept[int(np.argmin(modes.damping_ratio))]]
+    dq = vector[:J.shape[1]]
+    if np.linalg.norm(dq) < 1e-9 * np.linalg.norm(vector):
         return -1, -1
     return int(np.argmax(np.abs(dq))), int(np.argmax(np.abs(J @ dq)))
 

@@ -23,7 +23,7 @@ from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 from tjhic_drake.arms import add_scene
 from tjhic_drake.models import find_frame, make_parser
 from tjhic_drake.run.force_arrow import add_arrow, draw_arrow, with_legend
-from tjhic_drake.run.visualization import acquire_meshcat, camera_pose, release_meshcat
+from tjhic_drake.run.visualization import release_meshcat, scene_meshcat
 from tjhic_drake.station.make_station import placed_table_directives
 
 if typing.TYPE_CHECKING:
@@ -50,10 +50,7 @@ def write_replay(scenario: "Scenario", t: np.ndarray, q: np.ndarray, force: np.n
     builder.Connect(to_pose.get_output_port(),
                     scene_graph.get_source_pose_port(plant.get_source_id()))
     options = scenario.visualization
-    meshcat = acquire_meshcat(options.port)
-    camera, target = camera_pose(plant)
-    meshcat.SetCameraPose(camera, target)
-    meshcat.SetProperty("/Grid", "visible", False)
+    meshcat = scene_meshcat(plant, options.port)
     visualizer = MeshcatVisualizer.AddToBuilder(
         builder, scene_graph.get_query_output_port(), meshcat,
         MeshcatVisualizerParams(role=Role.kIllustration,

@@ -15,7 +15,6 @@ naming the field.
 import typing
 
 import numpy as np
-from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from tjhic_drake.arms.scene import pad_box_size
@@ -252,12 +251,8 @@ def _mount_fix_rpy(scenario: "Scenario", arm: ArmModel, context, d_E: np.ndarray
     """The arm.mount_offset (YAML) whose rotation turns the pad's z axis onto ``d_E``
     (a unit vector in E) by the smallest rotation, its translation kept."""
     plant, E = arm.plant, arm.end_effector_frame
-    z = np.array([0.0, 0.0, 1.0])
-    axis = np.cross(z, d_E)
-    angle = float(np.arctan2(np.linalg.norm(axis), z @ d_E))
-    if np.linalg.norm(axis) < 1e-9:
-        axis = np.array([1.0, 0.0, 0.0])
-    R_fix = RotationMatrix(AngleAxis(angle, axis / np.linalg.norm(axis)))
+    # in E: the smallest turn of E's z onto d_E (the CTGM's own, onto −n = d_E)
+    R_fix = facing_orientation(RotationMatrix(), -np.asarray(d_E, dtype=float))
     M = find_frame(plant, scenario.station.sensor_child_frame, "station.sensor_child_frame")
     R_ME = plant.CalcRelativeTransform(context, M, E).rotation()
     offset = (scenario.arm.mount_offset.GetDeterministicValue() if scenario.arm

@@ -29,6 +29,7 @@ from matplotlib.figure import Figure
 from tjhic_drake.errors import config_error, shorten
 from tjhic_drake.run.metrics import force_windows, pose_errors
 from tjhic_drake.run.output_folder import FIGURES_DIR, OutputWriter
+from tjhic_drake.task_space import TASK_AXES
 from tjhic_drake.validation import require_finite, require_one_of
 
 KINDS = ("force", "position_error", "orientation_error", "posture")
@@ -146,8 +147,7 @@ def draw_figure(log: dict, spec: FigureSpec, R_WC, force_direction,
     R_WC force_direction, errors on the task frame's axes."""
     n = R_WC.matrix() @ np.asarray(force_direction, dtype=float)
     world = np.array_equal(R_WC.matrix(), np.eye(3))
-    axes = ("x", "y", "z", "α", "β", "γ") if world else \
-        ("x_C", "y_C", "z_C", "α_C", "β_C", "γ_C")
+    axes = TASK_AXES if world else tuple(f"{a}_C" for a in TASK_AXES)
     touchdown = contact_time(log, n)
     end = max(float(log["t"][-1]), 1e-3)
     zoom = spec.kind == "force" and touchdown is not None and end > touchdown + 1.0

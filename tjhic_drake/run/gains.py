@@ -14,6 +14,7 @@ for this arm with the same delay.
 """
 
 import dataclasses as dc
+import functools
 import typing
 
 import numpy as np
@@ -37,7 +38,7 @@ from tjhic_drake.controller.gain_rule import (
 from tjhic_drake.errors import ConfigurationError, config_error
 from tjhic_drake.run.checks import MIN_START_SIGMA
 from tjhic_drake.models import find_body
-from tjhic_drake.task_space import pose_parts, pose_vector
+from tjhic_drake.task_space import TASK_AXES, pose_parts, pose_vector
 
 if typing.TYPE_CHECKING:
     from tjhic_drake.run.scenario import Scenario
@@ -144,8 +145,6 @@ def resolve_gains(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix,
     return ResolvedGains(resolved, derived)
 
 
-TASK_AXES = ("x", "y", "z", "α", "β", "γ")
-
 #: Explicit gains are refused below this least ζ of the model: a mode that grows, by
 #: more than the model's error (its least ζ is within about 0.01 of the simulated
 #: loop's, docs/rates.md), so the run is known to be unstable.
@@ -169,25 +168,20 @@ def explicit_gains_check(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatr
         * model_joint_damping(arm.plant)
     # The cases the run meets: free space before the surface, the surface after it
     # (the rule's own check is wider: free space everywhere, the whole range).
-    free = check_sampled_loop(
-        arm, kinematics[:contact], 0.5 * np.asarray(atjcm.K_p) * np.asarray(atjcm.sigma),
+    check = functools.partial(
+        check_sampled_loop, arm,
+        stiffness=0.5 * np.asarray(atjcm.K_p) * np.asarray(atjcm.sigma),
         D=np.zeros((n, n)) if D is None else D, K_v=K_v, T=controller.control_period,
         delay=scenario.station.actuation_delay, h=scenario.plant_config.time_step,
         hicm=controller.hicm.arrays(),
         selection=np.asarray(scenario.task.selection[-1].S, dtype=float),
-        contact_range=[], desired_force=scenario.desired_force,
+        desired_force=scenario.desired_force,
         hunt_crossley_dissipation=scenario.surface.hunt_crossley_dissipation,
-        R_WC=R_WC.matrix(), first_on_surface=contact, mode_shapes=True)
-    on_surface = check_sampled_loop(
-        arm, kinematics[contact:], 0.5 * np.asarray(atjcm.K_p) * np.asarray(atjcm.sigma),
-        D=np.zeros((n, n)) if D is None else D, K_v=K_v, T=controller.control_period,
-        delay=scenario.station.actuation_delay, h=scenario.plant_config.time_step,
-        hicm=controller.hicm.arrays(),
-        selection=np.asarray(scenario.task.selection[-1].S, dtype=float),
-        contact_range=[scenario.surface.stiffness], desired_force=scenario.desired_force,
-        hunt_crossley_dissipation=scenario.surface.hunt_crossley_dissipation,
-        R_WC=R_WC.matrix(), first_on_surface=0, mode_shapes=True,
+        R_WC=R_WC.matrix(), mode_shapes=True,
         normal=R_WC.matrix() @ np.asarray(scenario.task.force_direction, dtype=float))
+    free = check(kinematics[:contact], contact_range=[], first_on_surface=contact)
+    on_surface = check(kinematics[contact:], contact_range=[scenario.surface.stiffness],
+                       first_on_surface=0)
     on_surface = [dc.replace(c, posture=c.posture + contact) for c in on_surface
                   if c.contact_stiffness > 0]
     return min(free + on_surface, key=lambda c: c.damping_ratio)

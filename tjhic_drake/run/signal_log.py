@@ -28,6 +28,8 @@ import numpy as np
 from pydrake.systems.framework import Context, DiagramBuilder, TriggerType
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer
 
+from tjhic_drake.task_space import TASK_AXES
+
 #: name → (units, meaning), in the order they are saved.
 SIGNALS = {
     "F_e": ("N, N·m", "contact wrench the end-effector exerts, as the HICM sees it "
@@ -56,7 +58,7 @@ SIGNALS = {
 _WRENCH = ["f_x", "f_y", "f_z", "τ_x", "τ_y", "τ_z"]
 _TWIST = ["v_x", "v_y", "v_z", "ω_x", "ω_y", "ω_z"]
 _POSE = ["p_x", "p_y", "p_z"] + [f"{c}_{a}" for c in "nsa" for a in "xyz"]
-_TASK = ["x", "y", "z", "α", "β", "γ"]
+_TASK = list(TASK_AXES)
 #: Column names of the signals whose layout is fixed; the others are numbered
 #: (component_names).
 _COMPONENTS = {"F_e": _WRENCH, "F_d": _WRENCH, "f_contact": ["f_x", "f_y", "f_z"],

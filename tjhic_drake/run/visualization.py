@@ -96,6 +96,16 @@ def camera_pose(plant: MultibodyPlant) -> tuple[np.ndarray, np.ndarray]:
     return target + 2.7 * radius * CAMERA_DIRECTION, target
 
 
+def scene_meshcat(plant: MultibodyPlant, port: int = 0) -> Meshcat:
+    """A Meshcat for a run's scene (acquire_meshcat): the camera framed on ``plant``'s
+    bodies (camera_pose), the floor grid hidden (the table is the floor here)."""
+    meshcat = acquire_meshcat(port)
+    camera, target = camera_pose(plant)
+    meshcat.SetCameraPose(camera, target)
+    meshcat.SetProperty("/Grid", "visible", False)
+    return meshcat
+
+
 def add_visualization(builder: DiagramBuilder, station: Diagram, options,
                       pad_pose: OutputPort, contact_force: OutputPort
                       ) -> "Visualization | None":
@@ -105,10 +115,7 @@ def add_visualization(builder: DiagramBuilder, station: Diagram, options,
     (f_contact, N in W)."""
     if not options.enabled:
         return None
-    meshcat = acquire_meshcat(options.port)
-    camera, target = camera_pose(station.GetSubsystemByName("plant"))
-    meshcat.SetCameraPose(camera, target)
-    meshcat.SetProperty("/Grid", "visible", False)  # the table is the floor here
+    meshcat = scene_meshcat(station.GetSubsystemByName("plant"), options.port)
     illustration = MeshcatVisualizer.AddToBuilder(
         builder, station.GetOutputPort("query_object"), meshcat,
         MeshcatVisualizerParams(role=Role.kIllustration,

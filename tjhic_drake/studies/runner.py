@@ -42,7 +42,13 @@ from tqdm import tqdm
 
 from tjhic_drake.atomic_files import write_atomically
 from tjhic_drake.run.simulate import StopSignals
-from tjhic_drake.studies.results_table import ResultsTable, ResultsTableError
+from tjhic_drake.run.output_folder import FIGURES_DIR
+from tjhic_drake.studies.results_table import (
+    RESULTS_CSV,
+    RESULTS_PARQUET,
+    ResultsTable,
+    ResultsTableError,
+)
 from tjhic_drake.studies.run_point import run_point
 from tjhic_drake.studies.study_config import Study, passes
 
@@ -51,8 +57,8 @@ STUDY_STATS = "study.json"
 #: the study a folder holds: its identity (study_identity) and its file
 STUDY_IDENTITY = "study_identity.json"
 #: what a study writes at the top of its folder (all of it its own)
-STUDY_OUTPUTS = ("study.yaml", STUDY_STATS, STUDY_IDENTITY, "results.csv",
-                 "results.parquet", RUNS_DIR, "figures")
+STUDY_OUTPUTS = ("study.yaml", STUDY_STATS, STUDY_IDENTITY, RESULTS_CSV, RESULTS_PARQUET,
+                 RUNS_DIR, FIGURES_DIR)
 
 
 def study_identity(study: Study) -> str:
