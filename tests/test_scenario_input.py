@@ -18,6 +18,7 @@ import sys
 
 import numpy as np
 import pytest
+import yaml
 from pydrake.common.yaml import yaml_dump_typed
 
 from tjhic_drake.errors import MAX_MESSAGE_CHARS, ConfigurationError
@@ -304,6 +305,44 @@ def test_a_runs_scenario_yaml_repeats_the_run(capsys, tmp_path):
     assert log1.keys() == log2.keys()
     for name in log1:
         np.testing.assert_array_equal(log1[name], log2[name], err_msg=name)
+
+
+@pytest.mark.parametrize("limit", ["MAX_YAML_NODES", "MAX_SCENARIO_BYTES"])
+def test_what_a_run_writes_it_accepts_back(limit, monkeypatch, tmp_path):
+    """A compact input (waypoints as ``{time: t}``) that is written out 3-4 times larger
+    (every field of each waypoint) is refused at load, naming task.waypoints, instead of
+    running and writing a scenario.yaml no load accepts (33,000 waypoints wrote 1.47 MB).
+    The count the line suggests loads, and its written form loads back. The limit is
+    lowered here (the rule is the same) so that the test parses thousands of nodes, not
+    hundreds of thousands."""
+    from tjhic_drake.run import scenario as scenario_module
+
+    base = load_scenario(MAIN_FILE, MAIN)
+    written = len(yaml_dump_typed(base).encode())
+    # a limit the base fits with room for about 400 waypoints, in bytes or in nodes
+    monkeypatch.setattr(scenario_module, limit, written + 400 * 60 if limit ==
+                        "MAX_SCENARIO_BYTES" else 6_000)
+
+    def waypoints(n):
+        return "{task: {waypoints: [" + ", ".join(f"{{time: {0.01 * i:g}}}"
+                                                for i in range(n)) + "]}}"
+
+    text = waypoints(1500)
+    size = (len(text.encode()) if limit == "MAX_SCENARIO_BYTES" else
+            scenario_module._count_nodes(yaml.compose(text), "text"))
+    assert size < getattr(scenario_module, limit)        # the input itself fits
+    with pytest.raises(ConfigurationError) as refused:
+        load_scenario(MAIN_FILE, MAIN, text)
+    message = str(refused.value)
+    assert refused.value.field == "task.waypoints" and "1,500 entries" in message
+    suggested = int(message.split("give at most about ")[1].split(" ")[0].replace(",", ""))
+    assert 0 < suggested < 1500
+    accepted = load_scenario(MAIN_FILE, MAIN, waypoints(suggested))
+    path = tmp_path / "scenario.yaml"
+    dump_scenario(accepted, path)
+    again = load_scenario(path)
+    assert len(again.task.waypoints) == suggested
+    assert yaml_dump_typed(again) == yaml_dump_typed(accepted)
 
 
 def test_a_baseline_target_of_the_wrong_length_is_bad_input_and_leaves_no_folder(tmp_path):

@@ -276,6 +276,10 @@ MAX_SCENARIO_BYTES = 1_000_000
 #: The most YAML nodes a scenario may expand to, aliases counted at every use (a scenario
 #: has a few hundred; this bounds "billion laughs" alias bombs).
 MAX_YAML_NODES = 100_000
+#: libyaml's reader where PyYAML has it, for the text this package writes (ten times
+#: faster on a large scenario; the user's text goes through SafeLoader, whose errors
+#: the messages above are written for).
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 def read_scenario_file(filename: "str | Path", field: str = "--scenario_file") -> str:
@@ -336,9 +340,15 @@ def parse_scenario_yaml(text: str, where: str):
     return data
 
 
-def _count_nodes(root, where: str) -> None:
-    """Raises ConfigurationError when ``root`` expands to more than MAX_YAML_NODES nodes,
-    every alias counted at each use (aliases share node objects, so counts are memoized)."""
+class _TooManyNodes(Exception):
+    pass
+
+
+def _count_nodes(root, where: "str | None") -> int:
+    """The number of nodes ``root`` expands to, every alias counted at each use (aliases
+    share node objects, so counts are memoized). Past MAX_YAML_NODES it stops counting
+    with a ConfigurationError (field ``where``); with ``where`` None (a text this package
+    wrote, without aliases) it counts them all."""
     counts: dict = {}
     active: set = set()
 
@@ -359,15 +369,18 @@ def _count_nodes(root, where: str) -> None:
             children = []
         for child in children:
             total += count(child)
-            if total > MAX_YAML_NODES:
-                raise ConfigurationError(
-                    where, f"{where}: expands to more than {MAX_YAML_NODES:,} YAML nodes "
-                    "(aliases counted at each use); a scenario has a few hundred")
+            if total > MAX_YAML_NODES and where is not None:
+                raise _TooManyNodes
         active.discard(key)
         counts[key] = total
         return total
 
-    count(root)
+    try:
+        return count(root)
+    except _TooManyNodes:
+        raise ConfigurationError(
+            where, f"{where}: expands to more than {MAX_YAML_NODES:,} YAML nodes "
+            "(aliases counted at each use); a scenario has a few hundred") from None
 
 
 def load_scenario(
@@ -403,9 +416,61 @@ def load_scenario(
                         "--scenario_text")
     scenario = _load_typed(schema, scenario_text, None, scenario,
                            f"--scenario_text {scenario_text!r}")
+    return _finish(scenario)
+
+
+def _finish(scenario):
+    """The last steps of every load (load_scenario, apply_overrides): every number
+    finite, every rule of Scenario.validate, the arm's path completed, and the scenario's
+    written form (scenario.yaml) within what a load accepts back."""
     require_all_finite(scenario)
     scenario.validate()
-    return _complete_the_arm(scenario)
+    scenario = _complete_the_arm(scenario)
+    require_writable_back(scenario)
+    return scenario
+
+
+def require_writable_back(scenario) -> None:
+    """Raises ConfigurationError, naming the longest list field, when the scenario.yaml a
+    run would write for ``scenario`` is past MAX_SCENARIO_BYTES or MAX_YAML_NODES: what a
+    run writes, it must accept back. (A compact input, e.g. 15,000 waypoints as
+    ``{time: t}``, is written out with every field of each entry, 3-4 times larger.)
+
+    The nodes are counted only when the text could hold MAX_YAML_NODES of them (each
+    takes at least one byte), so a usual scenario pays for one dump (7 ms for the main scenario)."""
+    text = yaml_dump_typed(scenario)
+    size = len(text.encode("utf-8"))
+    nodes = _count_nodes(yaml.compose(text, Loader=_YAML_LOADER), None) \
+        if size > MAX_YAML_NODES else 0
+    if size <= MAX_SCENARIO_BYTES and nodes <= MAX_YAML_NODES:
+        return
+    field, length = _longest_list(scenario)
+    over = (f"{size:,} bytes, more than the {MAX_SCENARIO_BYTES:,}" if size > MAX_SCENARIO_BYTES
+            else f"{nodes:,} YAML nodes, more than the {MAX_YAML_NODES:,}")
+    fits = int(length * min(MAX_SCENARIO_BYTES / size, MAX_YAML_NODES / max(nodes, 1)) * 0.9)
+    raise ConfigurationError(
+        field, f"{field}: its {length:,} entries make the scenario.yaml a run writes (every "
+        f"field of each entry) {over} a scenario may have, so the run could not be "
+        f"repeated from it; give at most about {fits:,} entries (e.g. fewer, farther-apart "
+        f"waypoints: the path is interpolated between them)")
+
+
+def _longest_list(value, path: str = "") -> tuple[str, int]:
+    """(dotted field path, length) of the longest list anywhere in a dataclass tree."""
+    best = (path or "scenario", 0)
+    if dc.is_dataclass(value):
+        children = [(f"{path}.{f.name}" if path else f.name, getattr(value, f.name))
+                    for f in dc.fields(value)]
+    elif isinstance(value, (list, tuple)):
+        best = (path, len(value))
+        children = [(f"{path}[{i}]", item) for i, item in enumerate(value)]
+    else:
+        children = []
+    for child_path, child in children:
+        found = _longest_list(child, child_path)
+        if found[1] > best[1]:
+            best = found
+    return best
 
 
 def _load_typed(schema, text: str, child_name, defaults, where: str):
@@ -453,9 +518,7 @@ def apply_overrides(scenario: "Scenario", scenario_text: str):
     _check_moved_fields(parse_scenario_yaml(scenario_text, "overrides"), "overrides")
     scenario = _load_typed(type(scenario), scenario_text, None, scenario,
                            f"overrides {scenario_text!r}")
-    require_all_finite(scenario)
-    scenario.validate()
-    return _complete_the_arm(scenario)
+    return _finish(scenario)
 
 
 def _complete_the_arm(scenario: "Scenario") -> "Scenario":
