@@ -380,6 +380,54 @@ def test_arm_model_paths_a_folder_and_a_relative_file(tmp_path, monkeypatch):
     assert relative.arm.model == str(MODELS_DIR / "rediestro" / "rediestro.sdf")
 
 
+def _broken_path(folder, kind: str, suffix: str):
+    """(path, the words its error must hold) of a path that exists as a name but not as
+    a file: a loop of two symbolic links, a link to nothing, or a path through a file."""
+    if kind == "loop":
+        (folder / f"loop_a{suffix}").symlink_to(folder / f"loop_b{suffix}")
+        (folder / f"loop_b{suffix}").symlink_to(folder / f"loop_a{suffix}")
+        return folder / f"loop_a{suffix}", "loop of symbolic links"
+    if kind == "dangling link":
+        (folder / f"dangling{suffix}").symlink_to(folder / f"nothing{suffix}")
+        return folder / f"dangling{suffix}", "symbolic link to"
+    (folder / "a_file").write_text("")
+    return folder / "a_file" / f"arm{suffix}", "a file where its path needs a folder"
+
+
+@pytest.mark.parametrize("kind", ["loop", "dangling link", "through a file"])
+@pytest.mark.parametrize("field", ["--scenario_file", "arm.model", "--out", "mesh"])
+def test_broken_paths_name_their_own_field(field, kind, capsys, tmp_path):
+    """A symbolic-link loop gave "no such file" for --scenario_file, "File exists" for
+    --out, and a raw RuntimeError blaming the directives for arm.model (Path.resolve
+    raises on a loop). Each path field now names itself and says what is wrong."""
+    suffix = {"--scenario_file": ".yaml", "arm.model": ".urdf", "--out": "",
+              "mesh": ".stl"}[field]
+    path, words = _broken_path(tmp_path, kind, suffix)
+    if field == "mesh":         # a mesh of an arm's model file
+        from pydrake.multibody.parsing import PackageMap
+
+        from tjhic_drake.arms.model_file import prepared_model
+
+        urdf = tmp_path / "arm.urdf"
+        urdf.write_text(f'<robot name="r"><link name="a"><visual><geometry><mesh '
+                        f'filename="{path}"/></geometry></visual></link></robot>')
+        with pytest.raises(ConfigurationError) as refused:
+            prepared_model(urdf, PackageMap(), False, [], "arm.model")
+        assert refused.value.field == "arm.model", refused.value
+        assert f"its mesh '{path}'" in str(refused.value) and words in str(refused.value)
+        return
+    if field == "--scenario_file":
+        argv = ["--scenario_file", str(path)]
+    elif field == "arm.model":
+        argv = ["--scenario_text", f"{{arm: {{model: '{path}'}}}}"]
+    else:
+        argv = ["--scenario_text", "{simulation_duration: 0.1}"]
+    with pytest.raises(SystemExit) as exit_info:
+        run_script(MAIN, "test", MAIN, ["--out", str(path if field == "--out" else
+                                                     tmp_path / "out"), *argv])
+    assert_one_line(exit_info.value.code, capsys.readouterr().err, f"{field} = ", words)
+
+
 def test_a_scenario_named_like_a_field_is_read_by_its_name(tmp_path):
     """A file whose one scenario is called ``arm`` (a field's name), asked for by
     --scenario_name: read as that scenario, not as bare fields with an odd arm."""

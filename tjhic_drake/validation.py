@@ -10,8 +10,11 @@ validated configs.
 from __future__ import annotations
 
 import dataclasses as dc
+import errno
 import math
+import os
 import typing
+from pathlib import Path
 
 import numpy as np
 
@@ -213,3 +216,32 @@ def _in(unit: str) -> str:
 
 def _eg(example) -> str:
     return f", e.g. {example}" if example is not None else ""
+
+
+def path_problem(path: "str | Path", want: str = "file") -> "str | None":
+    """Why ``path`` is not an existing ``want`` ("file" or "folder"), in the words of one
+    error line, or None when it is one. A loop of symbolic links, a link to nothing and
+    a path through a file each get their own words (a loop was "no such file", or a raw
+    RuntimeError from Path.resolve naming another field)."""
+    path = Path(path)
+    try:
+        os.stat(path)
+    except OSError as e:
+        if e.errno == errno.ELOOP:
+            return "is, or passes through, a loop of symbolic links (one pointing back at " \
+                   "another)"
+        if os.path.islink(path):
+            return f"is a symbolic link to '{os.readlink(path)}', which does not exist"
+        if e.errno == errno.ENOTDIR:
+            return "has a file where its path needs a folder"
+        if e.errno == errno.EACCES:
+            return "cannot be reached (permission denied on a folder of its path)"
+        if e.errno == errno.ENOENT:
+            return "no such file" if want == "file" else "no such folder"
+        return f"cannot be read ({e.strerror or e})"
+    if want == "file" and os.path.isdir(path):
+        return "is a folder, not a file"
+    if want == "folder" and not os.path.isdir(path):
+        return "is a file, not a folder"
+    return None
+

@@ -18,7 +18,7 @@ from pathlib import Path
 from pydrake.common.schema import Transform
 
 from tjhic_drake.errors import config_error
-from tjhic_drake.validation import require_range, require_vector
+from tjhic_drake.validation import path_problem, require_range, require_vector
 
 #: Model file extensions Drake parses.
 MODEL_EXTENSIONS = (".urdf", ".sdf", ".xml")
@@ -83,6 +83,12 @@ class ArmConfig:
             raise config_error(f"{field}.model", self.model, "is neither a shipped arm ("
                                f"{', '.join(SHIPPED_ARMS)}) nor a model file (a name ending "
                                f"in {', '.join(MODEL_EXTENSIONS)})")
+        if self.model not in SHIPPED_ARMS and not self.model.startswith("package://"):
+            problem = path_problem(folder if not self.model.startswith("file://")
+                                   else Path(self.model[len("file://"):]))
+            if problem:
+                raise config_error(f"{field}.model", self.model, f"{problem}; give the path "
+                                   "of a URDF, SDF or MJCF file")
         require_range(f"{field}.mount_tolerance_deg", self.mount_tolerance_deg, 0.0,
                          180.0, "deg")
         require_vector(f"{field}.effort_limits", self.effort_limits, positive=True,

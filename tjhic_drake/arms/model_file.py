@@ -46,6 +46,7 @@ from pydrake.multibody.parsing import PackageMap
 
 from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.atomic_files import write_atomically
+from tjhic_drake.validation import path_problem
 
 _LOG = logging.getLogger("tjhic_drake")
 
@@ -134,17 +135,18 @@ def locate(model: str, package_map: PackageMap, field: str) -> Path:
     elif model.startswith("file://"):
         path = Path(model[len("file://"):])
     else:
-        path = Path(model).expanduser().resolve()
+        path = Path(model).expanduser()
     if path.is_dir():
         inside = sorted(p.name for p in path.iterdir() if p.suffix.lower() in
                         (".urdf", ".sdf", ".xml"))[:3]
         raise ConfigurationError(field, f"{field} = '{model}': is a folder; give the "
                                  "model file in it" + (f" ({', '.join(inside)})"
                                                        if inside else ""))
-    if not path.is_file():
-        raise ConfigurationError(field, f"{field} = '{model}': no such file ({path}); give "
+    problem = path_problem(path)
+    if problem:
+        raise ConfigurationError(field, f"{field} = '{model}': {problem} ({path}); give "
                                  "the path of a URDF, SDF or MJCF file")
-    return path
+    return path.resolve()
 
 
 def prepared_model(source: Path, package_map: PackageMap, keep_collision: bool,
@@ -317,11 +319,13 @@ def _mesh_path(reference: str, folder: Path, package_map: PackageMap, source: Pa
     elif reference.startswith("file://"):
         path = Path(reference[len("file://"):])
     else:
-        path = (folder / reference).resolve()
-    if not path.is_file():
+        path = folder / reference
+    problem = path_problem(path)
+    if problem:
         raise ConfigurationError(field, f"{field} = '{source}': its mesh '{reference}' "
-                                 f"does not exist ({path})")
-    return path
+                                 f"{'does not exist' if problem == 'no such file' else problem}"
+                                 f" ({path})")
+    return path.resolve()
 
 
 def _usable_mesh(reference: str, folder: Path, package_map: PackageMap, source: Path,

@@ -27,6 +27,7 @@ from pathlib import Path
 from tjhic_drake.atomic_files import OutputWriteError, write_atomically
 from tjhic_drake.atomic_files import TMP_SUFFIX as _TMP_SUFFIX
 from tjhic_drake.errors import ConfigurationError
+from tjhic_drake.validation import path_problem
 
 #: The files a run writes at the top of its folder (figures go to figures/<name>.png).
 RUN_OUTPUTS = ("metrics.json", "log.npz", "recording.html", "scenario.yaml", "gains.yaml",
@@ -138,9 +139,12 @@ def check_output_dir(path: "str | Path", field: str = "--out") -> Path:
         raise ConfigurationError(field, f"{field} = '': give a folder, e.g. {field} "
                                  "out/my_run (an empty one would be the working folder)")
     path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise ConfigurationError(field, f"{field} = '{path}': is a file, not a folder; "
-                                 f"give a folder, e.g. {field} out/my_run")
+    problem = path_problem(path, "folder")
+    if problem and (os.path.lexists(path) or "no such folder" not in problem):
+        # there but not a folder: a file, a loop of links, a link to nothing, a path
+        # through a file (a folder that is not there yet is made below)
+        raise ConfigurationError(field, f"{field} = '{path}': {problem}; give a folder, "
+                                 f"e.g. {field} out/my_run")
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / f".write_test{_TMP_SUFFIX}"

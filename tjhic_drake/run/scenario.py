@@ -40,6 +40,7 @@ from tjhic_drake.station import StationConfig
 from tjhic_drake.station.station_scenario import StationScenario
 from tjhic_drake.station.contact_model import SurfaceConfig
 from tjhic_drake.validation import (
+    path_problem,
     require_all_finite,
     require_at_least,
     require_known_fields,
@@ -287,10 +288,9 @@ def read_scenario_file(filename: "str | Path", field: str = "--scenario_file") -
     folder, unreadable, not UTF-8 text, or larger than MAX_SCENARIO_BYTES."""
     path = Path(filename)
     fix = "give the path of a YAML scenario file, e.g. diagrams/hold_home.scenario.yaml"
-    if not path.exists():
-        raise ConfigurationError(field, f"{field} = '{path}': no such file; {fix}")
-    if path.is_dir():
-        raise ConfigurationError(field, f"{field} = '{path}': is a folder, not a file; {fix}")
+    problem = path_problem(path)
+    if problem:
+        raise ConfigurationError(field, f"{field} = '{path}': {problem}; {fix}")
     try:
         size = path.stat().st_size
         if size > MAX_SCENARIO_BYTES:
