@@ -183,3 +183,39 @@ def test_a_real_full_disk(tmp_path):
         assert len(errors) == 1 and "disk is full" in errors[0], stderr
     finally:
         subprocess.run(["umount", str(mount)], capture_output=True)
+
+
+def test_a_stop_is_seen_within_a_bounded_number_of_steps(tmp_path):
+    """The stop flag (Ctrl-C, a study's time limit) is checked every 0.25 s of simulated
+    time, or every STEPS_PER_CHECK plant steps when those are shorter: with a 10 µs plant
+    step, 2000 steps are 0.02 s. (With the fixed 0.25 s chunk, a 1 µs step made a check
+    250,000 steps apart, and an 8 s time limit ran 100 s.) A flag raised after the first
+    check stops the run at the end of the first chunk."""
+    import io
+
+    from tjhic_drake.run.execute import execute_run
+    from tjhic_drake.run.simulate import STEPS_PER_CHECK, StopSignals
+
+    class StopAfterFirstCheck(StopSignals):
+        checks = 0
+
+        @property
+        def received(self):
+            type(self).checks += 1
+            return [] if self.checks <= 1 else [signal.SIGINT]
+
+        @received.setter
+        def received(self, value):
+            pass
+
+    time_step = 1e-5
+    scenario = load_scenario(
+        DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml",
+        "simulation_surface_cleaning",
+        f"{{plant_config: {{time_step: {time_step}}}, simulation_duration: 1.0, "
+        "visualization: {enabled: false}}")
+    with StopAfterFirstCheck() as stop:
+        metrics = execute_run(scenario, tmp_path / "out", progress=False,
+                              stream=io.StringIO(), stop=stop)
+    assert metrics["status"] == "aborted"
+    assert metrics["sim_time_s"] == pytest.approx(STEPS_PER_CHECK * time_step, abs=1e-12)

@@ -51,7 +51,7 @@ from tjhic_drake.run.output_folder import (
 from tjhic_drake.run.outputs import write_diagrams, write_scenario
 from tjhic_drake.run.verdict import judge
 from tjhic_drake.run.signal_log import SIGNALS, SignalLoggers, add_signal_loggers, save_log
-from tjhic_drake.run.simulate import RunStatus, StopSignals, run_simulation
+from tjhic_drake.run.simulate import RunStatus, StopSignals, check_interval, run_simulation
 from tjhic_drake.run.visualization import Visualization, add_visualization
 from tjhic_drake.run.watchdog import Watchdog
 from tjhic_drake.station import WRENCH_PORT, make_station
@@ -322,9 +322,11 @@ def execute_run(scenario: "Scenario", out_dir: Path, progress: bool = True, stre
             if run.visualization is not None:
                 run.visualization.start_recording()
 
+        chunk = check_interval(scenario.plant_config.time_step,
+                               scenario.controller.control_period)
         status, simulator = run_simulation(run.diagram, scenario.simulation_duration,
                                            progress=progress, before_start=start,
-                                           stream=stream, stop=stop)
+                                           stream=stream, stop=stop, chunk=chunk)
         return write_results(run, simulator.get_context(), status, out_dir, stream,
                              writer)
 

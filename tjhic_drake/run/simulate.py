@@ -42,6 +42,19 @@ class RunStatus:
 
 #: The seed of every run's random state (run_simulation).
 RANDOM_SEED = 0
+#: The most steps (of the plant or the controller, whichever is shorter) between two
+#: checks of the run's stop flag: a plant step of 1 µs made the 0.25 s chunk 250,000
+#: steps, and a study's 8 s time limit ran 100 s.
+STEPS_PER_CHECK = 2000
+
+
+def check_interval(time_step: float, control_period: float, longest: float = 0.25) -> float:
+    """s of simulated time between checks for a stop and progress lines: ``longest``, or
+    STEPS_PER_CHECK of the shorter step when that is less. It depends on simulated time
+    only, so a run's results do not depend on how loaded the machine was (and the
+    diagrams are discrete: a chunk's end changes nothing)."""
+    steps = [step for step in (time_step, control_period) if step > 0]
+    return min([longest] + [STEPS_PER_CHECK * step for step in steps])
 
 #: The signals that stop a run cleanly: Ctrl-C, ``kill`` (SIGTERM), a closed terminal.
 STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP")
