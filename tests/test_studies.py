@@ -296,6 +296,67 @@ points:
     assert "1 points: 0 completed, 0 aborted, 1 failed" in capsys.readouterr().out
 
 
+def _hang_the_build_of(point_id: str) -> None:
+    """On a worker: the build of ``point_id`` never ends, in C code that holds Python's
+    lock (a sum over 10¹⁵ integers), as a large mesh's conversion held it for 57 s in the
+    adversarial pass. Neither the run's own check nor the worker's event loop can run."""
+    import tjhic_drake.run.execute as execute
+
+    build = getattr(execute, "_unpatched_build_run", execute.build_run)
+    execute._unpatched_build_run = build
+
+    def build_run(scenario, out_dir, *args, **kwargs):
+        if Path(out_dir).name == point_id:
+            sum(range(10 ** 15))
+        return build(scenario, out_dir, *args, **kwargs)
+
+    execute.build_run = build_run
+
+
+def _unhang() -> None:
+    import tjhic_drake.run.execute as execute
+
+    execute.build_run = getattr(execute, "_unpatched_build_run", execute.build_run)
+
+
+def test_a_point_stuck_where_no_check_comes_has_its_worker_stopped(tmp_path, client,
+                                                                  monkeypatch):
+    """time_limit is a hard limit over build and run: a point stuck in its build cannot
+    see the soft limit, so the runner stops its worker process once the point has run
+    hard_stop_after(time_limit) (its grace lowered here to 3 s), writes a failed row
+    saying so, and the study goes on: the other point completes, and the stuck worker's
+    process is gone (its nanny started a new one)."""
+    import psutil
+
+    from tjhic_drake.studies import runner
+
+    monkeypatch.setattr(runner, "HARD_STOP_GRACE_S", 3.0)
+    study = load_study(study_file(tmp_path, BASE + """\
+time_limit: 2.0
+points:
+- {name: stuck}
+- {name: fine, overrides: {desired_force: -10.0}}
+"""))
+    stuck = study.points[0].id
+    client.run(_hang_the_build_of, stuck)
+    pids = set(client.run(os.getpid).values())
+    try:
+        outcome = run_study(study, tmp_path / "out", client, progress=False)
+    finally:
+        client.run(_unhang)
+    rows = {r["label"]: r for r in ResultsTable(tmp_path / "out").rows}
+    assert outcome.ran == 2 and not outcome.stopped
+    assert rows["stuck"]["status"] == "failed"
+    assert "past its hard limit of 5 s" in rows["stuck"]["reason"]
+    assert "its worker process was stopped and restarted" in rows["stuck"]["reason"]
+    assert rows["stuck"]["wall_s"] >= runner.hard_stop_after(2.0)
+    assert rows["fine"]["status"] == "completed"
+    assert not (tmp_path / "out" / "runs" / stuck / "metrics.json").exists()
+    gone = [pid for pid in pids if not psutil.pid_exists(pid)]
+    assert len(gone) == 1, pids
+    client.wait_for_workers(2, timeout=60)          # the module's other tests use both
+
+
 def test_a_stopped_study_resumes_where_it_stopped(tmp_path):
     """SIGINT while the study runs: exit 130, every finished point has its row (and only
     those); the same command again runs only the rest and leaves the finished runs as

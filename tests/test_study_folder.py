@@ -52,10 +52,10 @@ def test_a_second_runner_on_a_study_s_folder_is_refused(tmp_path):
             time.sleep(0.1)
         second = run(a, "--out", out)
         assert f"(PID {first.pid})" in one_error(second)
-        first.communicate(timeout=600)
+        _, first_err = first.communicate(timeout=600)
     finally:
         first.kill()
-    assert first.returncode == 0
+    assert first.returncode == 0, first_err
     rows = pd.read_csv(out / "results.csv")
     assert len(rows) == 3 and rows["id"].is_unique        # each point ran once
 

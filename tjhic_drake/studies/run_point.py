@@ -16,10 +16,12 @@ from tjhic_drake.run.simulate import StopSignals
 
 class TimeLimit(StopSignals):
     """A StopSignals whose flag also rises once ``seconds`` of wall time have passed: the
-    simulation stops at its next check (every 0.25 s of simulated time) and the run
-    writes its outputs, as for Ctrl-C, with the reason "time limit". Its row is
-    ``failed``, not ``aborted``: the runner's limit, not the controller's outcome, ended
-    it, so ``--retry_failed`` (with a larger ``time_limit``) runs it again."""
+    simulation stops at its next check (simulate.check_interval: 0.25 s of simulated
+    time, or 2000 steps when shorter) and the run writes its outputs, as for Ctrl-C,
+    with the reason "time limit". Its row is ``failed``, not ``aborted``: the runner's
+    limit, not the controller's outcome, ended it, so ``--retry_failed`` (with a larger
+    ``time_limit``) runs it again. A point stuck where no check comes (a build, one long
+    step) is stopped by the runner instead (runner.hard_stop_after)."""
 
     @property
     def expired(self) -> bool:

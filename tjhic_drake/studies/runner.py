@@ -11,6 +11,12 @@ row in the results table as soon as it finishes.
 * **What crosses.** A worker receives the point's id, its resolved scenario as YAML text,
   its folder and its time limit (tjhic_drake.studies.run_point); it returns a row.
 * **Resuming.** A point whose id already has a row in the table is not run again.
+* **The time limit.** A point's ``time_limit`` is first a soft one: its run stops at
+  its next check and writes its outputs (run_point.TimeLimit). A point that is still
+  running HARD_STOP_GRACE_S (or a quarter of its limit, if longer) later, because it is
+  stuck where no check comes (building a model, inside a step, in C code holding
+  Python's lock), has its worker process stopped (restarted by its nanny) and a
+  ``failed`` row saying so. Its clock starts when the scheduler reports it running.
 * **Stopping.** Ctrl-C (or SIGTERM) stops the study: no new point starts, those running
   are cancelled (their rows are not written, so they run again on resume) and the table
   keeps every finished row.
@@ -53,6 +59,11 @@ from tjhic_drake.studies.run_point import run_point
 from tjhic_drake.studies.study_config import Study, passes
 
 RUNS_DIR = "runs"
+#: s past a point's time_limit after which its worker is stopped (at least; a quarter of
+#: the limit when that is longer): the soft stop's outputs get this long to be written
+HARD_STOP_GRACE_S = 10.0
+#: s between the runner's looks at what each worker is running
+_RUNNING_POLL_S = 1.0
 STUDY_STATS = "study.json"
 #: the study a folder holds: its identity (study_identity) and its file
 STUDY_IDENTITY = "study_identity.json"
@@ -181,6 +192,9 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
                disable=not progress, unit="point", dynamic_ncols=True)
     pending = iter(todo)
     stopped, fault = False, ""
+    hard_limit = hard_stop_after(study.time_limit)
+    started: dict = {}                     # future key -> when first seen running
+    last_poll = 0.0
 
     def submit_next(queue) -> bool:
         point = next(pending, None)
@@ -189,7 +203,7 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
         future = client.submit(run_point, point.id, point.scenario_yaml,
                                str(out_dir / RUNS_DIR / point.id), study.time_limit,
                                key=f"point-{point.id}", pure=False)
-        submitted[future.key] = (point, time.perf_counter())
+        submitted[future.key] = (point, time.perf_counter(), future)
         if on_submit is not None:
             on_submit(point.id, future)
         queue.add(future)
@@ -206,11 +220,19 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
                 break
             batch = queue.next_batch(block=False)
             if not batch:
-                time.sleep(0.05)
-                continue
+                now = time.perf_counter()
+                if now - last_poll >= _RUNNING_POLL_S:
+                    last_poll = now
+                    batch = _overdue(client, submitted, started, hard_limit, now)
+                if not batch:
+                    time.sleep(0.05)
+                    continue
             for future in batch:
-                point, submitted_at = submitted.pop(future.key)
-                row = _collect(future, point)
+                if future.key not in submitted:       # cancelled by a hard stop: its row
+                    continue                          # is written already
+                point, submitted_at, _ = submitted.pop(future.key)
+                started.pop(future.key, None)
+                row = future.row if isinstance(future, HardStop) else _collect(future, point)
                 if row is None:           # cancelled by a stop: runs again on resume
                     continue
                 walls.append(row["wall_s"])
@@ -235,8 +257,7 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
                 bar.set_postfix(done=counts["done"], failed=counts["failed"],
                                 running=len(submitted))
         if stopped:
-            for key in list(submitted):
-                client.cancel(key)
+            client.cancel([future for _, _, future in submitted.values()])
     bar.close()
     wall = time.perf_counter() - start
     ran = counts["done"] + counts["failed"]
@@ -254,6 +275,51 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
         write_atomically(out_dir / STUDY_STATS,
                          lambda f: f.write_text(json.dumps(stats, indent=2) + "\n"))
     return StudyOutcome(ran, len(study.points) - len(todo), stopped, stats, fault)
+
+
+def hard_stop_after(time_limit: float) -> float:
+    """s of wall time after which a running point's worker is stopped (module docstring,
+    "The time limit")."""
+    return time_limit + max(HARD_STOP_GRACE_S, 0.25 * time_limit)
+
+
+@dc.dataclass
+class HardStop:
+    """A point stopped by the runner: its future's key and its row (a stand-in for the
+    future in the loop of run_study)."""
+
+    key: str
+    row: dict
+
+
+def _overdue(client: Client, submitted: dict, started: dict, hard_limit: float,
+             now: float) -> list:
+    """HardStops of the points running longer than ``hard_limit``: each one's future is
+    cancelled and its worker restarted (through its nanny, which kills the process if it
+    does not stop: a worker stuck in C code cannot answer). ``started`` (key -> when
+    first seen running) is updated from the scheduler."""
+    running = {key: worker for worker, keys in client.processing().items()
+               for key in keys if key in submitted}
+    for key in running:
+        started.setdefault(key, now)
+    stops = []
+    for key, worker in running.items():
+        if now - started[key] < hard_limit:
+            continue
+        point, _, future = submitted[key]
+        client.cancel(future)
+        outcome = client.restart_workers([worker], timeout=60, raise_for_error=False)
+        how = ("its worker process was stopped and restarted" if outcome.get(worker) == "OK"
+               else f"its worker could not be restarted ({outcome.get(worker, 'no nanny')}: "
+               "stop it by hand)")
+        stops.append(HardStop(key, {
+            "id": point.id, "status": "failed", "wall_s": now - started[key], "cpu_s": None,
+            "reason": f"time limit: the point still ran {now - started[key]:.0f} s after it "
+                      f"started, past its hard limit of {hard_limit:g} s (time_limit plus "
+                      f"the grace to write its outputs), stuck where the run's own check "
+                      f"does not come (a build, or one long step); {how}",
+            "files_not_written": "every output (the point never finished)"}))
+    return stops
 
 
 def _collect(future, point) -> "dict | None":
