@@ -357,6 +357,25 @@ points:
     client.wait_for_workers(2, timeout=60)          # the module's other tests use both
 
 
+def test_the_same_point_in_two_studies_of_one_session_runs_in_each(tmp_path, client):
+    """Each submission has a key of its own: with the point's id as the key, a second
+    study holding the same point, in the same client session while the first one's
+    future was still held, got the first one's row back from the scheduler, and its
+    folder stayed empty."""
+    study = load_study(study_file(tmp_path, BASE.replace('"simulation_duration": 2.5',
+                                                         '"simulation_duration": 0.3')))
+    held = []
+    run_study(study, tmp_path / "one", client, progress=False,
+              on_submit=lambda point_id, future: held.append(future))
+    run_study(study, tmp_path / "two", client, progress=False)
+    (point,) = study.points
+    for folder in ("one", "two"):
+        metrics = tmp_path / folder / "runs" / point.id / "metrics.json"
+        assert metrics.exists(), folder
+        (row,) = ResultsTable(tmp_path / folder).rows
+        assert row["sim_time_s"] == json.loads(metrics.read_text())["sim_time_s"]
+
+
 def test_a_stopped_study_resumes_where_it_stopped(tmp_path):
     """SIGINT while the study runs: exit 130, every finished point has its row (and only
     those); the same command again runs only the rest and leaves the finished runs as

@@ -39,6 +39,7 @@ import os
 import statistics
 import time
 import typing
+import uuid
 from pathlib import Path
 
 import dask
@@ -200,9 +201,12 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
         point = next(pending, None)
         if point is None:
             return False
+        # a key of its own for each submission: the scheduler hands back a result it
+        # still holds for a key, so the same point submitted again in one client session
+        # (a retry, the same point of another study) got its old row, never running
         future = client.submit(run_point, point.id, point.scenario_yaml,
                                str(out_dir / RUNS_DIR / point.id), study.time_limit,
-                               key=f"point-{point.id}", pure=False)
+                               key=f"point-{point.id}-{uuid.uuid4().hex[:12]}", pure=False)
         submitted[future.key] = (point, time.perf_counter(), future)
         if on_submit is not None:
             on_submit(point.id, future)
