@@ -538,3 +538,11 @@ def test_the_doc_table_shows_grid_values_as_text():
     rows = table.splitlines()[2:]
     # three cells each: what, status, result (an escaped | splits none)
     assert all(len(re.split(r"(?<!\\)\|", row.strip("|"))) == 3 for row in rows), rows
+    # a study of listed points: the rows are told apart by their names, escaped too
+    named = pd.DataFrame({"id": ["a", "b"], "label": ["<b>x</b>|", "plain"],
+                          "status": ["completed"] * 2, "passed": [True, False],
+                          "failed": ["[]", '["contact_time_s"]']})
+    table = markdown_table(named, [], [])
+    assert table.splitlines()[0] == "| point | status | result |"
+    assert "| &lt;b&gt;x&lt;/b&gt;\\| | completed | pass |" in table, table
+    assert "| plain | completed | **fail** (contact\\_time\\_s) |" in table, table

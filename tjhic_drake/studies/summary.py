@@ -64,10 +64,15 @@ def _study_metrics(folder: Path) -> list:
 
 
 def markdown_table(frame: pd.DataFrame, fields: list, metrics: list) -> str:
-    """The table as Markdown: the point's fields, its status, the metrics, the verdict."""
-    columns = [c for c in fields if c in frame] + ["status"] + \
+    """The table as Markdown: the point's fields, its status, the metrics, the verdict;
+    first the point's label (its name) when the fields do not tell the rows apart (a
+    study of listed points, whose names were missing from the table)."""
+    swept = [c for c in fields if c in frame]
+    named = "label" in frame and (not swept or frame.duplicated(swept, keep=False).any())
+    columns = (["label"] if named else []) + swept + ["status"] + \
         [m for m in metrics if m in frame]
-    lines = ["| " + " | ".join([markdown_text(c) for c in columns] + ["result"]) + " |",
+    titles = ["point" if c == "label" else c for c in columns]
+    lines = ["| " + " | ".join([markdown_text(c) for c in titles] + ["result"]) + " |",
              "|" + "---|" * (len(columns) + 1)]
     for _, row in frame.sort_values([c for c in fields if c in frame] or ["id"]).iterrows():
         cells = [markdown_text(format_cell(row[c])) for c in columns]
