@@ -195,6 +195,24 @@ def test_a_corrupt_entry_is_made_again_and_a_corrupt_stl_is_one_line(packages, t
         prepared_model(urdf, packages, False, [], "arm.model")
 
 
+def test_a_corrupt_cached_mesh_is_made_again_though_its_model_entry_is_whole(packages):
+    """A converted OBJ edited on disk, its model's entry intact: the model entry is
+    whole only when every mesh it points at is, so the OBJ is converted again (it was
+    used as it was, and with keep_collision Drake failed on its convex hull, blaming
+    the user's model file). The rebuilt OBJ has its STL's area again."""
+    source = locate(UR5, packages, "arm.model")
+    model = prepared_model(source, packages, True, [], "arm.model")
+    obj = next(Path(m.get("filename")[len("file://"):])        # a converted STL
+               for m in ET.parse(model).getroot().iter("mesh")
+               if m.get("filename").startswith(f"file://{cache_dir() / 'meshes'}"))
+    area_before = ReadObjToTriangleSurfaceMesh(str(obj)).total_area()
+    good = obj.read_bytes()
+    obj.write_text("garbage")
+    again = prepared_model(source, packages, True, [], "arm.model")
+    assert again == model and obj.read_bytes() == good
+    assert ReadObjToTriangleSurfaceMesh(str(obj)).total_area() == area_before
+
+
 def test_a_cache_that_cannot_be_written(monkeypatch, tmp_path, caplog):
     blocked = tmp_path / "a_file"
     blocked.write_text("")

@@ -111,6 +111,15 @@ def _cached(target: Path) -> bool:
         return False
 
 
+def _cached_meshes(model: Path) -> list:
+    """The converted meshes (cache entries) a cached model file points at: a model entry
+    is whole only when they are too (a corrupted OBJ was used silently, the model's own
+    entry being intact)."""
+    meshes = cache_dir() / "meshes"
+    return [Path(found) for found in re.findall(
+        re.escape(str(meshes)) + r"/[0-9a-f]+\.obj", model.read_text(errors="replace"))]
+
+
 def _write_cached(target: Path, text: str) -> None:
     """A cache entry and its SHA-256 beside it, each written whole."""
     data = text.encode("utf-8")
@@ -169,7 +178,7 @@ def prepared_model(source: Path, package_map: PackageMap, keep_collision: bool,
                                      " ".join(sorted(locked_joints)).encode(),
                                      text, *meshes])).hexdigest()
     target = cache_dir() / "models" / key[:16] / source.name
-    if _cached(target):
+    if _cached(target) and all(_cached(mesh) for mesh in _cached_meshes(target)):
         return target
     if root.tag not in ("robot", "sdf", "mujoco"):
         raise ConfigurationError(field, f"{field} = '{source}': its root element is "
