@@ -428,6 +428,21 @@ def test_broken_paths_name_their_own_field(field, kind, capsys, tmp_path):
     assert_one_line(exit_info.value.code, capsys.readouterr().err, f"{field} = ", words)
 
 
+def test_keep_collision_needs_the_fallback_contact_model(capsys, tmp_path):
+    """arm.keep_collision with strict hydroelastic contact was accepted, and the ur5 run
+    aborted at 0.2 s ("a contact surface between a pair of geometries without
+    hydroelastic representation"): one line at load naming both fields. With the
+    fallback model the run completes past its first contact query."""
+    code, _, err = run_cli(capsys, tmp_path, "--scenario_name", "ur5", "--scenario_text",
+                           "{arm: {keep_collision: true}}")
+    assert_one_line(code, err, "arm.keep_collision", "hydroelastic_with_fallback")
+    scenario = load_scenario(MAIN_FILE, "ur5", "{arm: {keep_collision: true}, plant_config: "
+                             "{contact_model: hydroelastic_with_fallback}, "
+                             "simulation_duration: 0.3, visualization: {enabled: false}}")
+    metrics = execute_run(scenario, tmp_path / "kept", progress=False, stream=io.StringIO())
+    assert metrics["status"] == "completed", metrics["reason"]
+
+
 def test_a_scenario_named_like_a_field_is_read_by_its_name(tmp_path):
     """A file whose one scenario is called ``arm`` (a field's name), asked for by
     --scenario_name: read as that scenario, not as bare fields with an odd arm."""

@@ -54,6 +54,8 @@ class ArmConfig:
             task's only contact is the pad's with the surface, and the published models'
             collision meshes have no hydroelastic properties, so Drake's hydroelastic
             contact could not use them anyway; the recording shows the visual meshes.
+            On, it needs ``plant_config.contact_model: hydroelastic_with_fallback``
+            (point contact for those meshes; checked at load).
     """
 
     model: str = ""

@@ -188,6 +188,15 @@ class Scenario:
                        ("hydroelastic", "hydroelastic_with_fallback"))
         require_one_of("plant_config.discrete_contact_approximation",
                        plant.discrete_contact_approximation, ("sap", "similar", "lagged"))
+        if self.arm is not None and self.arm.keep_collision and \
+                plant.contact_model == "hydroelastic":
+            # the published collision meshes have no hydroelastic properties: Drake's
+            # strict hydroelastic model throws at their first contact query
+            raise config_error(
+                "arm.keep_collision", True, "needs plant_config.contact_model: "
+                "hydroelastic_with_fallback (the arm's collision meshes have no "
+                "hydroelastic properties, so strict hydroelastic contact aborts the run "
+                "at their first query); set it, or leave keep_collision out")
         if not self.directives:
             raise config_error("directives", [], "must compose a scene (the arm, its "
                                "tool and the table); see models/surface_cleaning.dmd.yaml")
