@@ -1,27 +1,37 @@
-"""Tries the main script with bad inputs and faults, as a careless or hostile user would,
-and prints (or, with --write, puts into docs/robustness.md) what each one did: the exit
-status, the first line on stderr, and for the faults what was left on disk.
+"""Tries the main script and the study runner with bad inputs and faults, as a careless
+or hostile user would, and prints (or, with --write, puts into docs/robustness.md) what
+each one did: the exit status, the first line on stderr, and for the faults what was
+left on disk. Two tables: the second pass's (the main script's inputs and endings) and
+the third pass's (two writers on one folder, the results table, the model cache,
+bounded work, study fields, path fields).
 
-    python3 scripts/try_bad_inputs.py [--write]
+    python3 scripts/try_bad_inputs.py [--write] [--only second|third]
 
-Each case runs the real script in a subprocess (tests/test_scenario_input.py and
-tests/test_endings.py check the same classes with assertions).
+Each case runs the real script in a subprocess (tests/test_scenario_input.py,
+tests/test_endings.py, tests/test_one_writer.py, tests/test_study_folder.py,
+tests/test_studies.py and tests/test_arm_model_file.py check the same classes with
+assertions).
 """
 
 import argparse
 import json
+import os
 import resource
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 MAIN = ROOT / "diagrams" / "simulation_surface_cleaning.py"
+STUDY = ROOT / "scripts" / "study.py"
 DOC = ROOT / "docs" / "robustness.md"
 BEGIN, END = "<!-- bad inputs: begin -->", "<!-- bad inputs: end -->"
+BEGIN_3, END_3 = "<!-- third pass: begin -->", "<!-- third pass: end -->"
 
 
 def _alias_bomb() -> str:
@@ -136,31 +146,250 @@ def try_fault(case: str, out: Path) -> tuple:
         f"; stderr: {errors[0][:120]}" if errors else "")
 
 
+# -- the third pass: writers, studies, the cache, bounded work, paths ------------------
+
+QUICK = "{simulation_duration: 0.3, visualization: {enabled: false}}"
+
+
+def _run(command, env=None, timeout=600, cwd=ROOT):
+    done = subprocess.run([sys.executable, *map(str, command)], capture_output=True,
+                          text=True, timeout=timeout, env=env, cwd=cwd)
+    return done.returncode, done.stderr
+
+
+def _study_file(folder: Path, name: str, grid: "str | None", extra: str = "",
+                overrides: str = QUICK) -> Path:
+    path = folder / f"{name}.study.yaml"
+    path.write_text(f"""base:
+  scenario_file: {ROOT / "diagrams" / "experiment_surface_cleaning.scenario.yaml"}
+  scenario_name: experiment_surface_cleaning
+  overrides: {overrides}
+{f"grid: {grid}" if grid is not None else ""}
+metrics: [contact_time_s]
+{extra}""")
+    return path
+
+
+def _while_running(first, second, ready) -> tuple:
+    """Starts ``first`` (a command), waits for ``ready()``, runs ``second`` and returns its
+    (exit, stderr); ``first`` is stopped afterwards."""
+    process = subprocess.Popen([sys.executable, *map(str, first)], cwd=ROOT,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 300
+        while not ready() and time.monotonic() < deadline and process.poll() is None:
+            time.sleep(0.1)
+        return _run(second)
+    finally:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout=120)
+        except subprocess.TimeoutExpired:
+            process.kill()
+
+
+def _not_dask_listener() -> int:
+    """A TCP port that accepts connections and never answers (not a Dask scheduler)."""
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(8)
+    accepted = []
+    threading.Thread(target=lambda: [accepted.append(server.accept())
+                                     for _ in range(8)], daemon=True).start()
+    return server.getsockname()[1]
+
+
+def third_pass_cases(folder: Path):
+    """(class, case, callable → (exit, stderr text)) of the third pass."""
+    main_out, study_out = folder / "run", folder / "study"
+    a = _study_file(folder, "a", "{desired_force: [-10.0, -20.0, -30.0]}",
+                    overrides="{simulation_duration: 3.0, visualization: {enabled: false}}")
+    b = _study_file(folder, "b", "{desired_force: [-15.0]}")
+    user = folder / "user_folder"
+    user.mkdir()
+    (user / "notes.txt").write_text("mine")
+    (folder / "loop_a.urdf").symlink_to(folder / "loop_b.urdf")
+    (folder / "loop_b.urdf").symlink_to(folder / "loop_a.urdf")
+    # hold_home's scenario with 15,000 waypoints as {time: t} (too long for an argument)
+    waypoints = folder / "waypoints.scenario.yaml"
+    waypoints.write_text((ROOT / "diagrams" / "hold_home.scenario.yaml").read_text() +
+                         "  task: {waypoints: [" + ", ".join(
+                             f"{{time: {0.001 * i:g}}}" for i in range(15000)) + "]}\n")
+    listener = _not_dask_listener()
+    quiet = ["--quiet", "--workers", "1"]
+
+    def cache_env(**changes):
+        env = dict(os.environ, **changes)
+        return {k: v for k, v in env.items() if v is not None}
+
+    ur5 = ["--scenario_name", "ur5", "--scenario_text",
+           "{simulation_duration: 0.2, visualization: {enabled: false}, "
+           "arm: {keep_collision: true}, plant_config: {contact_model: "
+           "hydroelastic_with_fallback}}"]
+    cache = folder / "cache"
+
+    def corrupt_cache():
+        _run([MAIN, "--out", folder / "ur5_a", *ur5], env=cache_env(TJHIC_DRAKE_CACHE=str(cache)))
+        objs = sorted(cache.rglob("*.obj"))
+        objs[0].write_text("garbage")
+        return _run([MAIN, "--out", folder / "ur5_b", *ur5],
+                    env=cache_env(TJHIC_DRAKE_CACHE=str(cache)))
+
+    return [
+        ("one writer", "two main runs into one --out", lambda: _while_running(
+            [MAIN, "--out", main_out, "--scenario_text",
+             "{simulation_duration: 30, visualization: {enabled: false}}"],
+            [MAIN, "--out", main_out, "--scenario_text", QUICK],
+            lambda: (main_out / "scenario.yaml").exists())),
+        ("one writer", "two study runners on one --out", lambda: _while_running(
+            [STUDY, a, "--out", study_out, *quiet], [STUDY, a, "--out", study_out, *quiet],
+            lambda: (study_out / "study_identity.json").exists())),
+        ("one writer", "another study into a study's folder",
+         lambda: _run([STUDY, b, "--out", study_out, *quiet])),
+        ("one writer", "a study's --out at a user's folder",
+         lambda: _run([STUDY, b, "--out", user, *quiet])),
+        ("one writer", "--out \"\" (main script)",
+         lambda: _run([MAIN, "--out", "", "--scenario_text", QUICK])),
+        ("one writer", "--out \"\" (study)", lambda: _run([STUDY, b, "--out", "", *quiet])),
+        ("results table", "results.parquet that disagrees with results.csv", lambda: (
+            _run([STUDY, _study_file(folder, "two", "{desired_force: [-10.0, -20.0]}"),
+                  "--out", folder / "table", *quiet]),
+            _drop_parquet_row(folder / "table"),
+            _run([STUDY, "--summary", folder / "table"]))[2]),
+        ("cache", "a corrupted cached OBJ (ur5, keep_collision)", corrupt_cache),
+        ("cache", "TJHIC_DRAKE_CACHE that cannot be written", lambda: _run(
+            [MAIN, "--out", folder / "ur5_c", *ur5],
+            env=cache_env(TJHIC_DRAKE_CACHE="/proc/no_cache_here"))),
+        ("cache", "HOME empty, no XDG_CACHE_HOME", lambda: _run(
+            [MAIN, "--out", folder / "ur5_d", *ur5],
+            env=cache_env(HOME="", XDG_CACHE_HOME=None, TJHIC_DRAKE_CACHE=None))),
+        ("bounded work", "a 10⁶-point grid", lambda: _run([STUDY, _study_file(
+            folder, "huge", "{desired_force: " + str([-1.0 - i for i in range(1000)]) +
+            ", surface.stiffness: " + str([1000.0 + i for i in range(1000)]) + "}"),
+            "--out", folder / "huge", *quiet])),
+        ("bounded work", "random.samples: 1000000000", lambda: _run([STUDY, _study_file(
+            folder, "samples", None, "random: {samples: 1000000000, seed: 1, fields: "
+            "{desired_force: {uniform: [-40.0, -5.0]}}}\n"), "--out", folder / "samples",
+            *quiet])),
+        ("bounded work", "--workers 1000", lambda: _run(
+            [STUDY, b, "--out", folder / "many", "--quiet", "--workers", "1000"])),
+        ("bounded work", "--scheduler at a listener that is not Dask", lambda: _run(
+            [STUDY, b, "--out", folder / "sched", "--quiet", "--scheduler",
+             f"tcp://127.0.0.1:{listener}"])),
+        ("study fields", "pass_if with a misspelled metric", lambda: _run([STUDY, _study_file(
+            folder, "pass_if", "{desired_force: [-10.0]}", "pass_if: {contact_tiem_s: "
+            "{max: 2}}\n"), "--out", folder / "pass_if", *quiet])),
+        ("study fields", "grid: {}", lambda: _run([STUDY, _study_file(
+            folder, "empty_grid", "{}"), "--out", folder / "empty_grid", *quiet])),
+        ("study fields", "a grid over controller.kind [tjhic, osc]", lambda: (
+            lambda done: (done[0], done[1] + "\n" + _summary_line(folder / "kinds")))(_run([
+                STUDY, _study_file(folder, "kinds", "{controller.kind: [tjhic, osc]}"),
+                "--out", folder / "kinds", *quiet]))),
+        ("study fields", "--doc with a point named <img src=x onerror=alert(1)>|", lambda: (
+            lambda done: (done[0], done[1] + "\n" + _doc_cell(folder / "doc.md")))(_run([
+                STUDY, _study_file(folder, "doc", None, "points: [{name: '<img src=x "
+                                   "onerror=alert(1)>|'}]\n"), "--out", folder / "doc",
+                "--doc", _doc_file(folder / "doc.md"), *quiet]))),
+        ("inputs", "a baseline target of the wrong length", lambda: _run([
+            MAIN, "--out", folder / "never", "--scenario_text", "{controller: {kind: "
+            "impedance, impedance: {targets: {posture_stiffness: [1, 2, 3]}}}, "
+            "simulation_duration: 0.2}"])),
+        ("inputs", "15,000 waypoints (the scenario.yaml a run writes: 120k YAML nodes)",
+         lambda: _run([ROOT / "diagrams" / "hold_home.py", "--out", folder / "never",
+                       "--scenario_file", waypoints])),
+        ("inputs", "a folder as arm.model", lambda: _run([
+            MAIN, "--out", folder / "never", "--scenario_text",
+            f"{{arm: {{model: '{ROOT / 'models' / 'rediestro'}'}}}}"])),
+        ("inputs", "a symbolic-link loop as arm.model", lambda: _run([
+            MAIN, "--out", folder / "never", "--scenario_text",
+            f"{{arm: {{model: '{folder / 'loop_a.urdf'}'}}}}"])),
+        ("inputs", "a symbolic-link loop as --out", lambda: _run([
+            MAIN, "--out", folder / "loop_a.urdf", "--scenario_text", QUICK])),
+    ]
+
+
+def _drop_parquet_row(study_out: Path) -> None:
+    import pandas as pd
+
+    table = pd.read_parquet(study_out / "results.parquet")
+    table.iloc[:-1].to_parquet(study_out / "results.parquet")
+
+
+def _summary_line(out: Path) -> str:
+    import pandas as pd
+
+    table = pd.read_csv(out / "results.csv")
+    return "doc rows: " + ", ".join(f"{kind} {status}" for kind, status in
+                                    zip(table["controller.kind"], table["status"]))
+
+
+def _doc_file(path: Path) -> Path:
+    path.write_text("# doc\n\n<!-- doc: begin -->\n<!-- doc: end -->\n")
+    return path
+
+
+def _doc_cell(path: Path) -> str:
+    rows = [line for line in path.read_text().splitlines() if line.startswith("| ")]
+    cells = rows[-1].split(" | ") if rows else []
+    return f"doc cell: {cells[0].lstrip('| ')}" if cells else "doc: no table"
+
+
+def third_pass_rows(folder: Path) -> list:
+    rows = ["| class | case | exit | stderr lines | what it printed |", "|---|---|---|---|---|"]
+    for kind, case, attempt in third_pass_cases(folder):
+        start = time.perf_counter()
+        code, stderr = attempt()
+        wall = time.perf_counter() - start
+        lines = [line for line in stderr.strip().splitlines() if line.strip()]
+        errors = [line for line in lines if line.startswith(("error:", "warning:", "doc"))]
+        text = (errors or lines or ["(nothing)"])[0]
+        text = text if len(text) <= 200 else text[:197] + "..."
+        text = text.replace(str(folder), "<tmp>").replace("|", "/")
+        rows.append(f"| {kind} | {case} | {code} | {len(lines)} | `{text}` ({wall:.0f} s) |")
+        print(rows[-1], flush=True)
+    return rows
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", action="store_true",
-                        help="replace the table in docs/robustness.md")
+                        help="replace the tables in docs/robustness.md")
+    parser.add_argument("--only", choices=["second", "third"],
+                        help="only this pass's table")
     args = parser.parse_args()
-    rows = ["| case | exit | stderr lines | what it printed, or left on disk |",
-            "|---|---|---|---|"]
+    tables = {}
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        for i, (case, arguments) in enumerate(input_cases(folder)):
-            code, lines, text = try_input(arguments, folder / f"out{i}")
-            text = text.replace(str(folder), "<tmp>")
-            rows.append(f"| {case} | {code} | {lines} | `{text.replace('|', '/')}` |")
-            print(rows[-1], flush=True)
-        for case in ("SIGTERM", "second signals while writing", "full disk"):
-            code, lines, text = try_fault(case, folder / case.replace(" ", "_"))
-            text = text.replace(str(folder), "<tmp>")
-            rows.append(f"| {case} | {code} | {lines} error line(s) | {text.replace('|', '/')} |")
-            print(rows[-1], flush=True)
+        if args.only != "third":
+            tables[(BEGIN, END)] = second_pass_rows(folder / "second")
+        if args.only != "second":
+            (folder / "third").mkdir()
+            tables[(BEGIN_3, END_3)] = third_pass_rows(folder / "third")
     if args.write:
         doc = DOC.read_text()
-        start, end = doc.index(BEGIN) + len(BEGIN), doc.index(END)
-        DOC.write_text(doc[:start] + "\n" + "\n".join(rows) + "\n" + doc[end:])
+        for (begin, end), rows in tables.items():
+            start, stop = doc.index(begin) + len(begin), doc.index(end)
+            doc = doc[:start] + "\n" + "\n".join(rows) + "\n" + doc[stop:]
+        DOC.write_text(doc)
         print(f"wrote {DOC}")
     return 0
+
+
+def second_pass_rows(folder: Path) -> list:
+    folder.mkdir()
+    rows = ["| case | exit | stderr lines | what it printed, or left on disk |",
+            "|---|---|---|---|"]
+    for i, (case, arguments) in enumerate(input_cases(folder)):
+        code, lines, text = try_input(arguments, folder / f"out{i}")
+        text = text.replace(str(folder), "<tmp>")
+        rows.append(f"| {case} | {code} | {lines} | `{text.replace('|', '/')}` |")
+        print(rows[-1], flush=True)
+    for case in ("SIGTERM", "second signals while writing", "full disk"):
+        code, lines, text = try_fault(case, folder / case.replace(" ", "_"))
+        text = text.replace(str(folder), "<tmp>")
+        rows.append(f"| {case} | {code} | {lines} error line(s) | {text.replace('|', '/')} |")
+        print(rows[-1], flush=True)
+    return rows
 
 
 if __name__ == "__main__":
