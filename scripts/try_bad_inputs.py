@@ -230,10 +230,12 @@ def third_pass_cases(folder: Path):
 
     def corrupt_cache():
         _run([MAIN, "--out", folder / "ur5_a", *ur5], env=cache_env(TJHIC_DRAKE_CACHE=str(cache)))
-        objs = sorted(cache.rglob("*.obj"))
-        objs[0].write_text("garbage")
-        return _run([MAIN, "--out", folder / "ur5_b", *ur5],
-                    env=cache_env(TJHIC_DRAKE_CACHE=str(cache)))
+        obj = sorted(cache.rglob("*.obj"))[0]
+        good = obj.read_bytes()
+        obj.write_text("garbage")
+        code, stderr = _run([MAIN, "--out", folder / "ur5_b", *ur5],
+                            env=cache_env(TJHIC_DRAKE_CACHE=str(cache)))
+        return code, stderr + f"\nrebuilt: the OBJ is whole again: {obj.read_bytes() == good}"
 
     return [
         ("one writer", "two main runs into one --out", lambda: _while_running(
@@ -256,6 +258,11 @@ def third_pass_cases(folder: Path):
                   "--out", folder / "table", *quiet]),
             _drop_parquet_row(folder / "table"),
             _run([STUDY, "--summary", folder / "table"]))[2]),
+        ("results table", "results.csv cut to 12 bytes (--summary)", lambda: (
+            _cut(folder / "table" / "results.csv", 12),
+            _run([STUDY, "--summary", folder / "table"]))[1]),
+        ("one writer", "a main run into a study's folder", lambda: _run(
+            [MAIN, "--out", folder / "table", "--scenario_text", QUICK])),
         ("cache", "a corrupted cached OBJ (ur5, keep_collision)", corrupt_cache),
         ("cache", "TJHIC_DRAKE_CACHE that cannot be written", lambda: _run(
             [MAIN, "--out", folder / "ur5_c", *ur5],
@@ -308,6 +315,10 @@ def third_pass_cases(folder: Path):
     ]
 
 
+def _cut(path: Path, size: int) -> None:
+    path.write_bytes(path.read_bytes()[:size])
+
+
 def _drop_parquet_row(study_out: Path) -> None:
     import pandas as pd
 
@@ -341,7 +352,8 @@ def third_pass_rows(folder: Path) -> list:
         code, stderr = attempt()
         wall = time.perf_counter() - start
         lines = [line for line in stderr.strip().splitlines() if line.strip()]
-        errors = [line for line in lines if line.startswith(("error:", "warning:", "doc"))]
+        errors = [line for line in lines if line.startswith(("error:", "warning:", "doc",
+                                                             "rebuilt"))]
         text = (errors or lines or ["(nothing)"])[0]
         text = text if len(text) <= 200 else text[:197] + "..."
         text = text.replace(str(folder), "<tmp>").replace("|", "/")

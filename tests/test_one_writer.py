@@ -11,6 +11,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -85,3 +86,28 @@ def test_an_empty_out_is_refused_in_one_line(tmp_path):
     assert "--out" in done.stderr and "is empty" in done.stderr
     assert (tmp_path / "figures" / "mine.png").read_bytes() == b"a user's own"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["figures"]
+
+
+@pytest.mark.parametrize("holder", ["a study's folder", "a user's figures"])
+def test_a_run_never_replaces_what_no_run_wrote(holder, tmp_path):
+    """A main run into a study's folder deleted the study's figures/<metric>.png and
+    wrote a run beside its table; into a user's folder, their own figures/*.png. The
+    run replaces an earlier run's files only: here it is refused, one line, exit 2, and
+    the folder is as it was."""
+    folder = tmp_path / "there"
+    (folder / "figures").mkdir(parents=True)
+    (folder / "figures" / "mine.png").write_bytes(b"not a run's")
+    if holder == "a study's folder":
+        (folder / "study_identity.json").write_text('{"identity": "x", "points": 1}\n')
+        (folder / "results.csv").write_text("id,status\nx,completed\n")
+    before = sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
+    done = subprocess.run([sys.executable, str(MAIN), "--out", str(folder),
+                           "--scenario_text", "{simulation_duration: 0.1}"],
+                          capture_output=True, text=True, timeout=300)
+    errors = [l for l in done.stderr.splitlines() if l.startswith("error:")]
+    assert done.returncode == 2 and len(errors) == 1, done.stderr
+    assert f"--out = '{folder}'" in errors[0]
+    assert ("study" if holder == "a study's folder" else "figures/mine.png") in errors[0]
+    assert sorted(str(p.relative_to(folder)) for p in folder.rglob("*")) == before
+    assert (folder / "figures" / "mine.png").read_bytes() == b"not a run's"
+

@@ -137,6 +137,34 @@ def test_a_parquet_left_behind_is_caught_and_the_csv_read(tmp_path, caplog):
     assert "reading the CSV" in caplog.text
 
 
+@pytest.mark.parametrize("damage", ["truncated", "rows deleted", "not a table"])
+def test_a_damaged_csv_is_refused_not_believed(damage, tmp_path):
+    """The CSV is written first, so it never holds fewer rows than the parquet: when it
+    does (cut mid-file, rows deleted by hand) or is no table at all, load_results, the
+    resume (ResultsTable) and --summary refuse it naming the file, exit 1. (A CSV cut to
+    its first 300 bytes was read as 0 rows, with a warning blaming the parquet, and the
+    summary reported "0 points", exit 0; a resume would have run every point again.)"""
+    from tjhic_drake.studies.results_table import (ResultsTable, ResultsTableError,
+                                                    load_results)
+
+    table = ResultsTable(tmp_path)
+    for i in range(3):
+        table.add({"id": f"p{i}", "status": "completed", "x": float(i)})
+    csv = tmp_path / "results.csv"
+    text = csv.read_text()
+    csv.write_text({"truncated": text[:12], "rows deleted": "\n".join(
+        text.splitlines()[:2]) + "\n", "not a table": "\x00\x01 binary"}[damage])
+    with pytest.raises(ResultsTableError, match="results.csv"):
+        load_results(tmp_path)
+    with pytest.raises(ResultsTableError, match="results.csv"):
+        ResultsTable(tmp_path)
+    done = subprocess.run([sys.executable, str(SCRIPT), "--summary", str(tmp_path)],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    errors = [l for l in done.stderr.splitlines() if l.startswith("error:")]
+    assert done.returncode == 1 and len(errors) == 1 and "results.csv" in errors[0], \
+        done.stderr
+
+
 def _study_script():
     import importlib.util
 

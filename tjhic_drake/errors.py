@@ -11,7 +11,14 @@ from typing import Any
 
 
 class TjhicDrakeError(Exception):
-    """Base class of every error raised on purpose by tjhic_drake."""
+    """Base class of every error raised on purpose by tjhic_drake.
+
+    Attributes:
+        exit_status: the scripts' exit status for it (run.cli.run_main): 2, bad input,
+            unless a subclass is a fault of the data or the machine instead (1).
+    """
+
+    exit_status = 2
 
 
 class ConfigurationError(TjhicDrakeError, ValueError):

@@ -134,7 +134,8 @@ def run_main(main: typing.Callable[[argparse.Namespace], int],
     """Parses ``argv`` (default: the command line) and calls ``main(args)``.
 
     Whatever goes wrong before the run starts is one line on stderr and exit status 2:
-    a TjhicDrakeError (bad input, named by its field), or any other exception (an input
+    a TjhicDrakeError (bad input, named by its field; its ``exit_status`` 1 for a fault
+    of what is on disk, a damaged results table), or any other exception (an input
     that Drake or the YAML reader refused in a way not translated yet), shortened to a
     readable length. ``--debug`` adds the traceback. Ctrl-C before the run starts exits
     130 with nothing written. (A run that has started never raises: it stops cleanly and
@@ -144,7 +145,7 @@ def run_main(main: typing.Callable[[argparse.Namespace], int],
         code = main(args)
     except TjhicDrakeError as e:
         _print_error(args, shorten(f"error: {e}"))
-        sys.exit(2)
+        sys.exit(e.exit_status)
     except KeyboardInterrupt:
         _print_error(args, "error: interrupted before the run started; nothing was written")
         sys.exit(130)

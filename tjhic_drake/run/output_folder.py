@@ -157,10 +157,37 @@ def check_output_dir(path: "str | Path", field: str = "--out") -> Path:
     return path
 
 
+#: The file a study's folder holds (tjhic_drake.studies.runner.STUDY_IDENTITY).
+_STUDY_MARK = "study_identity.json"
+
+
+def _require_a_run_s_folder(path: Path) -> None:
+    """Raises ConfigurationError (--out) when ``path`` holds what a run would remove but
+    no run wrote: a study's folder, or figures/*.png with no run's file beside them (a
+    main run into a study's folder deleted the study's figures, and into a user's folder
+    their own figures/*.png)."""
+    if (path / _STUDY_MARK).exists():
+        raise ConfigurationError("--out", f"--out = '{path}': holds a study's results "
+                                 "(study_identity.json); give a run its own folder, e.g. "
+                                 "--out out/my_run")
+    if any((path / name).is_file() for name in RUN_OUTPUTS):
+        return                                      # an earlier run's folder: replaced
+    figures = sorted(p.name for p in (path / FIGURES_DIR).glob("*.png")) \
+        if (path / FIGURES_DIR).is_dir() else []
+    if figures:
+        shown = ", ".join(figures[:3]) + (", ..." if len(figures) > 3 else "")
+        raise ConfigurationError("--out", (
+            f"--out = '{path}': holds {FIGURES_DIR}/{shown} but no run's files (no "
+            "metrics.json or scenario.yaml): a run would replace them; give a new or "
+            "empty folder, or move them"))
+
+
 def prepare_output_dir(path: "str | Path") -> Path:
     """check_output_dir, then removes an earlier run's outputs (earlier_outputs), so the
-    folder holds one run only. Raises ConfigurationError (field --out) when it cannot."""
+    folder holds one run only. Raises ConfigurationError (field --out) when it cannot,
+    or when the folder holds figures no run wrote, or a study (_require_a_run_s_folder)."""
     path = check_output_dir(path)
+    _require_a_run_s_folder(path)
     try:
         for old in earlier_outputs(path):
             old.unlink()
