@@ -40,7 +40,7 @@ time the process waited for a core):
   the slope between a 1 s and a 10 s recording) and the fixed part (viewer and meshes).
 * Two sweeps in a contact-dominated window (the experiment_force_regulation scenario's
   start and gains, the table raised so the pad starts 0.1 mm above it, F_d = -20 N):
-  the control rate (250 Hz to 2 kHz, controller.control_period through scenario
+  the control rate (333 Hz to 2 kHz, controller.control_period through scenario
   overrides), and the table's rigid contact geometry (half-space, box, OBJ meshes of its
   top), each with A and B timed as above.
 
@@ -89,7 +89,9 @@ MAIN = "simulation_surface_cleaning"
 CONTACT = "experiment_force_regulation"
 CONTACT_START = ("{surface: {height_offset: 0.0499}, desired_force: -20.0, "
                  "task: {force_ramp_time: 1.0}}")
-CONTROL_RATES = ((250, 0.001), (500, 0.001), (1000, 0.001), (2000, 0.0005))  # Hz, h (s)
+#: (Hz, h s): 333 Hz, not 250: at the experiment's posture the gain rule finds no stable
+#: gains at 4 ms (least ζ −0.25 at 125 Hz; the main scenario runs at 250 Hz, docs/rates.md)
+CONTROL_RATES = ((333, 0.001), (500, 0.001), (1000, 0.001), (2000, 0.0005))
 MESH_CELLS = (4, 16, 32)
 CHUNK = 0.5  # simulated s each variant advances in its turn
 HTML_RECORDING_S = 10.0  # the longer of the two recordings (the other: 1 s)
@@ -414,8 +416,11 @@ def sweep_row(scenario, window: float, repeats: int) -> dict:
 def control_rate_table(window: float, repeats: int) -> list:
     rows = []
     for rate, h in CONTROL_RATES:
+        # gains derived for each rate (docs/rates.md): the scenario's explicit 1 kHz
+        # gains are unstable below 500 Hz, and the load-time check refuses them
+        period = 0.003 if rate == 333 else 1.0 / rate
         rate_override = (f"{{plant_config: {{time_step: {h}}}, "
-                         f"controller: {{control_period: {1.0 / rate}}}}}")
+                         f"controller: {{control_period: {period}, gains: derived}}}}")
         scenario = scenario_of(CONTACT, CONTACT_START, rate_override)
         rows.append({"control_rate_hz": rate, "plant_step_ms": 1e3 * h,
                      **sweep_row(scenario, window, repeats)})
