@@ -503,6 +503,9 @@ def test_a_heat_map_whose_values_spread_over_decades_has_a_logarithmic_scale(tmp
      + ", ".join(str(1000.0 + i) for i in range(1000)) + "]}\n", ["1,000,000 points", "grid"]),
     ("random: {samples: 1000000000, fields: {desired_force: {uniform: [-40, -5]}}}\n",
      ["random.samples", "1,000,000,000 points"]),
+    ("cases: [" + ", ".join(f"{{name: c{i}}}" for i in range(200)) + "]\ngrid: "
+     "{surface.stiffness: [" + ", ".join(str(1000.0 + i) for i in range(200)) + "]}\n",
+     ["cases x grid", "40,000 points (200 cases x 200 grid points)"]),
     ("grid: {}\n", ["grid", "is empty"]),
     ("grid: {desired_force: [-10.0, -20.0]}\npass_if: {contact_tme_s: {max: 2.0}}\n",
      ["pass_if.contact_tme_s", "did you mean contact_time_s"]),

@@ -298,9 +298,13 @@ def _check_size(data: dict) -> None:
     samples = random.get("samples", 0) if isinstance(random, dict) else 0
     total += samples if isinstance(samples, int) and not isinstance(samples, bool) else 0
     if total > MAX_STUDY_POINTS:
-        field = "random.samples" if samples > MAX_STUDY_POINTS else "grid"
+        crossed = isinstance(cases, list) and len(cases) > 1 and grid
+        field = ("random.samples" if isinstance(samples, int) and samples > MAX_STUDY_POINTS
+                 else "cases x grid" if crossed else "grid" if grid else "points")
+        sizes = (f" ({len(cases)} cases x {size:,} grid points)" if crossed else "")
         raise ConfigurationError(field, (
-            f"{field}: the study asks for {total:,} points, more than {MAX_STUDY_POINTS:,}"
+            f"{field}: the study asks for {total:,} points{sizes}, more than "
+            f"{MAX_STUDY_POINTS:,}"
             f" (resolving them alone would take about {total * 0.056 / 3600:.1f} h, before "
             "any runs); split it into studies of fewer points"))
 
