@@ -88,26 +88,34 @@ def test_an_empty_out_is_refused_in_one_line(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["figures"]
 
 
-@pytest.mark.parametrize("holder", ["a study's folder", "a user's figures"])
+@pytest.mark.parametrize("holder", ["a study's folder", "a study's point folder",
+                                    "a study without its identity file", "a user's figures"])
 def test_a_run_never_replaces_what_no_run_wrote(holder, tmp_path):
     """A main run into a study's folder deleted the study's figures/<metric>.png and
-    wrote a run beside its table; into a user's folder, their own figures/*.png. The
-    run replaces an earlier run's files only: here it is refused, one line, exit 2, and
-    the folder is as it was."""
+    wrote a run beside its table; into one of its runs/<id>, it replaced that point's
+    files under its row; into a user's folder, their own figures/*.png. The run replaces
+    an earlier run's files only: here it is refused, one line, exit 2, and the folder is
+    as it was."""
     folder = tmp_path / "there"
     (folder / "figures").mkdir(parents=True)
     (folder / "figures" / "mine.png").write_bytes(b"not a run's")
-    if holder == "a study's folder":
-        (folder / "study_identity.json").write_text('{"identity": "x", "points": 1}\n')
-        (folder / "results.csv").write_text("id,status\nx,completed\n")
+    out = folder
+    if holder != "a user's figures":
+        (folder / "runs" / "abc").mkdir(parents=True)
+        (folder / "runs" / "abc" / "metrics.json").write_text("{}")
+        (folder / "results.csv").write_text("id,status\nabc,completed\n")
+        if holder != "a study without its identity file":
+            (folder / "study_identity.json").write_text('{"identity": "x", "points": 1}\n')
+        if holder == "a study's point folder":
+            out = folder / "runs" / "abc"
     before = sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
-    done = subprocess.run([sys.executable, str(MAIN), "--out", str(folder),
+    done = subprocess.run([sys.executable, str(MAIN), "--out", str(out),
                            "--scenario_text", "{simulation_duration: 0.1}"],
                           capture_output=True, text=True, timeout=300)
     errors = [l for l in done.stderr.splitlines() if l.startswith("error:")]
     assert done.returncode == 2 and len(errors) == 1, done.stderr
-    assert f"--out = '{folder}'" in errors[0]
-    assert ("study" if holder == "a study's folder" else "figures/mine.png") in errors[0]
+    assert "--out" in errors[0] and str(out) in errors[0]
+    assert ("study" if holder != "a user's figures" else "figures/mine.png") in errors[0]
     assert sorted(str(p.relative_to(folder)) for p in folder.rglob("*")) == before
     assert (folder / "figures" / "mine.png").read_bytes() == b"not a run's"
 

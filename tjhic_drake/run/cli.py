@@ -113,9 +113,18 @@ def scenario_tool_parser(description: str) -> argparse.ArgumentParser:
 
 def output_folder_argument(text: str) -> Path:
     """An argparse type for --out: a folder path, not empty (``--out ""`` would write into
-    the working folder and clear its figures)."""
+    the working folder and clear its figures), and not inside a study's folder (the
+    study's own points are run through tjhic_drake.studies, not this argument)."""
     if not text.strip():
         raise argparse.ArgumentTypeError("is empty: give a folder, e.g. --out out/my_run")
+    from tjhic_drake.run.output_folder import enclosing_study
+
+    study = enclosing_study(text)
+    if study is not None:                # a run into runs/<id> overwrote a study's point
+        raise argparse.ArgumentTypeError(
+            f"'{text}' is inside the study folder {study[0]} (its {study[1]}): a run there "
+            "would replace or mix with the study's points; give a run its own folder, "
+            "e.g. --out out/my_run")
     return Path(text)
 
 

@@ -161,15 +161,39 @@ def check_output_dir(path: "str | Path", field: str = "--out") -> Path:
 _STUDY_MARK = "study_identity.json"
 
 
+def study_mark(folder: Path) -> "str | None":
+    """What shows ``folder`` to be a study's folder (its identity file, or a results
+    table beside a runs/ folder, as a study whose identity file was lost has), or None."""
+    if (folder / _STUDY_MARK).exists():
+        return _STUDY_MARK
+    if (folder / "runs").is_dir() and any((folder / name).exists() for name in
+                                          ("results.csv", "results.parquet")):
+        return "results table and runs/"
+    return None
+
+
+def enclosing_study(path: "str | Path") -> "tuple[Path, str] | None":
+    """(the study folder, its mark) of ``path`` or of the nearest of its parents that is a
+    study's folder (study_mark), or None: a user's run there would mix with the study's
+    points (the study's own point runs are not asked)."""
+    folder = Path(os.path.abspath(path))
+    for candidate in (folder, *folder.parents):
+        mark = study_mark(candidate)
+        if mark:
+            return candidate, mark
+    return None
+
+
 def _require_a_run_s_folder(path: Path) -> None:
     """Raises ConfigurationError (--out) when ``path`` holds what a run would remove but
     no run wrote: a study's folder, or figures/*.png with no run's file beside them (a
     main run into a study's folder deleted the study's figures, and into a user's folder
     their own figures/*.png)."""
-    if (path / _STUDY_MARK).exists():
+    mark = study_mark(path)
+    if mark:
         raise ConfigurationError("--out", f"--out = '{path}': holds a study's results "
-                                 "(study_identity.json); give a run its own folder, e.g. "
-                                 "--out out/my_run")
+                                 f"({mark}); give a run its own folder, e.g. --out "
+                                 "out/my_run")
     if any((path / name).is_file() for name in RUN_OUTPUTS):
         return                                      # an earlier run's folder: replaced
     figures = sorted(p.name for p in (path / FIGURES_DIR).glob("*.png")) \
