@@ -22,13 +22,14 @@ import sys
 from pathlib import Path
 
 from tjhic_drake.errors import ConfigurationError
-from tjhic_drake.run.cli import OneLineErrors, docstring_summary, output_folder_argument, run_main
+from tjhic_drake.run.cli import OneLineErrors, docstring_summary, nonempty_path, run_main
+from tjhic_drake.studies.summary import check_doc
 
 
 def make_parser() -> argparse.ArgumentParser:
     parser = OneLineErrors(description=docstring_summary(__doc__))
     parser.add_argument("study_file", type=Path, nargs="?", help="the study's YAML file")
-    parser.add_argument("--out", type=output_folder_argument, help="the study's folder")
+    parser.add_argument("--out", type=nonempty_path, help="the study's folder")
     parser.add_argument("--overwrite", action="store_true",
                         help="replace another study's results in --out (never files a "
                              "study does not write)")
@@ -38,11 +39,11 @@ def make_parser() -> argparse.ArgumentParser:
                         help="address of an existing Dask scheduler, e.g. tcp://host:8786")
     parser.add_argument("--retry_failed", action="store_true",
                         help="run again the points whose row is 'failed'")
-    parser.add_argument("--summary", type=Path, default=None, metavar="DIR",
+    parser.add_argument("--summary", type=nonempty_path, default=None, metavar="DIR",
                         help="print the table's counts and worst points, run nothing")
     parser.add_argument("--worst", type=int, default=3,
                         help="with --summary: how many worst points per metric")
-    parser.add_argument("--doc", type=Path, default=None, metavar="FILE",
+    parser.add_argument("--doc", type=nonempty_path, default=None, metavar="FILE",
                         help="after the run, write the table between the markers "
                              "<!-- STUDY: begin --> and <!-- STUDY: end --> of this "
                              "Markdown file (STUDY: the study file's name without "
@@ -91,6 +92,8 @@ def main(args) -> int:
     from tjhic_drake.studies.study_config import load_study
 
     study = load_study(args.study_file)           # every point checked before any runs
+    if args.doc is not None:                      # and the --doc file, before any runs
+        check_doc(args.doc, study.path.name.removesuffix(".study.yaml"))
     print(f"{args.study_file}: {len(study.points)} points; writing to {args.out}/",
           flush=True)
     with claim_study_dir(study, Path(args.out), args.overwrite):   # one writer, this study

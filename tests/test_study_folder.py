@@ -165,6 +165,84 @@ def test_a_damaged_csv_is_refused_not_believed(damage, tmp_path):
         done.stderr
 
 
+@pytest.mark.parametrize("damage", ["values edited", "extra column", "parquet garbage",
+                                    "parquet deleted"])
+def test_a_parquet_that_differs_is_read_from_the_csv_and_repaired(damage, tmp_path, caplog):
+    """Same ids, other values (a status and a metric edited), an extra column, a parquet
+    of garbage or none: the readers read the CSV, the one truth, with one warning (a
+    resume warned five times), and a resume's table rewrites the parquet from it (the
+    garbage stayed)."""
+    from tjhic_drake.studies.results_table import ResultsTable, _WARNED, load_results
+
+    table = ResultsTable(tmp_path)
+    for i in range(2):
+        table.add({"id": f"p{i}", "status": "completed", "x": float(i), "n": i})
+    csv, parquet = tmp_path / "results.csv", tmp_path / "results.parquet"
+    truth = pd.read_csv(csv, dtype={"id": str})
+    if damage == "values edited":
+        truth.loc[0, "status"], truth.loc[1, "x"] = "failed", 99.0
+        truth.to_csv(csv, index=False)
+    elif damage == "extra column":
+        truth["bogus"] = 1
+        truth.to_csv(csv, index=False)
+    elif damage == "parquet garbage":
+        parquet.write_text("not a parquet")
+    else:
+        parquet.unlink()
+    _WARNED.clear()
+    with caplog.at_level("WARNING", logger="tjhic_drake"):
+        for _ in range(3):
+            frame = load_results(tmp_path)
+    assert caplog.text.count("reading the CSV") == 1, caplog.text
+    pd.testing.assert_frame_equal(frame, truth)
+    ResultsTable(tmp_path).repair()
+    caplog.clear()
+    _WARNED.clear()
+    with caplog.at_level("WARNING", logger="tjhic_drake"):
+        pd.testing.assert_frame_equal(load_results(tmp_path).astype({"n": "int64"}),
+                                      truth, check_dtype=False)
+    assert caplog.text == ""                              # the parquet holds the CSV's now
+
+
+def test_a_csv_deleted_beside_its_parquet_is_refused(tmp_path):
+    """The CSV is written first: a parquet alone means the CSV was deleted. A resume
+    reran every point and --summary said "has no results.csv" (exit 2); both refuse it
+    now, exit 1, naming the file."""
+    from tjhic_drake.studies.results_table import ResultsTable, ResultsTableError
+
+    table = ResultsTable(tmp_path)
+    table.add({"id": "p0", "status": "completed"})
+    (tmp_path / "results.csv").unlink()
+    with pytest.raises(ResultsTableError, match="results.csv: is missing"):
+        ResultsTable(tmp_path)
+    done = subprocess.run([sys.executable, str(SCRIPT), "--summary", str(tmp_path)],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 1 and "results.csv: is missing" in done.stderr
+
+
+@pytest.mark.parametrize("doc,words", [
+    ("FOLDER", "is a folder"), ("/nonexistent/dir/x.md", "its folder"),
+    ("/proc/x.md", "its folder"), ("END_FIRST", "begin before end"),
+    ("BEGIN_ONLY", "1 time(s) and"), ("", "is empty")])
+def test_a_doc_that_cannot_be_written_is_refused_before_the_study_runs(doc, words,
+                                                                        tmp_path):
+    """--doc was checked only after the run: a folder, a missing folder (silently made),
+    /proc, markers out of order or half a pair failed after every point ran, with raw
+    errors (IsADirectoryError, IndexError). Now one line, exit 2, and nothing ran."""
+    a = study(tmp_path, [-10.0], "a.study.yaml")
+    if doc == "FOLDER":
+        doc = str(tmp_path)
+    elif doc in ("END_FIRST", "BEGIN_ONLY"):
+        path = tmp_path / "doc.md"
+        path.write_text("<!-- a: end -->\n<!-- a: begin -->\n" if doc == "END_FIRST"
+                        else "<!-- a: begin -->\n")
+        doc = str(path)
+    done = run(a, "--out", tmp_path / "out", "--doc", doc)
+    assert words in one_error(done)
+    assert not (tmp_path / "out" / "runs").exists()
+    assert not Path("/nonexistent").exists()
+
+
 def _study_script():
     import importlib.util
 

@@ -111,6 +111,14 @@ def scenario_tool_parser(description: str) -> argparse.ArgumentParser:
     return parser
 
 
+def nonempty_path(text: str) -> Path:
+    """An argparse type for a path that may not be empty (``""`` would be the working
+    folder), e.g. a study's --out, --summary and --doc."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("is empty: give a path, e.g. out/my_study")
+    return Path(text)
+
+
 def output_folder_argument(text: str) -> Path:
     """An argparse type for --out: a folder path, not empty (``--out ""`` would write into
     the working folder and clear its figures), and not inside a study's folder (the

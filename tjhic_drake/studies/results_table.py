@@ -44,9 +44,20 @@ class ResultsTable:
     def __init__(self, folder: Path):
         self.folder = Path(folder)
         self.rows: list[dict] = []
-        if (self.folder / RESULTS_CSV).exists():
-            self.rows = [_from_csv(row) for row in
-                         load_results(self.folder).to_dict("records")]
+        self.problem = None     # why the parquet did not hold the CSV's rows (_load)
+        csv, parquet = self.folder / RESULTS_CSV, self.folder / RESULTS_PARQUET
+        if csv.exists() or parquet.exists():
+            frame, self.problem = _load(self.folder)
+            if self.problem:
+                _warn_once(self.folder, self.problem)
+            self.rows = [_from_csv(row) for row in frame.to_dict("records")]
+
+    def repair(self) -> None:
+        """Rewrites both files from the CSV's rows when the parquet did not hold them (a
+        resume: the parquet of garbage stayed garbage)."""
+        if self.problem and self.rows:
+            self.write()
+            self.problem = None
 
     @property
     def finished_ids(self) -> set:
@@ -90,35 +101,75 @@ def _from_csv(row: dict) -> dict:
 
 
 def load_results(folder: "str | Path") -> pd.DataFrame:
-    """The results table of a study folder: results.parquet (typed), checked against
-    results.csv (the one truth: module docstring). A parquet behind the CSV (its ids a
-    part of the CSV's) is the CSV's, with a warning. A CSV that cannot be read, or that
-    lacks rows the parquet holds, was damaged or edited since the runner wrote it (the
-    CSV is written first): ResultsTableError, naming the file."""
-    folder = Path(folder)
+    """The results table of a study folder: results.parquet (typed) when it holds what
+    results.csv (the one truth: module docstring) holds, else the CSV, with one warning
+    saying why (a parquet behind, unreadable, missing, or edited). A CSV that is missing,
+    cannot be read, or lacks rows the parquet holds was damaged or edited since the
+    runner wrote it (the CSV is written first): ResultsTableError, naming the file."""
+    frame, problem = _load(Path(folder))
+    if problem:
+        _warn_once(Path(folder), problem)
+    return frame
+
+
+_WARNED: set = set()
+
+
+def _warn_once(folder: Path, problem: str) -> None:
+    """One warning per folder and problem in a process (a resume reads its table from
+    several places; the warning was printed five times)."""
+    key = (str(folder.resolve()), problem)
+    if key not in _WARNED:
+        _WARNED.add(key)
+        _LOG.warning("%s: %s", folder, problem)
+
+
+def _load(folder: Path) -> "tuple[pd.DataFrame, str | None]":
+    """(the table, why the CSV was read instead of the parquet, or None)."""
     csv, parquet = folder / RESULTS_CSV, folder / RESULTS_PARQUET
+    fix = "restore it, or delete both results files to run the study's points again"
+    if not csv.exists():
+        if parquet.exists():
+            raise ResultsTableError(
+                f"{csv}: is missing, while results.parquet is there: it was deleted after "
+                f"the study wrote it (the CSV is written first); {fix}")
+        raise FileNotFoundError(csv)
     truth = _read_csv(csv)
     if not parquet.exists():
-        return truth
+        return truth, ("results.parquet is missing; reading the CSV" if len(truth)
+                       else None)
     try:
         frame = pd.read_parquet(parquet)
     except Exception as e:  # noqa: BLE001 -- whatever a damaged parquet makes arrow raise
-        _LOG.warning("%s: results.parquet cannot be read (%s: %s); reading the CSV",
-                     folder, type(e).__name__, e)
-        return truth
-    lost = sorted(set(frame["id"]) - set(truth["id"])) if "id" in frame else []
+        return truth, (f"results.parquet cannot be read ({type(e).__name__}); reading "
+                       "the CSV")
+    ids = set(frame["id"]) if "id" in frame else set()
+    lost = sorted(ids - set(truth["id"]))
     if lost:
         raise ResultsTableError(
             f"{csv}: lacks {len(lost)} rows that results.parquet holds (ids "
             f"{', '.join(lost[:3])}{', ...' if len(lost) > 3 else ''}): it was damaged or "
-            "edited after the study wrote it; restore it, or delete both results files to "
-            "run the study's points again")
-    if sorted(truth["id"]) != sorted(frame["id"]):
-        _LOG.warning("%s: results.parquet holds %d rows, results.csv %d (the parquet "
-                     "was not rewritten after the last point); reading the CSV",
-                     folder, len(frame), len(truth))
-        return truth
-    return frame
+            f"edited after the study wrote it; {fix}")
+    if sorted(truth["id"]) != sorted(ids):
+        return truth, (f"results.parquet holds {len(frame)} rows, results.csv "
+                       f"{len(truth)} (the parquet was not rewritten after the last "
+                       "point); reading the CSV")
+    if not _same_rows(frame, truth):
+        return truth, ("results.parquet and results.csv hold the same points with other "
+                       "values or columns (one was edited); reading the CSV, the one truth")
+    return frame, None
+
+
+def _same_rows(frame: pd.DataFrame, truth: pd.DataFrame) -> bool:
+    """Whether the parquet's rows, written as the runner writes the CSV and read back,
+    are the CSV's (so types that the CSV does not keep, 1 and 1.0, compare equal)."""
+    import io
+
+    again = pd.read_csv(io.StringIO(frame.to_csv(index=False)), dtype={"id": str})
+    if list(again.columns) != list(truth.columns):
+        return False
+    return again.sort_values("id", ignore_index=True).equals(
+        truth.sort_values("id", ignore_index=True))
 
 
 def _read_csv(csv: Path) -> pd.DataFrame:

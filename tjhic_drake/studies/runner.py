@@ -177,6 +177,7 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
     (out_dir / RUNS_DIR).mkdir(parents=True, exist_ok=True)
     write_atomically(out_dir / "study.yaml", lambda f: f.write_text(study.text))
     table = ResultsTable(out_dir)
+    table.repair()
     todo = pending_points(study, out_dir, retry_failed)
     if not todo:           # nothing to run: no worker is asked, the stats stay the run's
         stats_file = out_dir / STUDY_STATS

@@ -6,7 +6,7 @@ from pathlib import Path
 import pandas as pd
 
 from tjhic_drake.errors import ConfigurationError
-from tjhic_drake.studies.results_table import RESULTS_CSV, load_results
+from tjhic_drake.studies.results_table import RESULTS_CSV, RESULTS_PARQUET, load_results
 
 
 def print_summary(folder: "str | Path", worst: int = 3) -> int:
@@ -15,7 +15,7 @@ def print_summary(folder: "str | Path", worst: int = 3) -> int:
     with the largest values. Returns 0 when every point completed and none failed its
     criteria, else 1."""
     folder = Path(folder)
-    if not (folder / RESULTS_CSV).exists():
+    if not (folder / RESULTS_CSV).exists() and not (folder / RESULTS_PARQUET).exists():
         raise ConfigurationError("--summary", f"--summary = '{folder}': has no "
                                  f"{RESULTS_CSV}; give a study's --out folder")
     frame = load_results(folder)
@@ -104,6 +104,50 @@ def format_cell(value, scale: float = 1.0) -> str:
     if isinstance(value, (float, int)) and not isinstance(value, bool):
         return f"{value * scale:.3g}"
     return str(value)
+
+
+def check_doc(doc: Path, marker: str) -> None:
+    """ConfigurationError (--doc) unless write_into_doc can write ``doc``: a file (or a
+    new one) in an existing folder that can be written, holding the pair of markers
+    once, begin before end, or neither. Checked before the study runs (a folder, a
+    missing folder, or half a pair of markers failed after it, with raw errors)."""
+    from tjhic_drake.validation import path_problem
+
+    doc = Path(doc)
+    fix = "give a Markdown file in an existing folder, e.g. --doc docs/studies.md"
+    problem = path_problem(doc)
+    if problem and problem != "no such file":
+        raise ConfigurationError("--doc", f"--doc = '{doc}': {problem}; {fix}")
+    parent = doc.parent if str(doc.parent) else Path(".")
+    if path_problem(parent, "folder") or not _can_write_in(parent):
+        raise ConfigurationError("--doc", f"--doc = '{doc}': its folder '{parent}' is not "
+                                 f"there or cannot be written; {fix}")
+    if not doc.exists():
+        return
+    try:
+        document = doc.read_text()
+    except (OSError, UnicodeDecodeError) as e:
+        raise ConfigurationError("--doc", f"--doc = '{doc}': cannot be read as text "
+                                 f"({type(e).__name__}); {fix}") from None
+    begin, end = f"<!-- {marker}: begin -->", f"<!-- {marker}: end -->"
+    counts = document.count(begin), document.count(end)
+    if counts != (0, 0) and (counts != (1, 1) or document.index(begin) > document.index(end)):
+        raise ConfigurationError("--doc", (
+            f"--doc = '{doc}': holds '{begin}' {counts[0]} time(s) and '{end}' "
+            f"{counts[1]} time(s); the table goes between one pair, begin before end "
+            "(or neither, to append one)"))
+
+
+def _can_write_in(folder: Path) -> bool:
+    """Whether a file can be made in ``folder`` (a probe, removed at once: permissions
+    say yes for root on /proc)."""
+    import tempfile
+
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            return True
+    except OSError:
+        return False
 
 
 def write_into_doc(doc: Path, marker: str, text: str) -> None:
