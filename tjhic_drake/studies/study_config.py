@@ -56,6 +56,7 @@ study's field, before anything runs.
 
 import dataclasses as dc
 import hashlib
+import math
 import itertools
 import json
 import typing
@@ -129,13 +130,15 @@ def load_study(path: "str | Path") -> Study:
     base = _base_scenario(data.get("base"), path, bool(data.get("record", False)))
     time_limit = data.get("time_limit", 600.0)
     if not isinstance(time_limit, (int, float)) or isinstance(time_limit, bool) \
-            or not time_limit > 0:
-        raise config_error("time_limit", time_limit, "must be a positive number of "
-                           "seconds (the wall time a point may take)")
+            or not 0 < time_limit < math.inf:
+        raise config_error("time_limit", time_limit, "must be a positive, finite number of "
+                           "seconds (the wall time a point may take)" + _yaml_hint(time_limit))
     metrics = data.get("metrics", []) or []
     if not isinstance(metrics, list) or not all(isinstance(m, str) for m in metrics):
         raise config_error("metrics", metrics, "must be a list of metric names (the keys "
                            "of a run's metrics.json, e.g. force_error_steady_max_N)")
+    for i, metric in enumerate(metrics):      # a misspelled one drew no figure, exit 0
+        _check_criterion_name(metric, f"metrics[{i}]")
     pass_if = _criteria(data.get("pass_if", {}) or {}, "pass_if")
     sets = data.get("criteria", {}) or {}
     if not isinstance(sets, dict):
@@ -158,6 +161,7 @@ def load_study(path: "str | Path") -> Study:
                 points.append((label, columns, overrides, chosen, case_base))
         if data.get("cases"):
             swept = ["case"] + swept
+        _check_sets_by(by, points, sets)
     for i, entry in enumerate(data.get("points", []) or []):
         points.append(_listed(entry, i, sets) + (base,))
     random_points = []
@@ -236,6 +240,26 @@ def _cases(cases, base, path: Path, record: bool) -> list:
             raise ConfigurationError(e.field, f"{field} ({case['name']}): {e}") from None
         out.append((case["name"], tags, scenario))
     return out
+
+
+def _check_sets_by(by: list, points: list, sets: dict) -> None:
+    """pass_if_by names columns the grid points have, and each grid point's name in
+    them names a criteria set (with none, the point was judged by pass_if alone, and a
+    misspelled column applied no criteria, exit 0)."""
+    if not by:
+        return
+    columns = set().union(*(set(fields) for _, fields, _, _, _ in points))
+    for i, column in enumerate(by):
+        if column not in columns:
+            raise config_error(f"pass_if_by[{i}]", column, "is no column of the grid's "
+                               f"points; they are {', '.join(sorted(columns))}")
+    for _, fields, _, chosen, _ in points:
+        if not chosen:
+            key = "@".join(f"{fields.get(c):g}" if isinstance(fields.get(c), float)
+                           else str(fields.get(c)) for c in by)
+            raise config_error("pass_if_by", by, f"names the criteria set '{key}' for "
+                               f"{_where(None, fields)}, and criteria has no such set "
+                               f"(it has {', '.join(sorted(sets)) or 'none'})")
 
 
 def _set_by(columns: list, values: dict, sets: dict) -> dict:
@@ -426,6 +450,14 @@ def _random(spec, base) -> list:
                                f"must be {count} numbers")
         if kind == "log_uniform" and min(parameters) <= 0:
             raise config_error(f"{field}.{kind}", parameters, "must be positive")
+        if count is not None and not all(math.isfinite(v) for v in parameters):
+            raise config_error(f"{field}.{kind}", parameters, "must be finite numbers")
+        if kind in ("uniform", "log_uniform") and not parameters[0] < parameters[1]:
+            raise config_error(f"{field}.{kind}", parameters, "must be [low, high] with low "
+                               "< high")
+        if kind == "normal" and not parameters[1] >= 0:
+            raise config_error(f"{field}.{kind}", parameters, "must be [mean, std] with std "
+                               ">= 0")
     rng = np.random.default_rng(seed)
     points = []
     for _ in range(samples):
@@ -464,12 +496,33 @@ def _criteria(criteria, field: str) -> dict:
         if metric == "status" and (comparison != "equals" or value not in STATUSES):
             raise config_error(f"{field}.status", rule, "must be one of "
                                f"{', '.join(STATUSES)} (a point's status)")
+        number = isinstance(value, (int, float)) and not isinstance(value, bool) and \
+            math.isfinite(value)
+        if comparison in ("max", "min") and not number:
+            raise config_error(f"{field}.{metric}.{comparison}", value, "must be a finite "
+                               "number" + _yaml_hint(value))
+        if comparison == "equals" and metric not in TEXT_COLUMNS and not number:
+            raise config_error(f"{field}.{metric}.equals", value, f"must be a finite number "
+                               f"({metric} is a number)" + _yaml_hint(value))
         checked[metric] = rule
     return checked
 
 
 #: a point's status in the table
 STATUSES = ("completed", "aborted", "failed")
+#: the columns a criterion may compare with text (every other is a number)
+TEXT_COLUMNS = ("status", "verdict", "files_not_written")
+
+
+def _yaml_hint(value) -> str:
+    """The note for a number YAML 1.1 read as text (1e-9: no dot, so not a float)."""
+    if isinstance(value, str):
+        try:
+            float(value)
+        except ValueError:
+            return ""
+        return f" (YAML reads {value} as text: write it with a dot, e.g. 1.0e-9)"
+    return ""
 #: the columns a criterion may name besides the metrics registry's: the runner's own and
 #: what a run's metrics.json adds to the registry's (its verdict)
 ROW_COLUMNS = ("status", "wall_s", "cpu_s", "verdict", "torque_peak_fraction",
