@@ -3,6 +3,7 @@ processes: a second runner on a study's --out is refused naming the first's PID;
 study there is refused unless --overwrite; a folder holding a user's files is refused and
 left untouched; the same study resumes there."""
 
+import json
 import subprocess
 import sys
 import time
@@ -241,6 +242,34 @@ def test_a_doc_that_cannot_be_written_is_refused_before_the_study_runs(doc, word
     assert words in one_error(done)
     assert not (tmp_path / "out" / "runs").exists()
     assert not Path("/nonexistent").exists()
+
+
+@pytest.mark.parametrize("identity", ["not json {", "", "[1, 2]", '{"identity": 5}'])
+def test_a_damaged_identity_file_is_one_line_naming_it(identity, tmp_path):
+    """study_identity.json that is not the runner's JSON gave raw JSONDecodeError,
+    AttributeError or TypeError lines, exit 2; now one line naming the file, exit 1
+    (a fault of what is on disk), and --overwrite replaces the folder's study."""
+    a = study(tmp_path, [-10.0], "a.study.yaml")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "study_identity.json").write_text(identity)
+    done = run(a, "--out", out)
+    errors = [l for l in done.stderr.splitlines() if l.startswith("error:")]
+    assert done.returncode == 1 and len(errors) == 1, done.stderr
+    assert "study_identity.json: is not a study's identity" in errors[0]
+    assert run(a, "--out", out, "--overwrite").returncode == 0
+    assert json.loads((out / "study_identity.json").read_text())["points"] == 1
+
+
+def test_a_base_scenario_file_error_names_the_study_field(tmp_path):
+    """A study's base.scenario_file that is a loop of symbolic links was called
+    --scenario_file, an option study.py does not have."""
+    (tmp_path / "loop_a.yaml").symlink_to(tmp_path / "loop_b.yaml")
+    (tmp_path / "loop_b.yaml").symlink_to(tmp_path / "loop_a.yaml")
+    path = tmp_path / "s.study.yaml"
+    path.write_text(f"base: {{scenario_file: {tmp_path / 'loop_a.yaml'}}}\n")
+    line = one_error(run(path, "--out", tmp_path / "out"))
+    assert "base.scenario_file = " in line and "loop of symbolic links" in line
 
 
 def _study_script():

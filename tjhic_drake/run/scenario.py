@@ -397,6 +397,7 @@ def load_scenario(
     scenario_name: "str | None" = None,
     scenario_text: str = "{}",
     schema: type = Scenario,
+    file_field: str = "--scenario_file",
 ):
     """Reads a scenario: defaults, then the named scenario of ``filename`` (if given),
     then the fields in ``scenario_text`` (YAML) on top. Unknown or misspelled fields,
@@ -406,12 +407,13 @@ def load_scenario(
     level (as run.outputs writes scenario.yaml). ``scenario_name`` may be left out when
     the file holds a single scenario; a file holding several needs one (the error lists
     them). It is ignored for a file of bare fields. Files and texts are bounded
-    (MAX_SCENARIO_BYTES, MAX_YAML_NODES) before they are parsed."""
+    (MAX_SCENARIO_BYTES, MAX_YAML_NODES) before they are parsed. ``file_field``: what
+    the file's errors call it (a study's base.scenario_file, say)."""
     scenario = schema()
     scenario_text = scenario_text if scenario_text.strip() else "{}"
     if filename is not None:
-        file_text = read_scenario_file(filename)
-        data = parse_scenario_yaml(file_text, f"--scenario_file {filename}")
+        file_text = read_scenario_file(filename, file_field)
+        data = parse_scenario_yaml(file_text, f"{file_field} {filename}")
         scenario_name = _child_name(data, scenario_name, schema, filename)
         chosen = data[scenario_name] if scenario_name else data
         if not isinstance(chosen, dict):

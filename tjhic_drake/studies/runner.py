@@ -100,8 +100,8 @@ def claim_study_dir(study: Study, out_dir: Path, overwrite: bool = False):
     present = sorted(p.name for p in out_dir.iterdir())
     foreign = [name for name in present if name not in STUDY_OUTPUTS]
     marker = out_dir / STUDY_IDENTITY
-    recorded = json.loads(marker.read_text()).get("identity") if marker.exists() else None
     try:
+        recorded = _recorded_identity(marker, overwrite)
         if foreign:
             raise ConfigurationError("--out", (
                 f"--out = '{out_dir}': holds files a study did not write "
@@ -125,6 +125,25 @@ def claim_study_dir(study: Study, out_dir: Path, overwrite: bool = False):
         write_atomically(marker, lambda f: f.write_text(json.dumps(
             {"identity": identity, "points": len(study.points)}) + "\n"))
     return claim
+
+
+def _recorded_identity(marker: Path, overwrite: bool) -> "str | None":
+    """The identity a study folder records (None: no file). A file that is not the
+    runner's JSON ({"identity": "<sha256>", ...}) was damaged: ResultsTableError (exit 1)
+    naming it, unless ``overwrite`` (the folder is then another study's, replaced)."""
+    if not marker.exists():
+        return None
+    try:
+        recorded = json.loads(marker.read_text()).get("identity")
+        if isinstance(recorded, str):
+            return recorded
+    except (ValueError, AttributeError, OSError, UnicodeDecodeError):
+        pass
+    if overwrite:
+        return ""
+    raise ResultsTableError(
+        f"{marker}: is not a study's identity (JSON with an \"identity\" string): it was "
+        "damaged or edited; restore it, or give --overwrite to replace the folder's study")
 
 
 @dc.dataclass

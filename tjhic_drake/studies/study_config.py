@@ -289,7 +289,8 @@ def _base_scenario(base, path: Path, record: bool):
     if not isinstance(overrides, dict):
         raise config_error("base.overrides", overrides, "must be a mapping of scenario "
                            "fields")
-    scenario = load_scenario(file, base.get("scenario_name"), json.dumps(overrides))
+    scenario = load_scenario(file, base.get("scenario_name"), json.dumps(overrides),
+                             file_field="base.scenario_file")
     return apply_overrides(scenario, json.dumps({"visualization": {
         "enabled": record, "record": record}}))
 
