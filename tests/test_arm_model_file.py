@@ -213,6 +213,22 @@ def test_a_corrupt_cached_mesh_is_made_again_though_its_model_entry_is_whole(pac
     assert ReadObjToTriangleSurfaceMesh(str(obj)).total_area() == area_before
 
 
+@pytest.mark.parametrize("blocked", ["the entry's folder", "the models folder"])
+def test_a_file_where_a_cache_folder_belongs_is_replaced(blocked, packages):
+    """A file of the cache where an entry's folder (or models/ itself) belongs gave a
+    raw FileExistsError or NotADirectoryError, exit 2: the entry is made again."""
+    import shutil
+
+    source = locate(UR5, packages, "arm.model")
+    first = prepared_model(source, packages, False, [], "arm.model")
+    good = first.read_bytes()
+    folder = first.parent if blocked == "the entry's folder" else first.parent.parent
+    shutil.rmtree(folder)
+    folder.write_text("not a folder")
+    again = prepared_model(source, packages, False, [], "arm.model")
+    assert again == first and again.read_bytes() == good
+
+
 def test_a_cache_that_cannot_be_written(monkeypatch, tmp_path, caplog):
     blocked = tmp_path / "a_file"
     blocked.write_text("")

@@ -121,8 +121,21 @@ def _cached_meshes(model: Path) -> list:
 
 
 def _write_cached(target: Path, text: str) -> None:
-    """A cache entry and its SHA-256 beside it, each written whole."""
+    """A cache entry and its SHA-256 beside it, each written whole. A file of the cache
+    where the entry's folder belongs (a damaged cache: FileExistsError, exit 2, before)
+    is removed, and the entry made."""
     data = text.encode("utf-8")
+    root = cache_dir()
+    for folder in reversed(target.parents):
+        if folder.is_relative_to(root) and folder != root and \
+                (folder.is_file() or folder.is_symlink()) and not folder.is_dir():
+            _LOG.warning("the model cache held a file where the folder %s belongs; "
+                         "replaced", folder)
+            folder.unlink()
+    if target.is_dir() and not target.is_symlink():
+        import shutil
+
+        shutil.rmtree(target)                    # a folder where the entry's file goes
     target.parent.mkdir(parents=True, exist_ok=True)
     write_atomically(target, lambda f: f.write_bytes(data))
     write_atomically(target.with_name(target.name + ".sha256"),
