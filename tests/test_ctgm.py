@@ -233,3 +233,20 @@ def test_bad_task_is_a_named_error(task, field):
     goes through the loader)."""
     with pytest.raises(ConfigurationError, match=field):
         task.validate("task", -20.0)
+
+
+def test_the_segment_lookup_is_the_scan_it_replaces():
+    """_within bisects the path's moving segments (in time order, not overlapping)
+    instead of scanning them every tick: the same answer as the scan, at segment ends,
+    inside the margin, between and outside segments."""
+    from tjhic_drake.controller.ctgm import _within
+
+    rng = np.random.default_rng(3)
+    edges = np.cumsum(rng.uniform(0.0, 0.3, 400))
+    intervals = [(float(edges[i]), float(edges[i + 1])) for i in range(0, 398, 2)]
+    times = np.concatenate((edges, edges + 1e-3, rng.uniform(-1, edges[-1] + 1, 2000)))
+    for margin in (0.0, 1e-3, 0.05):
+        for t in times:
+            assert _within(intervals, t, margin) == any(
+                a <= t <= b + margin for a, b in intervals), (t, margin)
+    assert not _within([], 1.0, 0.1)

@@ -25,6 +25,7 @@ from tjhic_drake.errors import MAX_MESSAGE_CHARS, ConfigurationError
 from tjhic_drake.run.cli import DIAGRAMS_DIR
 from tjhic_drake.run.execute import execute_run, run_script
 from tjhic_drake.run.scenario import (
+    MAX_FIGURES,
     MAX_SCENARIO_BYTES,
     MAX_YAML_NODES,
     Scenario,
@@ -441,6 +442,27 @@ def test_keep_collision_needs_the_fallback_contact_model(capsys, tmp_path):
                              "simulation_duration: 0.3, visualization: {enabled: false}}")
     metrics = execute_run(scenario, tmp_path / "kept", progress=False, stream=io.StringIO())
     assert metrics["status"] == "completed", metrics["reason"]
+
+
+def test_long_lists_are_bounded_or_linear(capsys, tmp_path):
+    """3000 figures drew for 250 s after the run, deaf to SIGTERM: refused at load,
+    naming figures. 33,000 force breakpoints (within the load limits) took 101 s to
+    build, one interpolation per breakpoint over the whole list: now one vectorized
+    interpolation, and the run builds; the CTGM's per-tick segment lookup bisects."""
+    figures = ", ".join(f"{{kind: force, name: f{i}}}" for i in range(MAX_FIGURES + 1))
+    code, _, err = run_cli(capsys, tmp_path, "--scenario_text", f"{{figures: [{figures}]}}")
+    assert_one_line(code, err, "figures", f"more than {MAX_FIGURES}")
+    from tjhic_drake.controller.ctgm import TaskConfig
+
+    n = 5000
+    task = TaskConfig(force_breakpoints=[[1e-3 * i, -10.0 - i % 7] for i in range(n - 1)]
+                      + [[1e-3 * (n - 1), -20.0]])
+    times, values = task.force_profile(-20.0)
+    for start, end in ((0.0, math.inf), (1.2345, 2.5), (4.0, 4.0005)):
+        inside = [t for t in times if start <= t < end] + [start, end if
+                                                            math.isfinite(end) else times[-1]]
+        expected = max(abs(float(np.interp(t, times, values))) for t in inside)
+        assert task.max_force_between(start, end, -20.0) == expected
 
 
 def test_a_scenario_named_like_a_field_is_read_by_its_name(tmp_path):

@@ -168,12 +168,12 @@ class TaskConfig:
         times, values = self.force_profile(desired_force)
         if len(times) == 1:
             return abs(desired_force)
-        inside = [t for t in times if start <= t < end] + [start]
-        if np.isfinite(end):
-            inside.append(end)
-        else:
-            inside.append(max(times[-1], start))
-        return max(abs(float(np.interp(t, times, values))) for t in inside)
+        times, values = np.asarray(times, dtype=float), np.asarray(values, dtype=float)
+        inside = np.concatenate((times[(start <= times) & (times < end)], [start, end if
+                                 np.isfinite(end) else max(times[-1], start)]))
+        # one interpolation of every point (one per point, each converting the lists,
+        # took 101 s for 33,000 breakpoints)
+        return float(np.max(np.abs(np.interp(inside, times, values))))
 
 
 #: rad: a pad whose pressing axis is within this of −n faces the surface already.
@@ -235,8 +235,12 @@ _POSE = ("X_d", "Xdot_d", "Xddot_d")
 
 
 def _within(intervals, t: float, margin: float) -> bool:
-    """Whether t lies in some [a, b + margin] of ``intervals``."""
-    return any(a <= t <= b + margin for a, b in intervals)
+    """Whether t lies in some [a, b + margin] of ``intervals``, which are in time order
+    and do not overlap (a path's moving segments): only the last one starting at or
+    before t can hold it, found by bisection (a scan of 11,000 waypoints' segments ran
+    every tick)."""
+    i = bisect.bisect_right(intervals, (t, math.inf)) - 1
+    return i >= 0 and t <= intervals[i][1] + margin
 
 
 class CartesianTrajectoryGenerator(PythonLeafSystem):

@@ -235,6 +235,11 @@ class Scenario:
                          "plant_config.time_step")
         self.visualization.validate("visualization")
         self.logging.validate("logging")
+        if len(self.figures) > MAX_FIGURES:     # 3000 took 250 s to draw, deaf to signals
+            raise config_error("figures", f"{len(self.figures)} figures", f"are more than "
+                               f"{MAX_FIGURES}, each drawn after the run (about 0.1 s each, "
+                               "while a stop signal waits); draw the rest from log.npz "
+                               "(scripts/export_log.py)")
         for i, figure in enumerate(self.figures):
             figure.validate(f"figures[{i}]")
         names = [figure.name for figure in self.figures]
@@ -281,6 +286,8 @@ def _check_moved_fields(data, where: str) -> None:
             raise ConfigurationError(old, message)
 
 
+#: The most figures a run draws (Scenario.figures).
+MAX_FIGURES = 50
 #: The largest scenario file or --scenario_text accepted, bytes (checked before parsing).
 MAX_SCENARIO_BYTES = 1_000_000
 #: The most YAML nodes a scenario may expand to, aliases counted at every use (a scenario
