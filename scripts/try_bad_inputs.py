@@ -263,6 +263,13 @@ def third_pass_cases(folder: Path):
             _run([STUDY, "--summary", folder / "table"]))[1]),
         ("one writer", "a main run into a study's folder", lambda: _run(
             [MAIN, "--out", folder / "table", "--scenario_text", QUICK])),
+        ("one writer", "a main run into one of a study's runs/<id>", lambda: _run(
+            [MAIN, "--out", next((folder / "table" / "runs").iterdir()), "--scenario_text",
+             QUICK])),
+        ("one writer", "a study folder whose study_identity.json is not JSON", lambda: (
+            (folder / "table" / "study_identity.json").write_text("not json {"),
+            _run([STUDY, _study_file(folder, "two", "{desired_force: [-10.0, -20.0]}"),
+                  "--out", folder / "table", *quiet]))[1]),
         ("cache", "a corrupted cached OBJ (ur5, keep_collision)", corrupt_cache),
         ("cache", "TJHIC_DRAKE_CACHE that cannot be written", lambda: _run(
             [MAIN, "--out", folder / "ur5_c", *ur5],
@@ -286,6 +293,16 @@ def third_pass_cases(folder: Path):
         ("study fields", "pass_if with a misspelled metric", lambda: _run([STUDY, _study_file(
             folder, "pass_if", "{desired_force: [-10.0]}", "pass_if: {contact_tiem_s: "
             "{max: 2}}\n"), "--out", folder / "pass_if", *quiet])),
+        ("study fields", "pass_if with a string bound {max: a}", lambda: _run([
+            STUDY, _study_file(folder, "bound", "{desired_force: [-10.0]}", "pass_if: "
+                               "{position_error_max_m: {max: a}}\n"), "--out",
+            folder / "bound", *quiet])),
+        ("study fields", "pass_if_by naming a set criteria lacks", lambda: _run([
+            STUDY, _study_file(folder, "by", "{desired_force: [-10.0]}", "pass_if_by: "
+                               "[desired_force]\ncriteria: {x: {status: completed}}\n"),
+            "--out", folder / "by", *quiet])),
+        ("study fields", "--doc at a folder (checked before the run)", lambda: _run([
+            STUDY, b, "--out", folder / "docdir", "--doc", folder, *quiet])),
         ("study fields", "grid: {}", lambda: _run([STUDY, _study_file(
             folder, "empty_grid", "{}"), "--out", folder / "empty_grid", *quiet])),
         ("study fields", "a grid over controller.kind [tjhic, osc]", lambda: (
