@@ -83,7 +83,7 @@ def test_unwritable_output_folder(capsys, tmp_path):
     blocker.write_text("")
     code, out, err = run(capsys, "--out", str(blocker / "run"))
     assert code == 2
-    assert "--out" in err and "cannot write there" in err
+    assert "--out" in err and "has a file where its path needs a folder" in err
     assert "Traceback" not in err
 
 

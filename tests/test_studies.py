@@ -518,7 +518,8 @@ def test_a_heat_map_whose_values_spread_over_decades_has_a_logarithmic_scale(tmp
     ("grid: {desired_force: [-10.0]}\npass_if_by: [nosuchcol]\n",
      ["pass_if_by[0]", "no column", "desired_force"]),
     ("grid: {desired_force: [-10.0]}\npass_if_by: [desired_force]\ncriteria: {x: {status: "
-     "completed}}\n", ["pass_if_by", "criteria set '-10'", "it has x"]),
+     "completed}}\n", ["pass_if_by", "no criteria set for any point", "'-10'",
+                        "criteria has x"]),
     ("grid: {desired_force: [-10.0]}\nmetrics: [nosuch_metric]\n", ["metrics[0]",
                                                                     "nosuch_metric"]),
     ("random: {samples: 2, fields: {desired_force: {uniform: [-10, -20]}}}\n",

@@ -243,9 +243,10 @@ def _cases(cases, base, path: Path, record: bool) -> list:
 
 
 def _check_sets_by(by: list, points: list, sets: dict) -> None:
-    """pass_if_by names columns the grid points have, and each grid point's name in
-    them names a criteria set (with none, the point was judged by pass_if alone, and a
-    misspelled column applied no criteria, exit 0)."""
+    """pass_if_by names columns the grid points have, and at least one grid point's name
+    in them names a criteria set (a point whose name names none is judged by pass_if
+    alone, as documented; but when none does, a misspelled column or set applied no
+    criteria at all, exit 0)."""
     if not by:
         return
     columns = set().union(*(set(fields) for _, fields, _, _, _ in points))
@@ -253,13 +254,13 @@ def _check_sets_by(by: list, points: list, sets: dict) -> None:
         if column not in columns:
             raise config_error(f"pass_if_by[{i}]", column, "is no column of the grid's "
                                f"points; they are {', '.join(sorted(columns))}")
-    for _, fields, _, chosen, _ in points:
-        if not chosen:
-            key = "@".join(f"{fields.get(c):g}" if isinstance(fields.get(c), float)
-                           else str(fields.get(c)) for c in by)
-            raise config_error("pass_if_by", by, f"names the criteria set '{key}' for "
-                               f"{_where(None, fields)}, and criteria has no such set "
-                               f"(it has {', '.join(sorted(sets)) or 'none'})")
+    if points and not any(chosen for _, _, _, chosen, _ in points):
+        fields = points[0][1]
+        key = "@".join(f"{fields.get(c):g}" if isinstance(fields.get(c), float)
+                       else str(fields.get(c)) for c in by)
+        raise config_error("pass_if_by", by, f"names no criteria set for any point (for "
+                           f"{_where(None, fields)}: '{key}'; criteria has "
+                           f"{', '.join(sorted(sets)) or 'no sets'})")
 
 
 def _set_by(columns: list, values: dict, sets: dict) -> dict:
