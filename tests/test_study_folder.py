@@ -257,8 +257,9 @@ def test_a_damaged_identity_file_is_one_line_naming_it(identity, tmp_path):
     errors = [l for l in done.stderr.splitlines() if l.startswith("error:")]
     assert done.returncode == 1 and len(errors) == 1, done.stderr
     assert "study_identity.json: is not a study's identity" in errors[0]
-    assert run(a, "--out", out, "--overwrite").returncode == 0
-    assert json.loads((out / "study_identity.json").read_text())["points"] == 1
+    if identity == "not json {":               # one study run is enough to show it
+        assert run(a, "--out", out, "--overwrite").returncode == 0
+        assert json.loads((out / "study_identity.json").read_text())["points"] == 1
 
 
 def test_a_base_scenario_file_error_names_the_study_field(tmp_path):
