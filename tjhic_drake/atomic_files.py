@@ -35,6 +35,20 @@ class OutputWriteError(TjhicDrakeError):
         super().__init__(f"could not write {self.path}: {why}; it was not written")
 
 
+def can_write_in(folder: Path, make: bool = False) -> bool:
+    """Whether a file can be made in ``folder`` (made first when ``make``): a probe
+    file, removed at once (permissions alone say yes for root on /proc)."""
+    try:
+        if make:
+            Path(folder).mkdir(parents=True, exist_ok=True)
+        probe = Path(folder) / f".probe_{os.getpid()}{TMP_SUFFIX}"
+        probe.write_bytes(b"")
+        probe.unlink()
+        return True
+    except OSError:
+        return False
+
+
 def _temporary(path: Path) -> Path:
     return path.with_name(f".{path.name}.{os.getpid()}{TMP_SUFFIX}")
 

@@ -26,6 +26,18 @@ MODEL_EXTENSIONS = (".urdf", ".sdf", ".xml")
 MOUNT_TOLERANCE_DEG = 30.0
 
 
+def model_path_problem(path: Path) -> "str | None":
+    """Why ``path`` is not a model file Drake could read, in the words of one error line
+    (a folder names the model files in it), or None."""
+    if path.is_dir():
+        inside = sorted(p.name for p in path.iterdir()
+                        if p.suffix.lower() in MODEL_EXTENSIONS)[:3]
+        return "is a folder; give the model file in it" + (
+            f" ({', '.join(inside)})" if inside else "")
+    problem = path_problem(path)
+    return f"{problem}; give the path of a URDF, SDF or MJCF file" if problem else None
+
+
 @dc.dataclass
 class ArmConfig:
     """The arm of a scenario, and how the station mounts it.
@@ -76,21 +88,17 @@ class ArmConfig:
                                f"{', '.join(SHIPPED_ARMS)}, or a URDF, SDF or MJCF file")
         folder = Path(self.model).expanduser()
         if self.model not in SHIPPED_ARMS and folder.is_dir():
-            inside = sorted(p.name for p in folder.iterdir()
-                            if p.suffix.lower() in MODEL_EXTENSIONS)[:3]
-            raise config_error(f"{field}.model", self.model, "is a folder; give the model "
-                               "file in it" + (f" ({', '.join(inside)})" if inside else ""))
+            raise config_error(f"{field}.model", self.model, model_path_problem(folder))
         if self.model not in SHIPPED_ARMS and not self.model.lower().endswith(
                 MODEL_EXTENSIONS):
             raise config_error(f"{field}.model", self.model, "is neither a shipped arm ("
                                f"{', '.join(SHIPPED_ARMS)}) nor a model file (a name ending "
                                f"in {', '.join(MODEL_EXTENSIONS)})")
         if self.model not in SHIPPED_ARMS and not self.model.startswith("package://"):
-            problem = path_problem(folder if not self.model.startswith("file://")
-                                   else Path(self.model[len("file://"):]))
+            problem = model_path_problem(folder if not self.model.startswith("file://")
+                                         else Path(self.model[len("file://"):]))
             if problem:
-                raise config_error(f"{field}.model", self.model, f"{problem}; give the path "
-                                   "of a URDF, SDF or MJCF file")
+                raise config_error(f"{field}.model", self.model, problem)
         require_range(f"{field}.mount_tolerance_deg", self.mount_tolerance_deg, 0.0,
                          180.0, "deg")
         require_vector(f"{field}.effort_limits", self.effort_limits, positive=True,

@@ -44,8 +44,9 @@ from pathlib import Path
 
 from pydrake.multibody.parsing import PackageMap
 
+from tjhic_drake.arms.arm_config import model_path_problem
 from tjhic_drake.errors import ConfigurationError
-from tjhic_drake.atomic_files import write_atomically
+from tjhic_drake.atomic_files import can_write_in, write_atomically
 from tjhic_drake.validation import path_problem
 
 _LOG = logging.getLogger("tjhic_drake")
@@ -63,7 +64,7 @@ def cache_dir() -> Path:
     has none) that cannot be, a temporary folder with one warning."""
     if os.environ.get("TJHIC_DRAKE_CACHE"):
         folder = Path(os.environ["TJHIC_DRAKE_CACHE"])
-        if not _writable(folder):
+        if not can_write_in(folder, make=True):
             raise ConfigurationError("TJHIC_DRAKE_CACHE", (
                 f"TJHIC_DRAKE_CACHE = '{folder}': the model cache cannot be written there; "
                 "point it at a folder you can write to, or unset it"))
@@ -71,7 +72,7 @@ def cache_dir() -> Path:
     home = os.environ.get("HOME", "")
     base = os.environ.get("XDG_CACHE_HOME") or (Path(home) / ".cache" if home.strip()
                                                 else None)
-    if base is not None and _writable(Path(base) / "tjhic_drake"):
+    if base is not None and can_write_in(Path(base) / "tjhic_drake", make=True):
         return Path(base) / "tjhic_drake"
     fallback = Path(tempfile.gettempdir()) / f"tjhic_drake_cache_{os.getuid()}"
     if fallback not in _WARNED:
@@ -79,7 +80,7 @@ def cache_dir() -> Path:
         _LOG.warning("the model cache %s cannot be written; using %s for this process "
                      "(set TJHIC_DRAKE_CACHE to keep converted models)",
                      base and Path(base) / "tjhic_drake" or "(no HOME)", fallback)
-    if not _writable(fallback):
+    if not can_write_in(fallback, make=True):
         raise ConfigurationError("TJHIC_DRAKE_CACHE", (
             f"no writable model cache (tried {base} and {fallback}): set "
             "TJHIC_DRAKE_CACHE to a folder you can write to"))
@@ -87,17 +88,6 @@ def cache_dir() -> Path:
 
 
 _WARNED: set = set()
-
-
-def _writable(folder: Path) -> bool:
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = folder / f".probe_{os.getpid()}"
-        probe.write_bytes(b"")
-        probe.unlink()
-        return True
-    except OSError:
-        return False
 
 
 def _cached(target: Path) -> bool:
@@ -158,16 +148,9 @@ def locate(model: str, package_map: PackageMap, field: str) -> Path:
         path = Path(model[len("file://"):])
     else:
         path = Path(model).expanduser()
-    if path.is_dir():
-        inside = sorted(p.name for p in path.iterdir() if p.suffix.lower() in
-                        (".urdf", ".sdf", ".xml"))[:3]
-        raise ConfigurationError(field, f"{field} = '{model}': is a folder; give the "
-                                 "model file in it" + (f" ({', '.join(inside)})"
-                                                       if inside else ""))
-    problem = path_problem(path)
+    problem = model_path_problem(path)
     if problem:
-        raise ConfigurationError(field, f"{field} = '{model}': {problem} ({path}); give "
-                                 "the path of a URDF, SDF or MJCF file")
+        raise ConfigurationError(field, f"{field} = '{model}' ({path}): {problem}")
     return path.resolve()
 
 

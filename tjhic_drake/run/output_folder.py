@@ -157,15 +157,15 @@ def check_output_dir(path: "str | Path", field: str = "--out") -> Path:
     return path
 
 
-#: The file a study's folder holds (tjhic_drake.studies.runner.STUDY_IDENTITY).
-_STUDY_MARK = "study_identity.json"
+#: The file that marks a study's folder (written by tjhic_drake.studies.runner).
+STUDY_IDENTITY = "study_identity.json"
 
 
 def study_mark(folder: Path) -> "str | None":
     """What shows ``folder`` to be a study's folder (its identity file, or a results
     table beside a runs/ folder, as a study whose identity file was lost has), or None."""
-    if (folder / _STUDY_MARK).exists():
-        return _STUDY_MARK
+    if (folder / STUDY_IDENTITY).exists():
+        return STUDY_IDENTITY
     if (folder / "runs").is_dir() and any((folder / name).exists() for name in
                                           ("results.csv", "results.parquet")):
         return "results table and runs/"

@@ -49,7 +49,9 @@ from tqdm import tqdm
 
 from tjhic_drake.atomic_files import write_atomically
 from tjhic_drake.run.simulate import StopSignals
-from tjhic_drake.run.output_folder import FIGURES_DIR
+# the study a folder holds: its identity (study_identity) and its file, whose presence
+# also keeps a run's --out out of a study's folder
+from tjhic_drake.run.output_folder import FIGURES_DIR, STUDY_IDENTITY
 from tjhic_drake.studies.results_table import (
     RESULTS_CSV,
     RESULTS_PARQUET,
@@ -66,8 +68,6 @@ HARD_STOP_GRACE_S = 10.0
 #: s between the runner's looks at what each worker is running
 _RUNNING_POLL_S = 1.0
 STUDY_STATS = "study.json"
-#: the study a folder holds: its identity (study_identity) and its file
-STUDY_IDENTITY = "study_identity.json"
 #: what a study writes at the top of its folder (all of it its own)
 STUDY_OUTPUTS = ("study.yaml", STUDY_STATS, STUDY_IDENTITY, RESULTS_CSV, RESULTS_PARQUET,
                  RUNS_DIR, FIGURES_DIR)
@@ -175,10 +175,12 @@ def _warm_up() -> int:
     return os.getpid()
 
 
-def pending_points(study: Study, out_dir: Path, retry_failed: bool = False) -> list:
+def pending_points(study: Study, out_dir: Path, retry_failed: bool = False,
+                   table: "ResultsTable | None" = None) -> list:
     """The points of ``study`` with no row in ``out_dir``'s table yet (and, with
-    ``retry_failed``, those whose row is ``failed``)."""
-    table = ResultsTable(Path(out_dir))
+    ``retry_failed``, those whose row is ``failed``); ``table``: that table, if read
+    already."""
+    table = table if table is not None else ResultsTable(Path(out_dir))
     done = table.finished_ids if not retry_failed else {
         r["id"] for r in table.rows if r["status"] != "failed"}
     return [p for p in study.points if p.id not in done]
@@ -197,7 +199,7 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
     write_atomically(out_dir / "study.yaml", lambda f: f.write_text(study.text))
     table = ResultsTable(out_dir)
     table.repair()
-    todo = pending_points(study, out_dir, retry_failed)
+    todo = pending_points(study, out_dir, retry_failed, table)
     if not todo:           # nothing to run: no worker is asked, the stats stay the run's
         stats_file = out_dir / STUDY_STATS
         stats = json.loads(stats_file.read_text()) if stats_file.exists() else {}

@@ -56,9 +56,9 @@ study's field, before anything runs.
 
 import dataclasses as dc
 import hashlib
-import math
 import itertools
 import json
+import math
 import typing
 from pathlib import Path
 
@@ -256,23 +256,21 @@ def _check_sets_by(by: list, points: list, sets: dict) -> None:
                                f"points; they are {', '.join(sorted(columns))}")
     if points and not any(chosen for _, _, _, chosen, _ in points):
         fields = points[0][1]
-        key = "@".join(f"{fields.get(c):g}" if isinstance(fields.get(c), float)
-                       else str(fields.get(c)) for c in by)
         raise config_error("pass_if_by", by, f"names no criteria set for any point (for "
-                           f"{_where(None, fields)}: '{key}'; criteria has "
+                           f"{_where(None, fields)}: '{_set_name(by, fields)}'; criteria has "
                            f"{', '.join(sorted(sets)) or 'no sets'})")
 
 
+def _set_name(columns: list, values: dict) -> str:
+    """The name of a grid point's criteria set: its ``values`` of ``columns`` joined
+    with "@" (module docstring), floats as %g."""
+    return "@".join(f"{v:g}" if isinstance(v, float) else str(v)
+                    for v in (values.get(column) for column in columns))
+
+
 def _set_by(columns: list, values: dict, sets: dict) -> dict:
-    """The criteria set named by ``values`` of ``columns`` joined with "@" (module
-    docstring), or {} if there is none of that name."""
-    if not columns:
-        return {}
-    parts = []
-    for column in columns:
-        value = values.get(column)
-        parts.append(f"{value:g}" if isinstance(value, float) else str(value))
-    return sets.get("@".join(parts), {})
+    """The criteria set ``_set_name`` names, or {} if there is none of that name."""
+    return sets.get(_set_name(columns, values), {}) if columns else {}
 
 
 def _base_scenario(base, path: Path, record: bool):
@@ -525,6 +523,8 @@ def _yaml_hint(value) -> str:
             return ""
         return f" (YAML reads {value} as text: write it with a dot, e.g. 1.0e-9)"
     return ""
+
+
 #: the columns a criterion may name besides the metrics registry's: the runner's own and
 #: what a run's metrics.json adds to the registry's (its verdict)
 ROW_COLUMNS = ("status", "wall_s", "cpu_s", "verdict", "torque_peak_fraction",

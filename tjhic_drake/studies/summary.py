@@ -111,6 +111,7 @@ def check_doc(doc: Path, marker: str) -> None:
     new one) in an existing folder that can be written, holding the pair of markers
     once, begin before end, or neither. Checked before the study runs (a folder, a
     missing folder, or half a pair of markers failed after it, with raw errors)."""
+    from tjhic_drake.atomic_files import can_write_in
     from tjhic_drake.validation import path_problem
 
     doc = Path(doc)
@@ -118,8 +119,8 @@ def check_doc(doc: Path, marker: str) -> None:
     problem = path_problem(doc)
     if problem and problem != "no such file":
         raise ConfigurationError("--doc", f"--doc = '{doc}': {problem}; {fix}")
-    parent = doc.parent if str(doc.parent) else Path(".")
-    if path_problem(parent, "folder") or not _can_write_in(parent):
+    parent = doc.parent                                 # "." for a bare file name
+    if path_problem(parent, "folder") or not can_write_in(parent):
         raise ConfigurationError("--doc", f"--doc = '{doc}': its folder '{parent}' is not "
                                  f"there or cannot be written; {fix}")
     if not doc.exists():
@@ -136,18 +137,6 @@ def check_doc(doc: Path, marker: str) -> None:
             f"--doc = '{doc}': holds '{begin}' {counts[0]} time(s) and '{end}' "
             f"{counts[1]} time(s); the table goes between one pair, begin before end "
             "(or neither, to append one)"))
-
-
-def _can_write_in(folder: Path) -> bool:
-    """Whether a file can be made in ``folder`` (a probe, removed at once: permissions
-    say yes for root on /proc)."""
-    import tempfile
-
-    try:
-        with tempfile.TemporaryFile(dir=folder):
-            return True
-    except OSError:
-        return False
 
 
 def write_into_doc(doc: Path, marker: str, text: str) -> None:
