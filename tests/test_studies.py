@@ -296,17 +296,19 @@ points:
     assert "1 points: 0 completed, 0 aborted, 1 failed" in capsys.readouterr().out
 
 
-def _hang_the_build_of(point_id: str) -> None:
-    """On a worker: the build of ``point_id`` never ends, in C code that holds Python's
-    lock (a sum over 10¹⁵ integers), as a large mesh's conversion held it for 57 s in the
-    adversarial pass. Neither the run's own check nor the worker's event loop can run."""
+def _hang_the_build_of(run_folder: str) -> None:
+    """On a worker: the build of the run into ``run_folder`` never ends, in C code that
+    holds Python's lock (a sum over 10¹⁵ integers), as a large mesh's conversion held it
+    for 57 s in the adversarial pass. Neither the run's own check nor the worker's event
+    loop can run. It is matched on the whole folder, not the point's id: the same point
+    of another test's study must never hang (a worker that did took the test to 576 s)."""
     import tjhic_drake.run.execute as execute
 
     build = getattr(execute, "_unpatched_build_run", execute.build_run)
     execute._unpatched_build_run = build
 
     def build_run(scenario, out_dir, *args, **kwargs):
-        if Path(out_dir).name == point_id:
+        if Path(out_dir).resolve() == Path(run_folder).resolve():
             sum(range(10 ** 15))
         return build(scenario, out_dir, *args, **kwargs)
 
@@ -338,7 +340,7 @@ points:
 - {name: fine, overrides: {desired_force: -10.0}}
 """))
     stuck = study.points[0].id
-    client.run(_hang_the_build_of, stuck)
+    client.run(_hang_the_build_of, str(tmp_path / "out" / "runs" / stuck))
     pids = set(client.run(os.getpid).values())
     try:
         outcome = run_study(study, tmp_path / "out", client, progress=False)
@@ -368,6 +370,11 @@ def test_the_same_point_in_two_studies_of_one_session_runs_in_each(tmp_path, cli
     run_study(study, tmp_path / "one", client, progress=False,
               on_submit=lambda point_id, future: held.append(future))
     run_study(study, tmp_path / "two", client, progress=False)
+    # the runner released every row it collected, though on_submit's list still holds
+    # the futures: a worker restarted later (a hard stop) cannot make the scheduler run
+    # one of these points again
+    held_keys = {future.key for future in held}
+    assert not held_keys & {key for keys in client.has_what().values() for key in keys}
     (point,) = study.points
     for folder in ("one", "two"):
         metrics = tmp_path / folder / "runs" / point.id / "metrics.json"

@@ -259,6 +259,12 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
                 point, submitted_at, _ = submitted.pop(future.key)
                 started.pop(future.key, None)
                 row = future.row if isinstance(future, HardStop) else _collect(future, point)
+                if not isinstance(future, HardStop):
+                    # the scheduler forgets the row at once, even if someone else (an
+                    # on_submit callback) holds the future: a result it still held was
+                    # recomputed, so the point run again, on another worker whenever its
+                    # worker was restarted (a hard stop)
+                    future.release()
                 if row is None:           # cancelled by a stop: runs again on resume
                     continue
                 walls.append(row["wall_s"])
@@ -276,7 +282,6 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
                 counts["failed" if row["status"] == "failed" else "done"] += 1
                 if counts["done"] + counts["failed"] == 10:
                     rss_after_10 = me.memory_info().rss
-                del future
                 if not stop.received:
                     submit_next(queue)
                 bar.update(1)
