@@ -478,3 +478,28 @@ def test_a_scenario_named_like_a_field_is_read_by_its_name(tmp_path):
     scenario = load_scenario(path, "arm")
     assert scenario.simulation_duration == 0.3 and scenario.desired_force == -12.0
     assert scenario.arm is None
+
+
+def test_the_scenario_reader_reads_what_drake_s_yaml_load_reads(tmp_path):
+    """parse_scenario_yaml reads a valid text once with libyaml; it must give exactly
+    Drake's yaml_load (Python's reader) on every shipped scenario and study, on a
+    tagged mapping and on private root keys, and a text libyaml refuses still gets
+    the Python reader's line and column."""
+    from pathlib import Path
+
+    from pydrake.common.yaml import yaml_load
+
+    from tjhic_drake.run.scenario import parse_scenario_yaml
+
+    root = Path(__file__).resolve().parents[1]
+    files = sorted(root.glob("diagrams/*.yaml")) + sorted(root.glob("scripts/studies/*.yaml"))
+    assert len(files) >= 8
+    texts = [f.read_text() for f in files] + [
+        yaml_dump_typed(full_scenario()),
+        "_template: &t {a: 1.0}\nscenario: {x: *t, y: !Gaussian {mean: 2.0, std: 4.0}}\n"]
+    for text in texts:
+        assert parse_scenario_yaml(text, "text") == yaml_load(data=text)
+    with pytest.raises(ConfigurationError) as error:
+        parse_scenario_yaml("a: 1\n b: [2\n", "--scenario_text")
+    # (libyaml says "not allowed in this context"; the messages are Python's reader's)
+    assert "line 2, column 3: mapping values are not allowed here" in str(error.value)

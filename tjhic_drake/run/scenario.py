@@ -332,6 +332,51 @@ def parse_scenario_yaml(text: str, where: str):
         raise ConfigurationError(where, f"{where}: is {len(text.encode('utf-8')):,} bytes; "
                                  f"a scenario may be at most {MAX_SCENARIO_BYTES:,} bytes")
     try:
+        data = _parse_with_libyaml(text, where)
+    except ConfigurationError:
+        raise
+    except Exception:  # noqa: BLE001 -- a text libyaml refuses: told by the reader below
+        data = _parse_with_safe_loader(text, where)
+    if not isinstance(data, dict):
+        raise ConfigurationError(where, f"{where}: is not a scenario: its top level must be "
+                                 f"a mapping of fields (or of named scenarios), not "
+                                 f"{type(data).__name__}")
+    return data
+
+
+class _LibyamlLoader(_YAML_LOADER):
+    """libyaml's reader with Drake's reading of a tagged mapping (pydrake's
+    yaml_load_data: the mapping plus its tag as ``_tag``)."""
+
+
+_LibyamlLoader.add_multi_constructor(
+    "", lambda loader, tag, node: {**loader.construct_mapping(node), "_tag": tag})
+
+
+def _parse_with_libyaml(text: str, where: str):
+    """What Drake's yaml_load reads from ``text`` (root keys starting with ``_`` left
+    out), parsed once by libyaml, its nodes counted on the way (five times faster than
+    Python's reader, which reads a valid scenario three times). A text it refuses is
+    read again by _parse_with_safe_loader, whose errors the messages are written for."""
+    loader = _LibyamlLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _count_nodes(node, where)
+        data = loader.construct_document(node)
+    finally:
+        loader.dispose()
+    if isinstance(data, dict):
+        data = {key: value for key, value in data.items()
+                if not (isinstance(key, str) and key.startswith("_"))}
+    return data
+
+
+def _parse_with_safe_loader(text: str, where: str):
+    """The untyped data of ``text`` by Python's SafeLoader and Drake's yaml_load, its
+    syntax errors told with their line and column."""
+    try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         if node is not None:
             _count_nodes(node, where)
@@ -349,10 +394,6 @@ def parse_scenario_yaml(text: str, where: str):
     except (yaml.YAMLError, ValueError, TypeError) as e:
         raise ConfigurationError(where, f"{where}: is not valid YAML "
                                  f"({type(e).__name__}: {e})") from None
-    if not isinstance(data, dict):
-        raise ConfigurationError(where, f"{where}: is not a scenario: its top level must be "
-                                 f"a mapping of fields (or of named scenarios), not "
-                                 f"{type(data).__name__}")
     return data
 
 
