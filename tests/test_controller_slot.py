@@ -69,7 +69,7 @@ def make_damped_gravity_controller(arm, config, task, desired_force, R_WC):
     """The toy: τ = g(q) − c q̇ (Drake's InverseDynamics in gravity mode, a Gain on q̇),
     on the slot's shared plan and limits."""
     builder = DiagramBuilder()
-    fkm, ctgm, saturation = add_plan_and_limits(builder, arm, config, task,
+    fkm, plan, saturation = add_plan_and_limits(builder, arm, config, task,
                                                 desired_force, R_WC)
     n = arm.num_joints
     gravity = builder.AddSystem(InverseDynamics(
@@ -84,7 +84,7 @@ def make_damped_gravity_controller(arm, config, task, desired_force, R_WC):
     builder.Connect(gravity.get_output_port_generalized_force(), total.get_input_port(0))
     builder.Connect(damper.get_output_port(), total.get_input_port(1))
     builder.Connect(total.get_output_port(), saturation.get_input_port())
-    export_diagnostics(builder, fkm, ctgm, {"tau_command": total.get_output_port()},
+    export_diagnostics(builder, fkm, plan, {"tau_command": total.get_output_port()},
                        without=("F_d",))
     return builder.Build()
 

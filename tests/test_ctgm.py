@@ -7,6 +7,8 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from tjhic_drake.controller.ctgm import (
+    DESIRED,
+    DESIRED_SIGNALS,
     CartesianTrajectoryGenerator,
     SelectionSegment,
     TaskConfig,
@@ -49,8 +51,19 @@ SLIDE = TaskConfig(waypoints=[
 def test_port_sizes():
     dut, _ = make_dut(TaskConfig(), targets=(None, 0.3), z=(0.0, 0.0))
     assert {dut.get_output_port(i).get_name(): dut.get_output_port(i).size()
-            for i in range(dut.num_output_ports())} == dict(
-        X_d=12, Xdot_d=6, Xddot_d=6, F_d=6, S=6, z_d=2, X_d_next=12, Xdot_d_next=6)
+            for i in range(dut.num_output_ports())} == dict(desired=60, z_d=2)
+    assert [(name, DESIRED[name].stop - DESIRED[name].start) for name, _ in
+            DESIRED_SIGNALS] == [("X_d", 12), ("Xdot_d", 6), ("Xddot_d", 6), ("F_d", 6),
+                                 ("S", 6), ("X_d_next", 12), ("Xdot_d_next", 6),
+                                 ("Xddot_d_next", 6)]
+    assert DESIRED["Xddot_d_next"].stop == 60
+
+
+def output(dut, context, name):
+    """One of the CTGM's signals: z_d's port, or its slice of the port ``desired``."""
+    if name == "z_d":
+        return dut.GetOutputPort("z_d").Eval(context)
+    return dut.GetOutputPort("desired").Eval(context)[DESIRED[name]]
 
 
 def test_outputs_hold_the_sample_of_the_current_tick():
@@ -69,12 +82,12 @@ def test_outputs_hold_the_sample_of_the_current_tick():
         simulator.AdvanceTo(t)
         expected = sample(dut, context, t)
         for name, value in expected.items():
-            np.testing.assert_allclose(dut.GetOutputPort(name).Eval(context), value,
+            np.testing.assert_allclose(output(dut, context, name), value,
                                        atol=1e-12, err_msg=f"{name} at t = {t}")
         # ... and X_d_next, Xdot_d_next hold the pose one period later.
         ahead = sample(dut, context, t + dut.control_period)
         for name in ("X_d", "Xdot_d"):
-            np.testing.assert_allclose(dut.GetOutputPort(f"{name}_next").Eval(context),
+            np.testing.assert_allclose(output(dut, context, f"{name}_next"),
                                        ahead[name], atol=1e-12,
                                        err_msg=f"{name}_next at t = {t}")
 
@@ -86,7 +99,7 @@ def test_starts_exactly_where_the_arm_is():
     np.testing.assert_allclose(out["X_d"], pose_vector(X_START), atol=1e-15)
     np.testing.assert_array_equal(out["Xdot_d"], np.zeros(6))
     # ... and the output ports hold that from initialization on.
-    np.testing.assert_allclose(dut.GetOutputPort("X_d").Eval(context),
+    np.testing.assert_allclose(output(dut, context, "X_d"),
                                pose_vector(X_START), atol=1e-15)
 
 

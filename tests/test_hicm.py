@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
+from tjhic_drake.controller.ctgm import DESIRED, DESIRED_SIZE
 from tjhic_drake.controller.hicm import HicmConfig, HybridImpedanceModule
 from tjhic_drake.task_space import pose_parts, pose_vector, rotation_exp, rotation_log
 
@@ -25,11 +26,21 @@ def fix_inputs(dut, context, X_d=X0, Xdot_d=np.zeros(6), Xddot_d=np.zeros(6),
     # initialization only).
     # X_d_next, Xdot_d_next: the CTGM's values one period ahead, which the HICM composes
     # its held reference with; equal to X_d, Xdot_d while those stand still.
-    values = dict(X_d=pose_vector(X_d), Xdot_d=Xdot_d, Xddot_d=Xddot_d, F_d=F_d,
-                  F_e=F_e, S=S, X=pose_vector(X), Xdot=Xdot, X_d_next=pose_vector(X_d),
-                  Xdot_d_next=Xdot_d)
+    # The CTGM's signals arrive in one port, "desired" (ctgm.DESIRED_SIGNALS).
+    desired = np.zeros(DESIRED_SIZE)
+    for name, value in dict(X_d=pose_vector(X_d), Xdot_d=Xdot_d, Xddot_d=Xddot_d, F_d=F_d,
+                            S=S, X_d_next=pose_vector(X_d), Xdot_d_next=Xdot_d).items():
+        desired[DESIRED[name]] = value
+    values = dict(desired=desired, F_e=F_e, X=pose_vector(X), Xdot=Xdot)
     for name, value in values.items():
         dut.GetInputPort(name).FixValue(context, value)
+
+
+def set_desired(dut, context, name, value):
+    """Changes one of the CTGM's signals in the HICM's fixed ``desired`` input."""
+    desired = dut.GetInputPort("desired").Eval(context).copy()
+    desired[DESIRED[name]] = value
+    dut.GetInputPort("desired").FixValue(context, desired)
 
 
 def step(dut, context):
@@ -42,8 +53,7 @@ def test_port_sizes():
     dut, _ = make_dut()
     sizes = {dut.get_input_port(i).get_name(): dut.get_input_port(i).size()
              for i in range(dut.num_input_ports())}
-    assert sizes == dict(X_d=12, Xdot_d=6, Xddot_d=6, F_d=6, F_e=6, S=6, X=12, Xdot=6,
-                         X_d_next=12, Xdot_d_next=6)
+    assert sizes == dict(desired=60, F_e=6, X=12, Xdot=6)
     assert [dut.get_output_port(i).size() for i in range(dut.num_output_ports())] == [12, 6]
 
 
@@ -172,7 +182,7 @@ def test_force_axis_ignores_the_desired_motion_through_its_feed_forward():
     z0 = X0.translation()[Z]
     for k in range(1, 301):
         X_d = RigidTransform(X0.rotation(), X0.translation() + [0.0, 0.0, speed * k * T])
-        dut.GetInputPort("X_d_next").FixValue(context, pose_vector(X_d))
+        set_desired(dut, context, "X_d_next", pose_vector(X_d))
         step(dut, context)
         z, zdot = free_space_z(k * T, z0, F_d, M, B)
         assert dut.GetOutputPort("X_r").Eval(context)[Z] == pytest.approx(z, abs=1e-12)
@@ -198,8 +208,8 @@ def test_time_varying_selection_switches_between_eqs_1_and_3():
     z0 = X0.translation()[Z]
     switch_1, switch_2 = 200, 500
     for k in range(1, 1001):
-        dut.GetInputPort("S").FixValue(context, S_SURFACE if switch_1 <= k - 1 < switch_2
-                                       else S_position)
+        set_desired(dut, context, "S", S_SURFACE if switch_1 <= k - 1 < switch_2
+                    else S_position)
         step(dut, context)
         z_r = dut.GetOutputPort("X_r").Eval(context)[Z]
         zdot_r = dut.GetOutputPort("Xdot_r").Eval(context)[Z]
@@ -291,7 +301,7 @@ def test_orientation_is_composed_while_R_d_turns():
     R_int = pose_parts(dut.GetOutputPort("X_r").Eval(context))[1]
     omega_prev = dut.GetOutputPort("Xdot_r").Eval(context)[3:]
     for k in range(1, steps + 1):
-        dut.GetInputPort("X_d_next").FixValue(context, pose_vector(RigidTransform(
+        set_desired(dut, context, "X_d_next", pose_vector(RigidTransform(
             RotationMatrix(R_d_at(k * period)), X0.translation())))
         step(dut, context)
         omega = dut.GetOutputPort("Xdot_r").Eval(context)[3:]

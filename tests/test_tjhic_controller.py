@@ -8,6 +8,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from conftest import six_joint_arm
+from tjhic_drake.controller.ctgm import DESIRED
 from tjhic_drake.controller import ArmModel, make_arm_model
 from tjhic_drake.controller_slot import ControllerConfig, make_tjhic_controller
 from tjhic_drake.controller.additional_tasks import PostureTask
@@ -31,10 +32,9 @@ def scenario(text=""):
 
 # (source module, output port) → (destination module, input port): Fig. 1's arrows.
 FIG_1 = [
-    ("CTGM", "X_d", "HICM", "X_d"), ("CTGM", "Xdot_d", "HICM", "Xdot_d"),
-    ("CTGM", "Xddot_d", "HICM", "Xddot_d"), ("CTGM", "F_d", "HICM", "F_d"),
-    ("CTGM", "S", "HICM", "S"), ("CTGM", "z_d", "ATJCM", "z_d"),
-    ("CTGM", "X_d_next", "HICM", "X_d_next"), ("CTGM", "Xdot_d_next", "HICM", "Xdot_d_next"),
+    # X_d, Ẋ_d, Ẍ_d, F_d, S and the next pose, in one port (ctgm.py, "One port")
+    ("CTGM", "desired", "HICM", "desired"), ("CTGM", "z_d", "ATJCM", "z_d"),
+    ("CTGM", "desired", "CTGM_signals", "u0"),
     ("HICM", "X_r", "ATJCM", "X_r"),
     ("FKM", "kinematics", "ATJCM", "kinematics"),
     ("FKM", "X", "HICM", "X"), ("FKM", "Xdot", "HICM", "Xdot"),
@@ -60,7 +60,7 @@ def test_the_controller_diagram_is_fig_1(arm):
     assert inputs == {"estimated_state": 14, "measured_wrench": 6}
     assert dut.GetOutputPort("actuation").size() == 7
     names = {dut.GetSystems()[i].get_name() for i in range(len(dut.GetSystems()))}
-    assert names == {"CTGM", "FKM", "HICM", "ATJCM", "torque_saturation"}
+    assert names == {"CTGM", "FKM", "HICM", "ATJCM", "torque_saturation", "CTGM_signals"}
     dot = dut.GetGraphvizString()
     for name in names:
         assert name in dot
@@ -257,14 +257,14 @@ def test_the_reference_used_is_the_current_desired_pose_composed_with_the_deviat
     for k in range(1, 400):
         deviation = ctx["HICM"].get_discrete_state(0).value().copy()   # Δ before the tick
         simulator.AdvanceTo(k * 0.001)
-        X_d = parts["CTGM"].GetOutputPort("X_d").Eval(ctx["CTGM"])
+        desired = parts["CTGM"].GetOutputPort("desired").Eval(ctx["CTGM"])
+        X_d = desired[DESIRED["X_d"]]
         X_r = parts["ATJCM"].GetOutputPort("X_r_used").Eval(ctx["ATJCM"])
         p_d, R_d = pose_parts(X_d)
         p_r, R_r = pose_parts(X_r)
         np.testing.assert_allclose(p_r, p_d + deviation[:3], atol=1e-12)
         np.testing.assert_allclose(R_r, rotation_exp(deviation[3:6]) @ R_d, atol=1e-12)
-        moved = max(moved, abs(p_d[1] - pose_parts(
-            parts["CTGM"].GetOutputPort("X_d_next").Eval(ctx["CTGM"]))[0][1]))
+        moved = max(moved, abs(p_d[1] - pose_parts(desired[DESIRED["X_d_next"]])[0][1]))
     assert moved > 1e-5        # X_d did move between ticks (up to 0.15 mm per tick)
 
 

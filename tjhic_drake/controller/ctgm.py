@@ -5,6 +5,7 @@ Frames: W world, E end-effector. Task-space order and the 12-vector pose: task_s
 
 import bisect
 import dataclasses as dc
+import itertools
 import math
 import typing
 
@@ -229,9 +230,22 @@ class _Sample:
         self.z_d = np.zeros(r)
 
 
-#: The CTGM's sampled outputs, and the pose part of them it also writes one tick ahead.
-_SAMPLED = ("X_d", "Xdot_d", "Xddot_d", "F_d", "S", "z_d")
+#: The CTGM's desired signals in the order of its output port ``desired`` (name, size):
+#: the sample of the current tick and the pose part of the next one. Z_d, constant,
+#: has a port of its own (its size is the number of additional tasks, maybe 0).
+DESIRED_SIGNALS = (("X_d", POSE_DIM), ("Xdot_d", TASK_DIM), ("Xddot_d", TASK_DIM),
+                   ("F_d", TASK_DIM), ("S", TASK_DIM), ("X_d_next", POSE_DIM),
+                   ("Xdot_d_next", TASK_DIM), ("Xddot_d_next", TASK_DIM))
+#: name -> its slice of ``desired``
+DESIRED = {name: slice(end - size, end) for (name, size), end in zip(
+    DESIRED_SIGNALS, itertools.accumulate(size for _, size in DESIRED_SIGNALS))}
+DESIRED_SIZE = sum(size for _, size in DESIRED_SIGNALS)
+#: The pose part of a sample, and where it is in ``desired`` for this tick and the next:
+#: two contiguous blocks of the same layout.
 _POSE = ("X_d", "Xdot_d", "Xddot_d")
+_POSE_NOW = slice(DESIRED["X_d"].start, DESIRED["Xddot_d"].stop)
+_POSE_NEXT = slice(DESIRED["X_d_next"].start, DESIRED["Xddot_d_next"].stop)
+_SAMPLED = ("X_d", "Xdot_d", "Xddot_d", "F_d", "S")
 
 
 def _within(intervals, t: float, margin: float) -> bool:
@@ -284,10 +298,16 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
     HICM composes with them the reference the ATJCM will use at the next tick, and holds
     it in its state, so no output of either is computed by a callback.
 
+    One port. The sample is one state group and one output port, ``desired``
+    (DESIRED_SIGNALS: X_d, Ẋ_d, Ẍ_d, F_d, S, then X_d, Ẋ_d, Ẍ_d one tick ahead), which the
+    HICM reads once per tick (seven port evaluations were 10 % of the controller's
+    time); a Drake Demultiplexer gives each signal its own port for the loggers and the
+    baselines (controller_slot.contract.add_plan_and_limits). Z_d, constant, is its
+    own port.
+
     Ports::
 
-        X (12), z (r) (FKM) ──▶ CTGM ──▶ X_d (12), Xdot_d (6), Xddot_d (6), F_d (6),
-                                          S (6), z_d (r), X_d_next (12), Xdot_d_next (6)
+        X (12), z (r) (FKM) ──▶ CTGM ──▶ desired (60), z_d (r)
     """
 
     def __init__(self, task: TaskConfig, desired_force: float,
@@ -345,14 +365,12 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         # every unrestricted update would deep-copy.
         self._start = self.DeclareDiscreteState(POSE_DIM + r)
         self._plans = {}
-        self._groups = {}
-        for name, size in (("X_d", POSE_DIM), ("Xdot_d", TASK_DIM), ("Xddot_d", TASK_DIM),
-                           ("F_d", TASK_DIM), ("S", TASK_DIM), ("z_d", r),
-                           ("X_d_next", POSE_DIM), ("Xdot_d_next", TASK_DIM),
-                           ("Xddot_d_next", TASK_DIM)):
-            self._groups[name] = self.DeclareDiscreteState(size)
-            if name != "Xddot_d_next":
-                self.DeclareStateOutputPort(name, self._groups[name])
+        # One state group and one port for what the HICM reads each tick (DESIRED): one
+        # port evaluation instead of seven, the sample written in place.
+        self._desired = self.DeclareDiscreteState(DESIRED_SIZE)
+        self._z_d = self.DeclareDiscreteState(r)
+        self.DeclareStateOutputPort("desired", self._desired)
+        self.DeclareStateOutputPort("z_d", self._z_d)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(control_period, 0.0, self._update)
 
@@ -425,8 +443,9 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         return self._selection_values[bisect.bisect_right(self._selection_times, t) - 1]
 
     def _write(self, discrete_state, sample: _Sample, names) -> None:
+        desired = discrete_state.get_mutable_value(self._desired)
         for name in names:
-            discrete_state.set_value(self._groups[name], getattr(sample, name))
+            desired[DESIRED[name]] = getattr(sample, name.removesuffix("_next"))
 
     def plan(self, context) -> _Plan:
         """The desired path and references for the start recorded in ``context``
@@ -447,7 +466,9 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         discrete_state.set_value(self._start, np.concatenate((X, z)))
         plan = self.resolve_plan(rigid_transform(X), z)
         t = context.get_time()
-        self._write(discrete_state, self.evaluate(plan, t), _SAMPLED)
+        sample = self.evaluate(plan, t)
+        self._write(discrete_state, sample, _SAMPLED)
+        discrete_state.set_value(self._z_d, sample.z_d)
         self._write_next(discrete_state, plan, t + self._T)
 
     def _write_next(self, discrete_state, plan: _Plan, t: float) -> None:
@@ -455,8 +476,7 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         Xddot_d_next): what the HICM composes its next reference with."""
         sample = _Sample(self._r)
         self._evaluate_pose(plan, t, sample)
-        for name in _POSE:
-            discrete_state.set_value(self._groups[name + "_next"], getattr(sample, name))
+        self._write(discrete_state, sample, [name + "_next" for name in _POSE])
 
     def _update(self, context, state) -> None:
         """Writes the sample for the next tick, only the parts that change: its pose is
@@ -469,9 +489,8 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
             return
         plan = self.plan(context)
         if _within(plan.moving, t_next, T):
-            for name in _POSE:
-                discrete_state.set_value(self._groups[name], context.get_discrete_state(
-                    self._groups[name + "_next"]).value())
+            desired = discrete_state.get_mutable_value(self._desired)
+            desired[_POSE_NOW] = desired[_POSE_NEXT]
         if _within(plan.moving, t_next + T, T):
             self._write_next(discrete_state, plan, t_next + T)
         if _within(self._force_changing, t_next, self._T):
@@ -479,4 +498,5 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
             self._evaluate_force(t_next, sample)
             self._write(discrete_state, sample, ("F_d",))
         if any(t_next - self._T < start <= t_next for start in self._selection_times):
-            discrete_state.set_value(self._groups["S"], self._selection_at(t_next))
+            discrete_state.get_mutable_value(self._desired)[DESIRED["S"]] = \
+                self._selection_at(t_next)

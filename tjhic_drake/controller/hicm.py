@@ -20,6 +20,7 @@ from tjhic_drake.task_space import (
     rotation_log,
 )
 from tjhic_drake import kernels
+from tjhic_drake.controller.ctgm import DESIRED, DESIRED_SIZE
 from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.validation import require_nonnegative, require_vector
 
@@ -119,9 +120,11 @@ class HybridImpedanceModule(PythonLeafSystem):
 
     Ports::
 
-        X_d (12), Xdot_d (6), Xddot_d (6), F_d (6), F_e (6), S (6), X (12), Xdot (6),
-        X_d_next (12), Xdot_d_next (6) ──▶ HICM ──▶ X_r (12), Xdot_r (6)
+        desired (60: the CTGM's X_d, Xdot_d, Xddot_d, F_d, S, X_d_next, Xdot_d_next,
+        Xddot_d_next, ctgm.DESIRED_SIGNALS), F_e (6), X (12), Xdot (6)
+            ──▶ HICM ──▶ X_r (12), Xdot_r (6)
 
+    The CTGM's signals arrive in one port, read once per tick (ctgm.py, "One port").
     The measured pose X and velocity Ẋ (from the FKM) and X_d are read only at
     initialization, for eq. (5b).
     """
@@ -163,16 +166,10 @@ class HybridImpedanceModule(PythonLeafSystem):
         self._modes = {}  # S pattern → _Mode (a task has one or two)
         self._travel_limit = config.force_travel_limit
 
-        self._X_d = self.DeclareVectorInputPort("X_d", POSE_DIM)
-        self._Xdot_d = self.DeclareVectorInputPort("Xdot_d", TASK_DIM)
-        self._Xddot_d = self.DeclareVectorInputPort("Xddot_d", TASK_DIM)
-        self._F_d = self.DeclareVectorInputPort("F_d", TASK_DIM)
+        self._desired = self.DeclareVectorInputPort("desired", DESIRED_SIZE)
         self._F_e = self.DeclareVectorInputPort("F_e", TASK_DIM)
-        self._S = self.DeclareVectorInputPort("S", TASK_DIM)
         self._X = self.DeclareVectorInputPort("X", POSE_DIM)
         self._Xdot = self.DeclareVectorInputPort("Xdot", TASK_DIM)
-        self._X_d_next = self.DeclareVectorInputPort("X_d_next", POSE_DIM)
-        self._Xdot_d_next = self.DeclareVectorInputPort("Xdot_d_next", TASK_DIM)
         self._deviation = self.DeclareDiscreteState(2 * TASK_DIM)  # [Δ (6); Δ̇ (6)]
         self._X_r = self.DeclareDiscreteState(POSE_DIM)
         self._Xdot_r = self.DeclareDiscreteState(TASK_DIM)
@@ -192,23 +189,30 @@ class HybridImpedanceModule(PythonLeafSystem):
         return mode
 
     def _update(self, context, discrete_state) -> None:
-        mode = self._mode(self._S.Eval(context))
+        desired = self._desired.Eval(context)
+        mode = self._mode(desired[DESIRED["S"]])
         # [Δ; Δ̇]⁺ = Φ [Δ; Δ̇] + Γ u, the force axes' travel limit, and the reference
         # composed with the next desired pose (kernels.hicm_advance), written in place
         # into the update's state (no scratch on the System).
         kernels.hicm_advance(
             mode.W, context.get_discrete_state(self._deviation).value(),
-            self._F_d.Eval(context), self._Xddot_d.Eval(context),
-            self._Xdot_d.Eval(context), self._F_e.Eval(context), mode.limited,
-            self._travel_limit, self._R_WC3, self._X_d_next.Eval(context),
-            self._Xdot_d_next.Eval(context), discrete_state.get_mutable_value(
+            desired[DESIRED["F_d"]], desired[DESIRED["Xddot_d"]],
+            desired[DESIRED["Xdot_d"]], self._F_e.Eval(context), mode.limited,
+            self._travel_limit, self._R_WC3, desired[DESIRED["X_d_next"]],
+            desired[DESIRED["Xdot_d_next"]], discrete_state.get_mutable_value(
                 self._deviation), discrete_state.get_mutable_value(self._X_r),
             discrete_state.get_mutable_value(self._Xdot_r))
 
+    def _next_desired(self, context) -> tuple:
+        """The CTGM's desired pose and velocity one period ahead (X_d_next, Xdot_d_next)."""
+        desired = self._desired.Eval(context)
+        return desired[DESIRED["X_d_next"]], desired[DESIRED["Xdot_d_next"]]
+
     def _initialize(self, context, discrete_state) -> None:
+        desired = self._desired.Eval(context)
         p, R = pose_parts(self._X.Eval(context))            # eq. (5b): X_r(0) = X(0)
-        p_d, R_d = pose_parts(self._X_d.Eval(context))
-        Xdot, Xdot_d = self._Xdot.Eval(context), self._Xdot_d.Eval(context)
+        p_d, R_d = pose_parts(desired[DESIRED["X_d"]])
+        Xdot, Xdot_d = self._Xdot.Eval(context), desired[DESIRED["Xdot_d"]]
         delta = np.concatenate((p - p_d, rotation_log(R @ R_d.T)))
         # Ẋ_r(0) = Ẋ(0): Δ̇_p = ṗ − ṗ_d, and ω = J_l(Δ_o) Δ̇_o + exp(Δ_o) ω_d.
         delta_dot = np.concatenate((
@@ -218,15 +222,15 @@ class HybridImpedanceModule(PythonLeafSystem):
         if self._R_WC is not None:                         # W → C
             delta, delta_dot = self._R_WC.T @ delta, self._R_WC.T @ delta_dot
         self._write(discrete_state, np.concatenate((delta, delta_dot)),
-                    self._X_d_next.Eval(context), self._Xdot_d_next.Eval(context))
+                    *self._next_desired(context))
 
     def refresh_reference(self, context) -> None:
         """Recomputes the held X_r, Ẋ_r in ``context`` from its Δ state and the current
-        X_d_next, Xdot_d_next inputs (for tools that write the state directly, such as
-        the modal analysis)."""
+        X_d_next, Xdot_d_next of its desired input (for tools that write the state
+        directly, such as the modal analysis)."""
         self._write(context.get_mutable_discrete_state(),
                     context.get_discrete_state(self._deviation).value().copy(),
-                    self._X_d_next.Eval(context), self._Xdot_d_next.Eval(context))
+                    *self._next_desired(context))
 
     def _write(self, discrete_state, deviation: np.ndarray, x_d: np.ndarray,
                Xdot_d: np.ndarray) -> None:

@@ -32,16 +32,16 @@ def baseline_factory(law: typing.Callable, name: str) -> typing.Callable[..., Di
                                  desired_force: float,
                                  R_WC: RotationMatrix = RotationMatrix()) -> Diagram:
         builder = DiagramBuilder()
-        fkm, ctgm, saturation = add_plan_and_limits(builder, arm, config, task,
+        fkm, plan, saturation = add_plan_and_limits(builder, arm, config, task,
                                                     desired_force, R_WC, posed_model=True)
         controller_law = builder.AddNamedSystem(name, law(arm, config, R_WC))
         builder.ExportInput(controller_law.GetInputPort("F_e"), "measured_wrench")
         builder.Connect(fkm.GetOutputPort("kinematics"),
                         controller_law.GetInputPort("kinematics"))
         for port in ("X_d", "Xdot_d", "Xddot_d", "F_d", "S", "z_d"):
-            builder.Connect(ctgm.GetOutputPort(port), controller_law.GetInputPort(port))
+            builder.Connect(plan[port], controller_law.GetInputPort(port))
         builder.Connect(controller_law.GetOutputPort("tau"), saturation.get_input_port())
-        export_diagnostics(builder, fkm, ctgm,
+        export_diagnostics(builder, fkm, plan,
                            {"tau_command": controller_law.GetOutputPort("tau")})
         diagram = builder.Build()
         diagram.set_name(name)

@@ -23,10 +23,14 @@ import typing
 
 from pydrake.math import RotationMatrix
 from pydrake.systems.framework import DiagramBuilder, OutputPort
-from pydrake.systems.primitives import Saturation
+from pydrake.systems.primitives import Demultiplexer, Saturation
 
 from tjhic_drake.controller.arm_model import ArmModel
-from tjhic_drake.controller.ctgm import CartesianTrajectoryGenerator, TaskConfig
+from tjhic_drake.controller.ctgm import (
+    DESIRED_SIGNALS,
+    CartesianTrajectoryGenerator,
+    TaskConfig,
+)
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 
 #: The diagnostic outputs a controller in the slot may export, in the order they are
@@ -62,37 +66,47 @@ def add_plan_and_limits(builder: DiagramBuilder, arm: ArmModel, config,
     model (``config``: a ControllerConfig, for its additional tasks and control period),
     fed by the exported input ``estimated_state`` (``posed_model``: its model Context
     posed at every state, for a law that evaluates the dynamics there, which also
-    computes its own g(q); else the compiled chain where it applies); the CTGM's plan, started from the FKM's pose; and Drake's
-    Saturation at the effort limits, exported as ``actuation``. Returns (FKM, CTGM,
-    saturation); the caller connects its torque to the saturation's input."""
+    computes its own g(q); else the compiled chain where it applies); the CTGM's plan,
+    started from the FKM's pose; and Drake's Saturation at the effort limits, exported
+    as ``actuation``. Returns (FKM, plan, saturation): ``plan`` maps each of the CTGM's
+    signals (DESIRED_SIGNALS, ``z_d``, and ``desired``, all of them in one port) to its
+    output port; the caller connects its torque to the saturation's input."""
     fkm = builder.AddNamedSystem("FKM", ForwardKinematicsModule(
         arm.plant, arm.end_effector_frame, config.additional_tasks, arm.context,
         compiled=not posed_model, gravity=not posed_model))
     ctgm = builder.AddNamedSystem("CTGM", CartesianTrajectoryGenerator(
         task, desired_force, [t.target for t in config.additional_tasks],
         config.control_period, R_WC))
+    # Each desired signal on a port of its own, from the CTGM's one port (C++: no Python
+    # runs for a logger or a baseline that reads one).
+    split = builder.AddNamedSystem("CTGM_signals", Demultiplexer(
+        [size for _, size in DESIRED_SIGNALS]))
+    builder.Connect(ctgm.GetOutputPort("desired"), split.get_input_port())
+    plan = {name: split.get_output_port(i) for i, (name, _) in enumerate(DESIRED_SIGNALS)}
+    plan.update(desired=ctgm.GetOutputPort("desired"), z_d=ctgm.GetOutputPort("z_d"))
     saturation = builder.AddNamedSystem(
         "torque_saturation", Saturation(-arm.effort_limits, arm.effort_limits))
     builder.ExportInput(fkm.GetInputPort("state"), "estimated_state")
     for name in ("X", "z"):
         builder.Connect(fkm.GetOutputPort(name), ctgm.GetInputPort(name))
     builder.ExportOutput(saturation.get_output_port(), "actuation")
-    return fkm, ctgm, saturation
+    return fkm, plan, saturation
 
 
-def export_diagnostics(builder: DiagramBuilder, fkm, ctgm,
+def export_diagnostics(builder: DiagramBuilder, fkm, plan: typing.Mapping[str, OutputPort],
                        own: typing.Mapping[str, OutputPort],
                        without: typing.Collection[str] = ()) -> None:
     """Exports the diagnostics in DIAGNOSTICS' order: the plan's (PLAN_DIAGNOSTICS, from
-    ``fkm`` and ``ctgm``; less ``without``) and the kind's ``own`` (name → port)."""
+    ``fkm`` and ``plan``, add_plan_and_limits' ports of the CTGM's signals; less
+    ``without``) and the kind's ``own`` (name → port)."""
     unknown = set(own) - set(DIAGNOSTICS)
     assert not unknown, f"not diagnostics of the slot: {sorted(unknown)}"
-    plan = {"FKM": fkm, "CTGM": ctgm}
     for name in DIAGNOSTICS:
         if name in own:
             builder.ExportOutput(own[name], name)
         elif name in PLAN_DIAGNOSTICS and name not in without:
-            builder.ExportOutput(plan[PLAN_DIAGNOSTICS[name]].GetOutputPort(name), name)
+            builder.ExportOutput(plan[name] if PLAN_DIAGNOSTICS[name] == "CTGM"
+                                 else fkm.GetOutputPort(name), name)
 
 
 def diagnostic_ports(controller, among: typing.Collection[str] = DIAGNOSTICS

@@ -34,14 +34,14 @@ def make_gravity_compensation_controller(arm: ArmModel, config, task: TaskConfig
     make_tjhic_controller, of which it uses the additional tasks (for z) and the control
     period (for the CTGM)."""
     builder = DiagramBuilder()
-    fkm, ctgm, saturation = add_plan_and_limits(builder, arm, config, task, desired_force,
+    fkm, plan, saturation = add_plan_and_limits(builder, arm, config, task, desired_force,
                                                 R_WC)
     gravity = builder.AddNamedSystem("gravity", InverseDynamics(
         arm.plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation, arm.context))
     builder.ConnectInput("estimated_state", gravity.get_input_port_estimated_state())
     builder.Connect(gravity.get_output_port_generalized_force(),
                     saturation.get_input_port())
-    export_diagnostics(builder, fkm, ctgm,
+    export_diagnostics(builder, fkm, plan,
                        {"tau_command": gravity.get_output_port_generalized_force()},
                        without=("F_d",))
     diagram = builder.Build()

@@ -3,7 +3,7 @@
 ::
 
     estimated_state ──▶ FKM ─┬─ kinematics (q, q̇, X, Z, J) ──────────────────────▶ ATJCM
-                             ├─ X, z ──▶ CTGM ─┬─ X_d, Ẋ_d, Ẍ_d, F_d, S ──▶ HICM      ▲ ▲
+                             ├─ X, z ──▶ CTGM ─┬─ desired: X_d … S ───────▶ HICM      ▲ ▲
                              └─ X, Ẋ ──────────┼───────────────────────────▶ HICM      │ │
     measured_wrench (F_e) ─────────────────────┼───────────────────────────▶ HICM ─X_r─┘ │
                                                └─ Z_d ───────────────────────────────────┘
@@ -75,7 +75,7 @@ def make_tjhic_controller(arm: ArmModel, config, task: TaskConfig,
                          "or give them")
     T = config.control_period
     builder = DiagramBuilder()
-    fkm, ctgm, saturation = add_plan_and_limits(builder, arm, config, task, desired_force,
+    fkm, plan, saturation = add_plan_and_limits(builder, arm, config, task, desired_force,
                                                 R_WC)
     hicm = builder.AddNamedSystem("HICM", HybridImpedanceModule(config.hicm, T, R_WC))
     atjcm = builder.AddNamedSystem("ATJCM", AugmentedTransposeJacobianController(
@@ -85,13 +85,12 @@ def make_tjhic_controller(arm: ArmModel, config, task: TaskConfig,
     builder.Connect(fkm.GetOutputPort("kinematics"), atjcm.GetInputPort("kinematics"))
     for name in ("X", "Xdot"):
         builder.Connect(fkm.GetOutputPort(name), hicm.GetInputPort(name))
-    for name in ("X_d", "Xdot_d", "Xddot_d", "F_d", "S", "X_d_next", "Xdot_d_next"):
-        builder.Connect(ctgm.GetOutputPort(name), hicm.GetInputPort(name))
-    builder.Connect(ctgm.GetOutputPort("z_d"), atjcm.GetInputPort("z_d"))
+    builder.Connect(plan["desired"], hicm.GetInputPort("desired"))
+    builder.Connect(plan["z_d"], atjcm.GetInputPort("z_d"))
     builder.Connect(hicm.GetOutputPort("X_r"), atjcm.GetInputPort("X_r"))
     builder.Connect(hicm.GetOutputPort("Xdot_r"), atjcm.GetInputPort("Xdot_r"))
     builder.Connect(atjcm.GetOutputPort("tau"), saturation.get_input_port())
-    export_diagnostics(builder, fkm, ctgm, {
+    export_diagnostics(builder, fkm, plan, {
         "tau_command": atjcm.GetOutputPort("tau"), "y_err": atjcm.GetOutputPort("y_err"),
         "X_r": atjcm.GetOutputPort("X_r_used")})
     diagram = builder.Build()
