@@ -269,3 +269,93 @@ def screenshot_at(html_path, times_s, timeout_s: float = 60.0,
         png = browser.get_screenshot_as_png()
         shots.append(np.asarray(Image.open(_io.BytesIO(png)).convert("RGB")))
     return shots
+
+
+# -- a live Meshcat page (a server's, not a recording): its panel's controls ---------
+
+_FIND_CONTROL_JS = """
+for (const li of document.querySelectorAll("li.cr")) {
+  const label = li.querySelector("span.property-name");
+  if (label && label.textContent.trim() === arguments[0]) return li;
+}
+return null;"""
+
+
+def _control(browser, name: str):
+    """The ``li`` of the panel's control labelled ``name`` (dat.gui's layout, as Drake's
+    Meshcat 1.51 serves it: ``li.cr`` with a ``span.property-name``), found in one
+    script so that a redraw cannot come between the search and its result."""
+    item = browser.execute_script(_FIND_CONTROL_JS, name)
+    if item is None:
+        raise LookupError(f"no control {name!r} in the page's panel")
+    return item
+
+
+def open_live_page(browser, url: str, controls=(), timeout_s: float = 30.0,
+                   render: bool = False) -> None:
+    """Loads a Meshcat server's page, opens its panel, and waits until every control
+    named in ``controls`` is there. Unless ``render``, the viewer's WebGL drawing is
+    switched off (``viewer.render``): in headless Chromium's software renderer, on two
+    cores shared with a real-time simulation, drawing the scene at each of the server's
+    updates kept the page's script thread busy (a bare ``return 1`` took 0.5-0.7 s and
+    the simulation fell behind real time); the panel's controls, what the tests use, are
+    plain DOM and keep working."""
+    from selenium.webdriver.common.by import By
+
+    browser.get(url)
+    if not render:
+        browser.execute_script("if (window.viewer) window.viewer.render = function () {};")
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            for name in controls:
+                _control(browser, name)
+            break
+        except LookupError:
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.1)
+    for close in browser.find_elements(By.CSS_SELECTOR, "div.close-button"):
+        if close.get_attribute("textContent").strip() == "Open Controls":
+            close.click()
+
+
+def _again(action, tries: int = 50):
+    """``action()``, found anew when the panel was redrawn under it (the page redraws
+    a control when the server changes it)."""
+    from selenium.common.exceptions import StaleElementReferenceException
+
+    for attempt in range(tries):
+        try:
+            return action()
+        except (StaleElementReferenceException, LookupError):
+            if attempt == tries - 1:
+                raise
+            time.sleep(0.02)
+
+
+def type_slider(browser, name: str, value: float) -> None:
+    """Types ``value`` into the slider's number box and presses Enter: real keyboard
+    input events, which the page sends to the server as a user's would."""
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+
+    def type_it():
+        box = _control(browser, name).find_element(By.CSS_SELECTOR, "input[type=text]")
+        box.click()
+        box.send_keys(Keys.CONTROL, "a")
+        box.send_keys(f"{value:g}", Keys.ENTER)
+    _again(type_it)
+
+
+def slider_value(browser, name: str) -> float:
+    """The number the page shows in the slider's box."""
+    from selenium.webdriver.common.by import By
+
+    return _again(lambda: float(_control(browser, name).find_element(
+        By.CSS_SELECTOR, "input[type=text]").get_attribute("value")))
+
+
+def click_button(browser, name: str) -> None:
+    """Clicks the panel's button labelled ``name``."""
+    _again(lambda: _control(browser, name).click())

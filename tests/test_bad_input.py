@@ -47,6 +47,12 @@ CASES = [
      "{controller: {additional_tasks: [!FramePositionTask {frame: 'eraser_pad::pad_contact', "
      "axis: [0, 0, 1]}]}}",
      ["controller.additional_tasks", "singular", "σ_min"]),
+    ("live force limits upside down", "{live: {force_limits: [0, -40]}}",
+     ["live.force_limits", "lowest < highest <= 0"]),
+    ("live poll period off the control period", "{live: {poll_period: 0.0505}}",
+     ["live.poll_period", "whole multiple of controller.control_period"]),
+    ("live force change pulls away", "{task: {force_changes: [[1.0, -20.0], [2.0, 5.0]]}}",
+     ["task.force_changes", "every F must be <= 0"]),
     ("desired force pulls away", "{desired_force: 5.0}",
      ["desired_force", "5.0", "must be negative"]),
     ("non-positive surface stiffness", "{surface: {stiffness: -100}}",

@@ -11,6 +11,7 @@ import typing
 
 import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
+from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.trajectories import PiecewisePolynomial, PiecewisePose
 
@@ -89,6 +90,10 @@ class TaskConfig:
             linear ramp from 0 to desired_force over [0, T].
         force_breakpoints: [[t, F], ...] (s, N), a piecewise-linear F_d(t) instead;
             its last value must equal the scenario's desired_force.
+        force_changes: [[t, F], ...] (s, N), changes made to F_d while the run ran
+            (a live session's F_d slider writes them: tjhic_drake.run.live): from the
+            first one's time on, F_d(t) is piecewise linear through these instead of
+            the profile above (which desired_force, and so the gains, still describe).
         selection: S(t) by segments (approach, then slide, ...), the first at time 0.
     """
 
@@ -102,6 +107,7 @@ class TaskConfig:
     # cannot instantiate the nested typing.List (the YAML round trip of every field:
     # tests/test_scenario_input.py).
     force_breakpoints: list[list[float]] = dc.field(default_factory=list)
+    force_changes: list[list[float]] = dc.field(default_factory=list)
     selection: typing.List[SelectionSegment] = dc.field(
         default_factory=lambda: [SelectionSegment()])
 
@@ -128,6 +134,15 @@ class TaskConfig:
             if points[-1][1] != desired_force:
                 raise config_error(name, self.force_breakpoints,
                                    f"must end at desired_force = {desired_force} N")
+        if self.force_changes:
+            name = f"{field}.force_changes"
+            points = [require_vector(f"{name}[{i}]", point, 2, what="numbers [t, F]")
+                      for i, point in enumerate(self.force_changes)]
+            if not points[0][0] > 0:
+                raise config_error(f"{name}[0][0]", points[0][0], "must be > 0 s: a "
+                                   "change comes after the start (the profile holds "
+                                   "before it)")
+            require_increasing(f"{name}[*][0]", [t for t, _ in points], points[0][0])
         if not self.selection:
             raise config_error(f"{field}.selection", [], "needs a first segment with "
                                "start_time 0")
@@ -153,15 +168,25 @@ class TaskConfig:
                     "of the force direction, or give a force direction along the "
                     "force-controlled axes")
 
-    def force_profile(self, desired_force: float) -> typing.Tuple[list, list]:
+    def force_profile(self, desired_force: float,
+                      changes: "typing.Sequence | None" = None) -> typing.Tuple[list, list]:
         """(times, values): the knots of the piecewise-linear F_d(t) along the force
-        direction, N (constant after the last)."""
+        direction, N (constant after the last): the profile's knots before the first
+        of the force changes (``changes``, default force_changes), then the changes'."""
+        changes = self.force_changes if changes is None else changes
         if self.force_breakpoints:
-            return ([t for t, _ in self.force_breakpoints],
-                    [f for _, f in self.force_breakpoints])
-        if self.force_ramp_time > 0:
-            return [0.0, self.force_ramp_time], [0.0, desired_force]
-        return [0.0], [desired_force]
+            times = [t for t, _ in self.force_breakpoints]
+            values = [f for _, f in self.force_breakpoints]
+        elif self.force_ramp_time > 0:
+            times, values = [0.0, self.force_ramp_time], [0.0, desired_force]
+        else:
+            times, values = [0.0], [desired_force]
+        if changes:
+            first = changes[0][0]
+            kept = [i for i, t in enumerate(times) if t < first]
+            times = [times[i] for i in kept] + [t for t, _ in changes]
+            values = [values[i] for i in kept] + [f for _, f in changes]
+        return times, values
 
     def max_force_between(self, start: float, end: float, desired_force: float) -> float:
         """max |F_d(t)| over [start, end): the profile is piecewise linear, so its
@@ -179,6 +204,52 @@ class TaskConfig:
 
 #: rad: a pad whose pressing axis is within this of −n faces the surface already.
 FACING_TOLERANCE = 1e-6
+
+
+class ForceProfile:
+    """F_d(t) along the force direction, N: the task's profile (desired_force, a ramp
+    or force_breakpoints: Drake's first-order hold, evaluated at min(t, its end)), and
+    from the first of the force changes on (``changes``, default the task's
+    force_changes: a live session's F_d slider, tjhic_drake.run.live) a first-order
+    hold through the changes alone. A live run and the replay of the scenario.yaml it
+    writes evaluate the same two holds at the same times, so they agree bit for bit."""
+
+    def __init__(self, task: TaskConfig, desired_force: float,
+                 changes: "typing.Sequence | None" = None):
+        self._constant = desired_force
+        if task.force_breakpoints:
+            points = np.asarray(task.force_breakpoints, dtype=float)
+            self._base = PiecewisePolynomial.FirstOrderHold(points[:, 0],
+                                                            points[:, 1][None, :])
+        elif task.force_ramp_time > 0:
+            self._base = PiecewisePolynomial.FirstOrderHold(
+                [0.0, task.force_ramp_time], [[0.0, desired_force]])
+        else:
+            self._base = None
+        changes = np.asarray(task.force_changes if changes is None else changes,
+                             dtype=float).reshape(-1, 2)
+        self._from = changes[0, 0] if len(changes) else math.inf
+        self._last_change = changes[-1, 1] if len(changes) else None
+        self._changes = (PiecewisePolynomial.FirstOrderHold(changes[:, 0],
+                                                            changes[:, 1][None, :])
+                         if len(changes) > 1 else None)
+        ends = [0.0]
+        if self._base is not None:
+            ends.append(self._base.end_time())
+        if len(changes):
+            ends.append(changes[-1, 0])
+        #: s, after which F_d no longer changes (0: never changes)
+        self.end_time = max(ends)
+
+    def value(self, t: float) -> float:
+        """F_d(t), N."""
+        if t >= self._from:
+            if self._changes is None:
+                return self._last_change
+            return self._changes.value(min(t, self._changes.end_time()))[0, 0]
+        if self._base is None:
+            return self._constant
+        return self._base.value(min(t, self._base.end_time()))[0, 0]
 
 
 def facing_orientation(R_WE: RotationMatrix, n_W: np.ndarray) -> RotationMatrix:
@@ -216,6 +287,7 @@ class _Plan:
         self.X_start = X_start    # the only pose when there is a single waypoint
         self.z_d = z_d
         self.moving = moving      # [t_i, t_i+1] of the segments whose ends differ
+        self.live = False         # whether F_d comes from a live session's changes
 
 
 class _Sample:
@@ -331,17 +403,9 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         r = len(self._targets)
         self._r = r
         n = np.asarray(task.force_direction, dtype=float)
-        if task.force_breakpoints:
-            points = np.asarray(task.force_breakpoints, dtype=float)
-            self._force = PiecewisePolynomial.FirstOrderHold(points[:, 0],
-                                                             points[:, 1][None, :])
-        elif task.force_ramp_time > 0:
-            self._force = PiecewisePolynomial.FirstOrderHold(
-                [0.0, task.force_ramp_time], [[0.0, desired_force]])
-        else:
-            self._force = None
-        self._force_changing = ([(0.0, self._force.end_time())]
-                                if self._force is not None else [])
+        self._force = ForceProfile(task, desired_force)
+        self._force_changing = ([(0.0, self._force.end_time)]
+                                if self._force.end_time > 0 else [])
         self._desired_force = desired_force
         self._n_W = R_WC @ n                                    # the surface normal in W
         self._force_direction = np.concatenate((self._n_W, np.zeros(3)))
@@ -354,6 +418,11 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
 
         self._X = self.DeclareVectorInputPort("X", POSE_DIM)
         self._z = self.DeclareVectorInputPort("z", r)
+        # Live force changes (a live session's F_d slider, tjhic_drake.run.live): read
+        # each tick when connected, else never (whether it is: at initialization).
+        self._changes = self.DeclareAbstractInputPort("force_changes",
+                                                      AbstractValue.Make(()))
+        self._live_profiles = {}
         # The measured start (X, z) is numeric state, in the Context. The plan is a pure
         # function of it (and of the task, fixed at construction), made once per start
         # and never modified: it is memoized by the start's value, so two Contexts with
@@ -363,7 +432,7 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         # plan each tick cost 45 µs of the controller's 208 (scripts/benchmark.py
         # --quick --baseline, C − A: 253.5 against 208.6 µs); not abstract state, which
         # every unrestricted update would deep-copy.
-        self._start = self.DeclareDiscreteState(POSE_DIM + r)
+        self._start = self.DeclareDiscreteState(POSE_DIM + r + 1)   # X, z, live (0 | 1)
         self._plans = {}
         # One state group and one port for what the HICM reads each tick (DESIRED): one
         # port evaluation instead of seven, the sample written in place.
@@ -434,10 +503,25 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         sample.X_d[:3] = M[:, 3]
         sample.X_d[3:] = M[:, :3].reshape(9, order="F")
 
-    def _evaluate_force(self, t: float, sample: _Sample) -> None:
-        f = self._desired_force if self._force is None else \
-            self._force.value(min(t, self._force.end_time()))[0, 0]
-        sample.F_d[:] = f * self._force_direction
+    def _evaluate_force(self, t: float, sample: _Sample,
+                        force: "ForceProfile | None" = None) -> None:
+        force = self._force if force is None else force
+        sample.F_d[:] = force.value(t) * self._force_direction
+
+    def _evaluate_live_force(self, changes, t: float, sample: _Sample) -> None:
+        """F_d at ``t`` through the profile with a live session's ``changes`` (a tuple
+        of (t, F), replaced whole at each change: memoized by identity, the tuple kept
+        so that its id stays its own)."""
+        if not changes:
+            self._evaluate_force(t, sample)
+            return
+        entry = self._live_profiles.get(id(changes))
+        if entry is None or entry[0] is not changes:
+            if len(self._live_profiles) > 16:
+                self._live_profiles.clear()
+            entry = self._live_profiles[id(changes)] = (changes, ForceProfile(
+                self._task, self._desired_force, changes))
+        self._evaluate_force(t, sample, entry[1])
 
     def _selection_at(self, t: float) -> np.ndarray:
         return self._selection_values[bisect.bisect_right(self._selection_times, t) - 1]
@@ -457,16 +541,20 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
             if len(self._plans) > 16:
                 self._plans.clear()
             plan = self._plans[key] = self.resolve_plan(
-                rigid_transform(start[:POSE_DIM]), start[POSE_DIM:])
+                rigid_transform(start[:POSE_DIM]), start[POSE_DIM:-1])
+            plan.live = bool(start[-1])
         return plan
 
     def _initialize(self, context, state) -> None:
         X, z = self._X.Eval(context), self._z.Eval(context)
+        live = self._changes.HasValue(context)
         discrete_state = state.get_mutable_discrete_state()
-        discrete_state.set_value(self._start, np.concatenate((X, z)))
+        discrete_state.set_value(self._start, np.concatenate((X, z, [float(live)])))
         plan = self.resolve_plan(rigid_transform(X), z)
         t = context.get_time()
         sample = self.evaluate(plan, t)
+        if live:
+            self._evaluate_live_force(self._changes.Eval(context), t, sample)
         self._write(discrete_state, sample, _SAMPLED)
         discrete_state.set_value(self._z_d, sample.z_d)
         self._write_next(discrete_state, plan, t + self._T)
@@ -485,7 +573,7 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         discrete_state = state.get_mutable_discrete_state()
         T = self._T
         t_next = context.get_time() + T
-        if t_next > self._static_after + 2 * T:
+        if t_next > self._static_after + 2 * T and not self.plan(context).live:
             return
         plan = self.plan(context)
         if _within(plan.moving, t_next, T):
@@ -493,7 +581,11 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
             desired[_POSE_NOW] = desired[_POSE_NEXT]
         if _within(plan.moving, t_next + T, T):
             self._write_next(discrete_state, plan, t_next + T)
-        if _within(self._force_changing, t_next, self._T):
+        if plan.live:                   # F_d as the live session has it (every tick)
+            sample = _Sample(self._r)
+            self._evaluate_live_force(self._changes.Eval(context), t_next, sample)
+            self._write(discrete_state, sample, ("F_d",))
+        elif _within(self._force_changing, t_next, self._T):
             sample = _Sample(self._r)
             self._evaluate_force(t_next, sample)
             self._write(discrete_state, sample, ("F_d",))

@@ -92,6 +92,13 @@ def make_argument_parser(script: str, description: str,
                              "replaced (default: %(default)s)")
     parser.add_argument("--debug", action="store_true",
                         help="show Python tracebacks of errors")
+    parser.add_argument("--live", action="store_true",
+                        help="run at real time in Meshcat (its URL is printed), steered "
+                             "from the page: F_d, pause, stop (docs/live.md)")
+    parser.add_argument("--meshcat_port", type=int, default=None,
+                        help="the Meshcat server's TCP port (default: the scenario's "
+                             "visualization.port; 0 or none: the first free one from "
+                             "7000)")
     return parser
 
 

@@ -41,6 +41,7 @@ from tjhic_drake.models import find_body
 from tjhic_drake.run.checks import check_scenario_against_arm
 from tjhic_drake.run.contact_monitor import PadContactForce
 from tjhic_drake.run.gains import ResolvedGains, resolve_gains
+from tjhic_drake.run.live.session import STOP, LiveControls, add_live_controls, run_live
 from tjhic_drake.run.figures import default_figures, write_figures
 from tjhic_drake.run.metrics import compute_metrics, metrics_json
 from tjhic_drake.run.output_folder import (
@@ -76,6 +77,8 @@ class TjhicRun:
     gains: ResolvedGains
     #: N·m, the arm's effort limits (the verdict's torque headroom; None: unknown)
     effort_limits: typing.Optional[np.ndarray] = None
+    #: a live run's controls (tjhic_drake.run.live; None: not live)
+    live: "LiveControls | None" = None
 
 
 @dc.dataclass
@@ -135,14 +138,16 @@ def hold_first_command(station: Diagram, controller: Diagram, root_context) -> N
     buffer.SetFromVector(np.tile(tau, buffer.size() // tau.size))
 
 
-def build_run(scenario: "Scenario", out_dir: "Path | None" = None) -> TjhicRun:
+def build_run(scenario: "Scenario", out_dir: "Path | None" = None,
+              live: bool = False) -> TjhicRun:
     """The run diagram of ``scenario`` (validated; see load_scenario): the closed loop
-    (add_closed_loop), then the loggers, the watchdog and (if enabled) Meshcat. An error
-    that Drake raises while building (a model it cannot use) becomes a
-    ConfigurationError. Given the output folder ``out_dir``, it also checks, before
+    (add_closed_loop), then the loggers, the watchdog and (if enabled) Meshcat, with a
+    live run's controls in it if ``live`` (tjhic_drake.run.live; Meshcat must be
+    enabled). An error that Drake raises while building (a model it cannot use) becomes
+    a ConfigurationError. Given the output folder ``out_dir``, it also checks, before
     Meshcat is made, that the run's outputs fit (check_outputs_fit)."""
     try:
-        return _build_run(scenario, out_dir)
+        return _build_run(scenario, out_dir, live)
     except TjhicDrakeError:
         raise
     except (RuntimeError, ValueError, TypeError, IndexError) as e:
@@ -152,7 +157,7 @@ def build_run(scenario: "Scenario", out_dir: "Path | None" = None) -> TjhicRun:
             300)) from None
 
 
-def _build_run(scenario: "Scenario", out_dir) -> TjhicRun:
+def _build_run(scenario: "Scenario", out_dir, live: bool = False) -> TjhicRun:
     builder = DiagramBuilder()
     loop = add_closed_loop(builder, scenario)
     station, controller, R_WC = loop.station, loop.controller, loop.R_WC
@@ -185,10 +190,16 @@ def _build_run(scenario: "Scenario", out_dir) -> TjhicRun:
         check_outputs_fit(scenario, loggers, out_dir)
     visualization = add_visualization(builder, station, scenario.visualization,
                                       ports["X"], ports["f_contact"])
+    controls = None
+    if live:
+        assert visualization is not None, "a live run needs Meshcat"
+        controls = add_live_controls(
+            builder, scenario, visualization.meshcat, controller, ports["F_e"],
+            R_WC @ np.asarray(scenario.task.force_direction, dtype=float))
     diagram = builder.Build()
     diagram.set_name("run")
     return TjhicRun(scenario, diagram, station, controller, loggers, visualization, R_WC,
-                    loop.gains, loop.effort_limits)
+                    loop.gains, loop.effort_limits, controls)
 
 
 def task_frame(scenario: "Scenario", arm) -> RotationMatrix:
@@ -289,7 +300,7 @@ def _size(n: float) -> str:
 
 
 def execute_run(scenario: "Scenario", out_dir: Path, progress: bool = True, stream=sys.stdout,
-                stop: "StopSignals | None" = None) -> dict:
+                stop: "StopSignals | None" = None, live: bool = False) -> dict:
     """Builds and runs ``scenario``, writes the output folder, returns the metrics.
 
     Nothing is written when the scenario cannot be built or its outputs would not fit
@@ -298,13 +309,17 @@ def execute_run(scenario: "Scenario", out_dir: Path, progress: bool = True, stre
     and SIGHUP stop the simulation at its next check (StopSignals) and stay deferred
     while the outputs are written, each file atomically, metrics.json last. ``stop``:
     the caller's active StopSignals, to keep signals deferred beyond this call (default:
-    its own)."""
+    its own). ``live``: at real time in Meshcat, steered from the page
+    (tjhic_drake.run.live.session); its scenario.yaml then holds what the user changed."""
     out_dir = Path(out_dir)
     existed = out_dir.exists()
+    if live:
+        scenario = dc.replace(scenario, visualization=dc.replace(
+            scenario.visualization, enabled=True))
     with contextlib.nullcontext(stop) if stop is not None else StopSignals() as stop, \
             claim_output_dir(out_dir):
         try:
-            run = build_run(scenario, out_dir)
+            run = build_run(scenario, out_dir, live=live)
         except ConfigurationError:
             if not existed and not any(out_dir.iterdir()):
                 out_dir.rmdir()            # bad input leaves no empty folder behind
@@ -320,15 +335,40 @@ def execute_run(scenario: "Scenario", out_dir: Path, progress: bool = True, stre
             hold_first_command(run.station, run.controller,
                                simulator.get_mutable_context())
             if run.visualization is not None:
-                run.visualization.start_recording()
+                run.visualization.start_recording(live=live)
+
+        loop = None
+        if live:
+            print(f"live: open {run.visualization.meshcat.web_url()} in a browser; "
+                  f"'{STOP}' in its panel ends the run", file=stream, flush=True)
+
+            def loop(simulator, duration):
+                return run_live(simulator, duration, scenario.live.poll_period, run.live,
+                                stop, stream)
 
         chunk = check_interval(scenario.plant_config.time_step,
                                scenario.controller.control_period)
         status, simulator = run_simulation(run.diagram, scenario.simulation_duration,
-                                           progress=progress, before_start=start,
-                                           stream=stream, stop=stop, chunk=chunk)
+                                           progress=progress and not live,
+                                           before_start=start, stream=stream, stop=stop,
+                                           chunk=chunk, loop=loop)
+        extra = None
+        if live:
+            context = run.live.force.GetMyContextFromRoot(simulator.get_context())
+            extra = {"live_changes": [list(change)
+                                      for change in run.live.force.user_changes(context)]}
+            write_scenario(replay_scenario(scenario, run.live.force.changes(context),
+                                           status.sim_time_s), writer)
         return write_results(run, simulator.get_context(), status, out_dir, stream,
-                             writer)
+                             writer, extra=extra)
+
+
+def replay_scenario(scenario: "Scenario", changes, duration: float) -> "Scenario":
+    """The scenario of a live run as it ran: its F_d changes as task.force_changes and
+    its duration up to where it stopped; running it repeats the session's log."""
+    return dc.replace(
+        scenario, simulation_duration=duration,
+        task=dc.replace(scenario.task, force_changes=[list(c) for c in changes]))
 
 
 def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
@@ -393,7 +433,7 @@ def run_script(script: str, description: str, scenario_name: "str | None" = None
     script's own file (diagrams/<script>.scenario.yaml) when --scenario_name is not
     given; any other file needs --scenario_name only if it holds several scenarios."""
     from tjhic_drake.run.cli import make_argument_parser, run_main
-    from tjhic_drake.run.scenario import load_scenario
+    from tjhic_drake.run.scenario import apply_overrides, load_scenario
 
     parser = make_argument_parser(script, description)
     own_file = parser.get_default("scenario_file")
@@ -403,6 +443,9 @@ def run_script(script: str, description: str, scenario_name: "str | None" = None
         if name is None and Path(args.scenario_file) == own_file:
             name = scenario_name
         scenario = load_scenario(args.scenario_file, name, args.scenario_text)
+        if args.meshcat_port is not None:
+            scenario = apply_overrides(scenario, f"{{visualization: {{port: "
+                                                 f"{args.meshcat_port}}}}}")
         print(f"{script}: {args.scenario_file}" + (f" [{name}]" if name else "") +
               f", {scenario.simulation_duration:g} s simulated; writing to {args.out}/",
               flush=True)
@@ -410,7 +453,7 @@ def run_script(script: str, description: str, scenario_name: "str | None" = None
         # being built stops it at t = 0, with its outputs; once they are written, the
         # process exits with its status whatever comes (argv None: a real command line).
         with StopSignals(ignore_afterwards=argv is None) as stop:
-            metrics = execute_run(scenario, args.out, stop=stop)
+            metrics = execute_run(scenario, args.out, stop=stop, live=args.live)
             complete = metrics["status"] == "completed" and not metrics["files_not_written"]
             return 0 if complete and metrics.get("verdict") == "passed" else 1
 

@@ -103,7 +103,9 @@ class OutputWriter:
             self.failed[name] = e.why if isinstance(e, OutputWriteError) else (
                 e.strerror or str(e))
             return None
-        self.written.append(name)
+        if name not in self.written:             # (a file written again: a live run's
+            self.written.append(name)            # scenario.yaml, with its changes)
+        self.failed.pop(name, None)
         return path
 
     def report(self) -> None:

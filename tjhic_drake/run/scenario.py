@@ -33,6 +33,7 @@ from tjhic_drake.errors import ConfigurationError, config_error, shorten
 # path's settings (its ``hardware`` field, a plain dataclass that imports only the
 # validation helpers), so that one file describes a run in simulation and on the arm.
 from tjhic_drake.hardware.hardware_config import HardwareConfig
+from tjhic_drake.run.live.live_config import LiveConfig
 from tjhic_drake.run.figures import FigureSpec
 from tjhic_drake.run.verdict import VerdictConfig
 from tjhic_drake.run.watchdog import WatchdogConfig
@@ -138,6 +139,8 @@ class Scenario:
             scripts/run_controller.py; docs/hardware.md). A simulation run ignores it.
         verdict: the rules of the run's verdict (saturation, settling, chatter, torque
             headroom: tjhic_drake.run.verdict).
+        live: what a live run's controls may do (``--live``: tjhic_drake.run.live); a
+            run that is not live ignores it.
     """
 
     simulation_duration: float = 1.0
@@ -156,6 +159,7 @@ class Scenario:
     watchdog: WatchdogConfig = dc.field(default_factory=WatchdogConfig)
     hardware: HardwareConfig = dc.field(default_factory=HardwareConfig)
     verdict: VerdictConfig = dc.field(default_factory=VerdictConfig)
+    live: LiveConfig = dc.field(default_factory=LiveConfig)
 
     def arm_model(self) -> ArmModel:
         """The controller's model of this scenario's arm (controller.arm_model): the
@@ -220,10 +224,11 @@ class Scenario:
                        what="joint angles in rad (empty: the model's defaults)")
         self.surface.validate("surface")
         self.task.validate("task", self.desired_force)
-        breakpoints = [force for _, force in self.task.force_breakpoints]
-        if breakpoints and max(breakpoints) > 0:
-            raise config_error("task.force_breakpoints", self.task.force_breakpoints,
-                               "must not pull away from the surface: every F must be <= 0")
+        for name in ("force_breakpoints", "force_changes"):
+            points = getattr(self.task, name)
+            if points and max(force for _, force in points) > 0:
+                raise config_error(f"task.{name}", points, "must not pull away from the "
+                                   "surface: every F must be <= 0")
         self.controller.validate("controller")
         require_multiple("controller.control_period", self.controller.control_period, h,
                          "plant_config.time_step")
@@ -235,6 +240,9 @@ class Scenario:
                          "plant_config.time_step")
         self.visualization.validate("visualization")
         self.logging.validate("logging")
+        self.live.validate("live")
+        require_multiple("live.poll_period", self.live.poll_period,
+                         self.controller.control_period, "controller.control_period")
         if len(self.figures) > MAX_FIGURES:     # 3000 took 250 s to draw, deaf to signals
             raise config_error("figures", f"{len(self.figures)} figures", f"are more than "
                                f"{MAX_FIGURES}, each drawn after the run (about 0.1 s each, "

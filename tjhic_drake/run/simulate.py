@@ -119,6 +119,7 @@ def run_simulation(
     before_start: typing.Optional[typing.Callable[[Simulator], None]] = None,
     stream=sys.stdout,
     stop: typing.Optional[StopSignals] = None,
+    loop: "typing.Callable[[Simulator, float], tuple[str, str]] | None" = None,
 ) -> tuple[RunStatus, Simulator]:
     """Simulates ``diagram`` from its initial state for ``duration`` seconds.
 
@@ -132,6 +133,8 @@ def run_simulation(
         stop: an active StopSignals whose flag ends the loop (default: one of its own,
             active only while the loop runs). Pass the caller's own to keep the signals
             deferred while it writes the outputs afterwards.
+        loop: ``loop(simulator, duration) -> (status, reason)`` advances instead of the
+            loop here (a live run's, tjhic_drake.run.live.session.run_live).
 
     Returns:
         (RunStatus, the Simulator, whose context holds everything logged so far).
@@ -156,6 +159,9 @@ def run_simulation(
             wall_start = time.perf_counter()
             last_print = wall_start
             t = simulator.get_context().get_time()
+            if loop is not None:
+                status, reason = loop(simulator, duration)
+                t = duration                      # (the loop's own; skip the one here)
             while t < duration - 1e-12:
                 if stop.received:
                     status, reason = "aborted", stop.reason

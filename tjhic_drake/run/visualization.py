@@ -26,6 +26,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 
+from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.run.force_arrow import ForceArrow, with_legend
 
 #: The direction the camera looks at the scene from (front-right, above), W.
@@ -41,13 +42,14 @@ class Visualization:
     contact: "ForceArrow | None"
     options: object
 
-    def start_recording(self) -> None:
+    def start_recording(self, live: bool = False) -> None:
         """Records from now on (frames at the visualization's publish rate), without
-        updating the live view while recording (faster; the HTML has it all)."""
+        updating the live view while recording (faster; the HTML has it all), unless
+        ``live``: a live run's page shows the arm as it goes."""
         if self.options.record:
             self.meshcat.StartRecording(
                 frames_per_second=1.0 / self.options.publish_period,
-                set_visualizations_while_recording=False)
+                set_visualizations_while_recording=live)
 
     def write_html(self, path: "str | Path") -> Path:
         """Stops the recording (if any), publishes it, writes the self-contained page."""
@@ -72,7 +74,15 @@ def acquire_meshcat(port: int = 0) -> Meshcat:
     free = _FREE_MESHCATS.get(port)
     if free:
         return free.pop()
-    return Meshcat(MeshcatParams(port=port or None))
+    try:
+        return Meshcat(MeshcatParams(port=port or None))
+    except RuntimeError as e:
+        if not port:
+            raise
+        raise ConfigurationError("visualization.port", (
+            f"visualization.port = {port}: Meshcat cannot serve on it ({e} another "
+            "program, or another run, has it); give another with --meshcat_port PORT "
+            "(or visualization.port), or 0 for the first free one from 7000")) from None
 
 
 def release_meshcat(meshcat: Meshcat, port: int = 0) -> None:

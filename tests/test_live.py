@@ -1,0 +1,210 @@
+"""Live runs (tjhic_drake.run.live): the F_d slider against the ramp it must make, a
+live session repeated sample for sample by the scenario.yaml it writes, and a busy
+Meshcat port as one line."""
+
+import io
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from tjhic_drake.controller.ctgm import ForceProfile, TaskConfig
+from tjhic_drake.run.execute import execute_run
+from tjhic_drake.run.live.force_control import FORCE_SLIDER, LiveForceControl
+from tjhic_drake.run.live.live_config import LiveConfig
+from tjhic_drake.run.scenario import load_scenario
+from tjhic_drake.run.signal_log import load_log
+from tjhic_drake.run.visualization import acquire_meshcat, release_meshcat
+
+ROOT = Path(__file__).resolve().parents[1]
+T = 0.001
+#: the benchmark's contact start: the pad 0.1 mm above the table, F_d ramped over 1 s
+CONTACT = ROOT / "diagrams" / "experiment_force_regulation.scenario.yaml"
+CONTACT_START = ("{surface: {height_offset: 0.0499}, desired_force: -20.0, "
+                 "task: {force_ramp_time: 1.0}, simulation_duration: 3.0}")
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def meshcat():
+    meshcat = acquire_meshcat()
+    yield meshcat
+    release_meshcat(meshcat)
+
+
+def poll_once(dut, at: float):
+    """The control's state after its poll at ``at`` (a Simulator from t = at)."""
+    context = dut.CreateDefaultContext()
+    context.SetTime(at)
+    simulator = Simulator(dut, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(at + 1e-4)            # the poll event at ``at`` runs
+    return simulator.get_context()
+
+
+def test_the_slider_ramps_F_d_from_two_ticks_ahead_at_the_set_rate(meshcat):
+    """At the poll at t = 0.5 s with the slider moved from −20 to −30 N: F_d holds
+    −20 N up to t + 2T (the samples the CTGM has written stay), then ramps at
+    live.force_rate (20 N/s) to −30 N. The F_d it gives, sampled at every tick through
+    the CTGM's own ForceProfile, against numpy's linear interpolation of those knots."""
+    config = LiveConfig()
+    dut = LiveForceControl(meshcat, TaskConfig(), -20.0, config, T)
+    meshcat.SetSliderValue(FORCE_SLIDER, -30.0)
+    context = poll_once(dut, 0.5)
+    changes = dut.changes(context)
+    assert changes == ((0.5 + 2 * T, -20.0), (0.5 + 2 * T + 10.0 / 20.0, -30.0))
+    assert dut.user_changes(context) == ((0.5, -30.0),)
+    profile = ForceProfile(TaskConfig(), -20.0, changes)
+    t = np.arange(0, 1500) * T
+    expected = np.interp(t, [0.0, *[c[0] for c in changes]],
+                         [-20.0, *[c[1] for c in changes]])
+    np.testing.assert_allclose([profile.value(ti) for ti in t], expected, atol=1e-12)
+    # A change during that ramp starts from where the ramp is (−25 N at 0.752 s).
+    again = dut.changed(changes, 0.75, -10.0)
+    f_a = -20.0 - 20.0 * (0.75 + 2 * T - (0.5 + 2 * T))
+    assert again[:-2] == changes[:1]
+    assert again[-2][0] == 0.75 + 2 * T and again[-2][1] == pytest.approx(f_a, abs=1e-12)
+    assert again[-1] == (0.75 + 2 * T + abs(-10.0 - again[-2][1]) / 20.0, -10.0)
+
+
+def test_the_slider_cannot_leave_the_scenario_s_limits(meshcat):
+    """Meshcat's slider holds live.force_limits: a value below the range is truncated to
+    its end, and F_d ramps to that end, not to the value asked for."""
+    config = LiveConfig(force_limits=[-35.0, -5.0])
+    dut = LiveForceControl(meshcat, TaskConfig(), -20.0, config, T)
+    meshcat.SetSliderValue(FORCE_SLIDER, -100.0)
+    assert meshcat.GetSliderValue(FORCE_SLIDER) == -35.0
+    meshcat.SetSliderValue(FORCE_SLIDER, 3.0)
+    assert meshcat.GetSliderValue(FORCE_SLIDER) == -5.0
+    context = poll_once(dut, 0.2)
+    assert dut.changes(context)[-1][1] == -5.0
+
+
+class _Printed(io.StringIO):
+    """A stream that says when a line with ``word`` has been printed."""
+
+    def __init__(self, word: str):
+        super().__init__()
+        self.word, self.seen = word, threading.Event()
+
+    def write(self, text):
+        if self.word in text:
+            self.seen.set()
+        return super().write(text)
+
+
+def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_path):
+    """The contact start at real time, in headless Chromium through the page: F_d typed
+    into the slider's box three times (real key events; −30, −15 and −25 N), then Stop.
+
+    * Each change shows in the page's F_d readout, which the server sets from the
+      controller's F_d, within 0.5 s of the key press.
+    * The measured contact force reaches the last F_d (within 5 %) within the main
+      task's settling bound (2 s) after its ramp.
+    * Stop ends the run as a finished one: completed, "stopped by the user", every
+      output written; metrics.json lists the three values read, with their times.
+    * Its scenario.yaml (task.force_changes, its duration up to the stop), run again
+      not live, gives the same log: every signal, sample for sample."""
+    from meshcat_browser import (
+        click_button,
+        open_live_page,
+        slider_value,
+        start_chromium,
+        type_slider,
+    )
+
+    from tjhic_drake.run.live.readout import DESIRED
+    from tjhic_drake.run.live.session import STOP
+
+    port = free_port()
+    scenario = load_scenario(CONTACT, None, CONTACT_START[:-1].replace(
+        "simulation_duration: 3.0", "simulation_duration: 20.0")
+        + f", visualization: {{port: {port}}}}}")
+    stream = _Printed("live: open")
+    seen, problems = {}, []
+
+    def user():
+        try:
+            assert stream.seen.wait(120), "the live run never started"
+            with start_chromium() as browser:
+                open_live_page(browser, f"http://localhost:{port}",
+                               (FORCE_SLIDER, DESIRED, STOP))
+                start = time.monotonic()
+                for at, value in ((2.5, -30.0), (3.5, -15.0), (4.5, -25.0)):
+                    time.sleep(max(0.0, start + at - time.monotonic()))
+                    pressed = time.monotonic()
+                    type_slider(browser, FORCE_SLIDER, value)
+                    while slider_value(browser, DESIRED) == seen.get("shown", -20.0) \
+                            and time.monotonic() - pressed < 5.0:
+                        time.sleep(0.02)
+                    seen[value] = time.monotonic() - pressed
+                    seen["shown"] = slider_value(browser, DESIRED)
+                time.sleep(max(0.0, start + 8.0 - time.monotonic()))
+                click_button(browser, STOP)
+        except Exception as e:  # noqa: BLE001 -- reported by the test below
+            import traceback
+            problems.append(f"{type(e).__name__}: {e}\n{traceback.format_exc()}")
+
+    hand = threading.Thread(target=user)
+    hand.start()
+    live = execute_run(scenario, tmp_path / "live", progress=False, stream=stream,
+                       live=True)
+    hand.join()
+    assert not problems, problems
+    assert live["status"] == "completed" and live["reason"] == "stopped by the user"
+    assert live["sim_time_s"] < 20.0
+    assert not live["files_not_written"]
+    assert {"log.npz", "recording.html", "scenario.yaml", "metrics.json"} <= set(
+        live["files"])
+    for value in (-30.0, -15.0, -25.0):
+        assert seen[value] < 0.5, seen
+    assert [value for _, value in live["live_changes"]] == [-30.0, -15.0, -25.0]
+
+    log = load_log(tmp_path / "live" / "log.npz")[0]
+    n = np.array([0.0, 0.0, 1.0])
+    t_last = live["live_changes"][-1][0]
+    ramp = abs(-25.0 - -15.0) / LiveConfig().force_rate
+    settled = (log["t"] >= t_last + ramp) & (log["t"] <= t_last + ramp + 2.0)
+    force = log["f_contact"][:, :3] @ n
+    assert np.any(np.abs(force[settled] - -25.0) <= 0.05 * 25.0)
+    assert np.all(np.abs(force[log["t"] > t_last + ramp + 2.0] - -25.0) <= 0.05 * 25.0)
+
+    again = load_scenario(tmp_path / "live" / "scenario.yaml")
+    assert len(again.task.force_changes) == 6
+    assert again.simulation_duration == live["sim_time_s"]
+    replay = execute_run(again, tmp_path / "replay", progress=False, stream=io.StringIO())
+    assert replay["status"] == "completed"
+    other = load_log(tmp_path / "replay" / "log.npz")[0]
+    assert set(other) == set(log)
+    for name in log:
+        np.testing.assert_array_equal(other[name], log[name], err_msg=name)
+
+
+def test_a_busy_meshcat_port_is_one_line_naming_the_option(tmp_path):
+    """--live on a port another Meshcat serves: exit 2, one line naming
+    visualization.port and --meshcat_port, and no run folder."""
+    port = free_port()
+    busy = acquire_meshcat(port)
+    try:
+        done = subprocess.run(
+            [sys.executable, str(ROOT / "diagrams" / "experiment_force_regulation.py"),
+             "--live", "--meshcat_port", str(port), "--out", str(tmp_path / "o")],
+            cwd=ROOT, capture_output=True, text=True, timeout=300)
+    finally:
+        release_meshcat(busy, port)
+    lines = [line for line in done.stderr.splitlines() if "INFO:drake" not in line]
+    assert done.returncode == 2, done.stderr
+    assert len(lines) == 1, lines
+    assert f"visualization.port = {port}" in lines[0] and "--meshcat_port" in lines[0]
+    assert not (tmp_path / "o").exists()

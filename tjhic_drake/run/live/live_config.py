@@ -1,0 +1,36 @@
+"""The scenario's ``live`` section: what a live run's controls may do."""
+
+import dataclasses as dc
+import typing
+
+from tjhic_drake.errors import config_error
+from tjhic_drake.validation import require_positive, require_vector
+
+
+@dc.dataclass
+class LiveConfig:
+    """A live run's controls (scenario field ``live``; used only with ``--live``).
+
+    Attributes:
+        force_limits: [lowest, highest] N, the F_d slider's range (F_d along the
+            surface normal, negative pressing: [-40, 0] by default); the slider cannot
+            be set outside it.
+        force_rate: N/s, how fast F_d follows the slider (a ramp, as the paper's
+            F_d steps are too sharp for a real arm).
+        poll_period: s between two reads of the page's controls (a multiple of the
+            control period).
+    """
+
+    force_limits: typing.List[float] = dc.field(default_factory=lambda: [-40.0, 0.0])
+    force_rate: float = 20.0
+    poll_period: float = 0.05
+
+    def validate(self, field: str) -> None:
+        low, high = require_vector(f"{field}.force_limits", self.force_limits, 2,
+                                   what="numbers [lowest, highest] in N")
+        if not low < high <= 0:
+            raise config_error(f"{field}.force_limits", self.force_limits,
+                               "must be [lowest, highest] with lowest < highest <= 0 N "
+                               "(F_d presses: negative), e.g. [-40, 0]")
+        require_positive(f"{field}.force_rate", self.force_rate, "N/s", 20.0)
+        require_positive(f"{field}.poll_period", self.poll_period, "s", 0.05)
