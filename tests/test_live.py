@@ -3,6 +3,7 @@ live session repeated sample for sample by the scenario.yaml it writes, and a bu
 Meshcat port as one line."""
 
 import io
+import os
 import socket
 import subprocess
 import sys
@@ -112,8 +113,9 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
       controller's F_d, within 0.5 s of the key press.
     * The measured contact force reaches the last F_d (within 5 %) within the main
       task's settling bound (2 s) after its ramp.
-    * Stop ends the run as a finished one: completed, "stopped by the user", every
-      output written; metrics.json lists the three values read, with their times.
+    * Pause holds the simulation (1.5 s of wall time, not simulated); Stop ends the
+      run as a finished one: completed, "stopped by the user", every output written;
+      metrics.json lists the three values read, with their times.
     * Its scenario.yaml (task.force_changes, its duration up to the stop), run again
       not live, gives the same log: every signal, sample for sample."""
     from meshcat_browser import (
@@ -125,14 +127,27 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
     )
 
     from tjhic_drake.run.live.readout import DESIRED
-    from tjhic_drake.run.live.session import STOP
+    from tjhic_drake.run.live.session import PAUSE, STOP
+
+    def shot(browser):
+        """The page while paused, drawn (docs/live.md's picture with
+        TJHIC_WRITE_DOCS=1)."""
+        browser.execute_script(
+            "if (window.viewer) { delete window.viewer.render; window.viewer.set_dirty(); }")
+        time.sleep(1.0)
+        path = (ROOT / "docs" / "live" / "live_page.png"
+                if os.environ.get("TJHIC_WRITE_DOCS") else tmp_path / "live_page.png")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        browser.save_screenshot(str(path))
+        pictures.append(path)
+        browser.execute_script("if (window.viewer) window.viewer.render = function () {};")
 
     port = free_port()
     scenario = load_scenario(CONTACT, None, CONTACT_START[:-1].replace(
         "simulation_duration: 3.0", "simulation_duration: 20.0")
         + f", visualization: {{port: {port}}}}}")
     stream = _Printed("live: open")
-    seen, problems = {}, []
+    seen, problems, pictures = {}, [], []
 
     def user():
         try:
@@ -150,7 +165,12 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
                         time.sleep(0.02)
                     seen[value] = time.monotonic() - pressed
                     seen["shown"] = slider_value(browser, DESIRED)
-                time.sleep(max(0.0, start + 8.0 - time.monotonic()))
+                time.sleep(max(0.0, start + 5.5 - time.monotonic()))
+                click_button(browser, PAUSE)           # 1.5 s of wall time paused
+                time.sleep(1.5)
+                shot(browser)
+                click_button(browser, PAUSE)
+                time.sleep(max(0.0, start + 9.5 - time.monotonic()))
                 click_button(browser, STOP)
         except Exception as e:  # noqa: BLE001 -- reported by the test below
             import traceback
@@ -165,6 +185,10 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
     assert live["status"] == "completed" and live["reason"] == "stopped by the user"
     assert live["sim_time_s"] < 20.0
     assert not live["files_not_written"]
+    # paused for 1.5 s of wall time: the simulation waited
+    assert live["wall_time_s"] - live["sim_time_s"] >= 1.3, live["wall_time_s"]
+    (picture,) = pictures
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and picture.stat().st_size > 20e3
     assert {"log.npz", "recording.html", "scenario.yaml", "metrics.json"} <= set(
         live["files"])
     for value in (-30.0, -15.0, -25.0):
