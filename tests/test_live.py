@@ -232,3 +232,14 @@ def test_a_busy_meshcat_port_is_one_line_naming_the_option(tmp_path):
     assert len(lines) == 1, lines
     assert f"visualization.port = {port}" in lines[0] and "--meshcat_port" in lines[0]
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("T, expected", [(0.001, 0.05), (0.004, 0.048), (0.008, 0.048),
+                                         (0.003, 0.051), (0.1, 0.1)])
+def test_the_controls_are_read_on_control_ticks_nearest_the_poll_period(T, expected):
+    """live.poll_period (50 ms) rounded to whole control periods, at least one: a
+    slider's change must start on a tick, at any rate the gain rule allows."""
+    from tjhic_drake.run.live.live_config import poll_every
+
+    assert poll_every(LiveConfig(), T) == pytest.approx(expected, abs=1e-12)
+    assert round(poll_every(LiveConfig(), T) / T, 9).is_integer()

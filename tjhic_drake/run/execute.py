@@ -41,6 +41,7 @@ from tjhic_drake.models import find_body
 from tjhic_drake.run.checks import check_scenario_against_arm
 from tjhic_drake.run.contact_monitor import PadContactForce
 from tjhic_drake.run.gains import ResolvedGains, resolve_gains
+from tjhic_drake.run.live.live_config import poll_every
 from tjhic_drake.run.live.session import STOP, LiveControls, add_live_controls, run_live
 from tjhic_drake.run.figures import default_figures, write_figures
 from tjhic_drake.run.metrics import compute_metrics, metrics_json
@@ -343,8 +344,9 @@ def execute_run(scenario: "Scenario", out_dir: Path, progress: bool = True, stre
                   f"'{STOP}' in its panel ends the run", file=stream, flush=True)
 
             def loop(simulator, duration):
-                return run_live(simulator, duration, scenario.live.poll_period, run.live,
-                                stop, stream)
+                return run_live(simulator, duration, poll_every(
+                    scenario.live, scenario.controller.control_period), run.live, stop,
+                    stream)
 
         chunk = check_interval(scenario.plant_config.time_step,
                                scenario.controller.control_period)

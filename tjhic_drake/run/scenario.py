@@ -241,8 +241,6 @@ class Scenario:
         self.visualization.validate("visualization")
         self.logging.validate("logging")
         self.live.validate("live")
-        require_multiple("live.poll_period", self.live.poll_period,
-                         self.controller.control_period, "controller.control_period")
         if len(self.figures) > MAX_FIGURES:     # 3000 took 250 s to draw, deaf to signals
             raise config_error("figures", f"{len(self.figures)} figures", f"are more than "
                                f"{MAX_FIGURES}, each drawn after the run (about 0.1 s each, "

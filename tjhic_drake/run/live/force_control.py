@@ -9,7 +9,7 @@ from pydrake.systems.framework import EventStatus
 
 from tjhic_drake.controller.ctgm import ForceProfile, TaskConfig
 from tjhic_drake.leaf_system import PythonLeafSystem
-from tjhic_drake.run.live.live_config import LiveConfig
+from tjhic_drake.run.live.live_config import LiveConfig, poll_every
 
 #: the slider's label in Meshcat's panel
 FORCE_SLIDER = "F_d (N)"
@@ -21,7 +21,8 @@ class LiveForceControl(PythonLeafSystem):
     """F_d from Meshcat's slider, as force changes the CTGM follows (TaskConfig's
     ``force_changes``: [(t, F), ...], replaced whole at each change).
 
-    Every ``poll_period`` (at t_k, a control tick) it reads the slider. When its value
+    Every ``live.poll_period`` (at t_k, a control tick: live_config.poll_every) it reads
+    the slider. When its value
     F* differs from the last one read, F_d is changed from two control periods on, so
     that no sample the CTGM has already written changes (it writes at t_k the one for
     t_k + T, from the changes as they were before t_k): with t_a = t_k + 2T and F_a the
@@ -58,7 +59,8 @@ class LiveForceControl(PythonLeafSystem):
         self.DeclareAbstractOutputPort(
             "force_changes", lambda: AbstractValue.Make(()), self._calc_changes,
             {self.abstract_state_ticket(self._state)})
-        self.DeclarePeriodicUnrestrictedUpdateEvent(config.poll_period, 0.0, self._poll)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(poll_every(config, control_period),
+                                                    0.0, self._poll)
 
     def _calc_changes(self, context, output) -> None:
         output.set_value(context.get_abstract_state(self._state).get_value()[0])

@@ -17,8 +17,9 @@ class LiveConfig:
             be set outside it.
         force_rate: N/s, how fast F_d follows the slider (a ramp, as the paper's
             F_d steps are too sharp for a real arm).
-        poll_period: s between two reads of the page's controls (a multiple of the
-            control period).
+        poll_period: s between two reads of the page's controls, at least; a live
+            run reads them every whole number of control periods nearest to it
+            (poll_every).
     """
 
     force_limits: typing.List[float] = dc.field(default_factory=lambda: [-40.0, 0.0])
@@ -34,3 +35,10 @@ class LiveConfig:
                                "(F_d presses: negative), e.g. [-40, 0]")
         require_positive(f"{field}.force_rate", self.force_rate, "N/s", 20.0)
         require_positive(f"{field}.poll_period", self.poll_period, "s", 0.05)
+
+
+def poll_every(config: LiveConfig, control_period: float) -> float:
+    """s between two reads of the page's controls: the whole number of control periods
+    nearest ``config.poll_period``, at least one (the slider's change must start on a
+    control tick)."""
+    return control_period * max(1, round(config.poll_period / control_period))
