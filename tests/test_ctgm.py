@@ -263,3 +263,33 @@ def test_the_segment_lookup_is_the_scan_it_replaces():
             assert _within(intervals, t, margin) == any(
                 a <= t <= b + margin for a, b in intervals), (t, margin)
     assert not _within([], 1.0, 0.1)
+
+
+def test_target_changes_move_the_pose_by_minimum_jerk_from_where_it_is():
+    """task.target_changes (a live session's target sliders): from t_start the desired
+    pose goes, by a minimum-jerk segment, to the path's last pose shifted along C's x,
+    y and turned about the normal, reached at t_end and held; a second change during
+    that move starts from where the pose is. Against the closed form (1e-12)."""
+    from pydrake.common.eigen_geometry import AngleAxis
+
+    changes = [[1.0, 2.0, 0.02, -0.01, 10.0], [1.5, 3.5, 0.0, 0.03, 0.0]]
+    one = TaskConfig(target_changes=changes[:1])
+    dut, context = make_dut(one)
+    plan = dut.plan(context)
+    R0, p0 = X_START.rotation(), X_START.translation()
+    target = RigidTransform(RotationMatrix(AngleAxis(np.radians(10.0), [0, 0, 1.0])) @ R0,
+                            p0 + [0.02, -0.01, 0.0])
+    for t in (0.5, 0.999):
+        np.testing.assert_allclose(sample(dut, context, t)["X_d"], pose_vector(X_START),
+                                   atol=1e-12)
+    halfway = pose_parts(sample(dut, context, 1.5)["X_d"])[0]
+    np.testing.assert_allclose(halfway, p0 + [0.01, -0.005, 0.0], atol=1e-12)
+    for t in (2.0, 5.0):
+        np.testing.assert_allclose(sample(dut, context, t)["X_d"], pose_vector(target),
+                                   atol=1e-12)
+    assert plan.moving == [(1.0, 2.0)]
+    two, context2 = make_dut(TaskConfig(target_changes=changes))
+    at = sample(two, context2, 1.5)["X_d"]
+    np.testing.assert_allclose(at, sample(dut, context, 1.5)["X_d"], atol=1e-12)
+    np.testing.assert_allclose(pose_parts(sample(two, context2, 3.5)["X_d"])[0],
+                               p0 + [0.0, 0.03, 0.0], atol=1e-12)

@@ -111,6 +111,8 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
 
     * Each change shows in the page's F_d readout, which the server sets from the
       controller's F_d, within 0.5 s of the key press.
+    * The target's x slider typed to 15 mm moves X_d 15 mm along C's x; the pad goes
+      more than 10 mm of the way, and stays within the sliding task's 20 mm of it.
     * The measured contact force reaches the last F_d (within 5 %) within the main
       task's settling bound (2 s) after its ramp.
     * Pause holds the simulation (1.5 s of wall time, not simulated); Stop ends the
@@ -128,6 +130,7 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
 
     from tjhic_drake.run.live.readout import DESIRED
     from tjhic_drake.run.live.session import PAUSE, STOP
+    from tjhic_drake.run.live.target_control import TARGET_X
 
     def shot(browser):
         """The page while paused, drawn (docs/live.md's picture with
@@ -157,6 +160,9 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
                                (FORCE_SLIDER, DESIRED, STOP))
                 start = time.monotonic()
                 for at, value in ((2.5, -30.0), (3.5, -15.0), (4.5, -25.0)):
+                    if at == 4.5:                  # the target 15 mm along C's x first
+                        time.sleep(max(0.0, start + 4.0 - time.monotonic()))
+                        type_slider(browser, TARGET_X, 15.0)
                     time.sleep(max(0.0, start + at - time.monotonic()))
                     pressed = time.monotonic()
                     type_slider(browser, FORCE_SLIDER, value)
@@ -193,19 +199,34 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
         live["files"])
     for value in (-30.0, -15.0, -25.0):
         assert seen[value] < 0.5, seen
-    assert [value for _, value in live["live_changes"]] == [-30.0, -15.0, -25.0]
+    assert [value for _, value in live["live_changes"]["F_d"]] == [-30.0, -15.0, -25.0]
+    ((t_target, *offset),) = live["live_changes"]["target"]
+    assert offset == [0.015, 0.0, 0.0]
 
     log = load_log(tmp_path / "live" / "log.npz")[0]
     n = np.array([0.0, 0.0, 1.0])
-    t_last = live["live_changes"][-1][0]
+    t_last = live["live_changes"]["F_d"][-1][0]
     ramp = abs(-25.0 - -15.0) / LiveConfig().force_rate
     settled = (log["t"] >= t_last + ramp) & (log["t"] <= t_last + ramp + 2.0)
     force = log["f_contact"][:, :3] @ n
     assert np.any(np.abs(force[settled] - -25.0) <= 0.05 * 25.0)
     assert np.all(np.abs(force[log["t"] > t_last + ramp + 2.0] - -25.0) <= 0.05 * 25.0)
 
+    # The target: X_d 15 mm along C's x (here W's) once its move (0.75 s at 20 mm/s)
+    # is over; the pad there within 1 mm a second later, pressing all the while.
+    before = log["t"] < t_target
+    after = log["t"] >= t_target + 3 * T + 0.015 / LiveConfig().target_speed
+    x_d = log["X_d"][:, 0]
+    assert np.all(x_d[after] - x_d[before][-1] == pytest.approx(0.015, abs=1e-9))
+    # The pad goes most of the way and stops short, held by friction against the
+    # position row's compliance (Table 1's K_d 1100 N/m; about 5 mm here, within the
+    # sliding task's 20 mm bound, docs/rates.md).
+    held = log["t"] >= t_target + 1.75
+    moved = log["X"][held, 0] - log["X"][before][-1, 0]
+    assert np.all(moved > 0.010) and np.all(np.abs(log["X"][held, 0] - x_d[held]) < 0.020)
+
     again = load_scenario(tmp_path / "live" / "scenario.yaml")
-    assert len(again.task.force_changes) == 6
+    assert len(again.task.force_changes) == 6 and len(again.task.target_changes) == 1
     assert again.simulation_duration == live["sim_time_s"]
     replay = execute_run(again, tmp_path / "replay", progress=False, stream=io.StringIO())
     assert replay["status"] == "completed"

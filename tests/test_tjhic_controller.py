@@ -57,8 +57,8 @@ def test_the_controller_diagram_is_fig_1(arm):
         assert dut.AreConnected(out_port, in_port), (source, output, destination)
     inputs = {dut.get_input_port(i).get_name(): dut.get_input_port(i).size()
               for i in range(dut.num_input_ports())}
-    assert inputs == {"estimated_state": 14, "measured_wrench": 6,
-                      "force_changes": 0}          # abstract, optional (run.live)
+    assert inputs == {"estimated_state": 14, "measured_wrench": 6,   # and, abstract and
+                      "force_changes": 0, "target_changes": 0}   # optional: run.live
     assert dut.GetOutputPort("actuation").size() == 7
     names = {dut.GetSystems()[i].get_name() for i in range(len(dut.GetSystems()))}
     assert names == {"CTGM", "FKM", "HICM", "ATJCM", "torque_saturation", "CTGM_signals"}

@@ -94,6 +94,12 @@ class TaskConfig:
             (a live session's F_d slider writes them: tjhic_drake.run.live): from the
             first one's time on, F_d(t) is piecewise linear through these instead of
             the profile above (which desired_force, and so the gains, still describe).
+        target_changes: [[t_start, t_end, dx, dy, dyaw], ...] (s, s, m, m, degrees),
+            changes made to the target while the run ran (a live session's target
+            sliders): from t_start the desired pose moves, by a minimum-jerk segment
+            ending at t_end, from where it is to the path's last pose shifted by
+            (dx, dy) along the task frame's x and y and turned by dyaw about the
+            surface normal; the path's later waypoints are left out.
         selection: S(t) by segments (approach, then slide, ...), the first at time 0.
     """
 
@@ -108,6 +114,7 @@ class TaskConfig:
     # tests/test_scenario_input.py).
     force_breakpoints: list[list[float]] = dc.field(default_factory=list)
     force_changes: list[list[float]] = dc.field(default_factory=list)
+    target_changes: list[list[float]] = dc.field(default_factory=list)
     selection: typing.List[SelectionSegment] = dc.field(
         default_factory=lambda: [SelectionSegment()])
 
@@ -143,6 +150,19 @@ class TaskConfig:
                                    "change comes after the start (the profile holds "
                                    "before it)")
             require_increasing(f"{name}[*][0]", [t for t, _ in points], points[0][0])
+        if self.target_changes:
+            name = f"{field}.target_changes"
+            points = [require_vector(f"{name}[{i}]", point, 5, what="numbers "
+                                     "[t_start, t_end, dx, dy, dyaw]")
+                      for i, point in enumerate(self.target_changes)]
+            if not points[0][0] > 0:
+                raise config_error(f"{name}[0][0]", points[0][0], "must be > 0 s: a "
+                                   "change comes after the start")
+            require_increasing(f"{name}[*][0]", [p[0] for p in points], points[0][0])
+            for i, point in enumerate(points):
+                if not point[1] >= point[0]:
+                    raise config_error(f"{name}[{i}][1]", point[1],
+                                       f"must be >= its t_start {point[0]} s")
         if not self.selection:
             raise config_error(f"{field}.selection", [], "needs a first segment with "
                                "start_time 0")
@@ -288,6 +308,8 @@ class _Plan:
         self.z_d = z_d
         self.moving = moving      # [t_i, t_i+1] of the segments whose ends differ
         self.live = False         # whether F_d comes from a live session's changes
+        self.targets = ()         # (t_start, _Plan from there on) of each target change
+        self.changes = None       # the target changes it was made with
 
 
 class _Sample:
@@ -414,7 +436,8 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         # After this time nothing the CTGM outputs can change.
         self._static_after = max([task.waypoints[-1].time, self._selection_times[-1],
                                   task.align_time]
-                                 + [end for _, end in self._force_changing])
+                                 + [end for _, end in self._force_changing]
+                                 + [change[1] for change in task.target_changes])
 
         self._X = self.DeclareVectorInputPort("X", POSE_DIM)
         self._z = self.DeclareVectorInputPort("z", r)
@@ -422,7 +445,9 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         # each tick when connected, else never (whether it is: at initialization).
         self._changes = self.DeclareAbstractInputPort("force_changes",
                                                       AbstractValue.Make(()))
-        self._live_profiles = {}
+        self._target_changes = self.DeclareAbstractInputPort("target_changes",
+                                                             AbstractValue.Make(()))
+        self._live_profiles, self._live_plans = {}, {}
         # The measured start (X, z) is numeric state, in the Context. The plan is a pure
         # function of it (and of the task, fixed at construction), made once per start
         # and never modified: it is memoized by the start's value, so two Contexts with
@@ -474,6 +499,40 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
                         for i, target in enumerate(self._targets)])
         return _Plan(path, times, poses[0], z_d, moving)
 
+    def with_targets(self, base: _Plan, changes) -> _Plan:
+        """``base`` with the target changes ``changes`` (TaskConfig.target_changes):
+        each a minimum-jerk segment from the desired pose at its t_start (under the
+        plan so far) to the base path's last pose shifted by (dx, dy) along C's x, y
+        and turned by dyaw about the normal, held after its t_end. The same arithmetic
+        for a live run and for its replay, so the poses agree bit for bit."""
+        if not changes:
+            return base
+        plan = _Plan(base.path, base.times, base.X_start, base.z_d, [])
+        plan.live, plan.changes = base.live, changes
+        end = base.path.GetPose(base.times[-1]) if base.path is not None else base.X_start
+        first = changes[0][0]
+        moving = [segment for segment in base.moving if segment[0] < first]
+        targets = []
+        sample = _Sample(self._r)
+        for t_start, t_end, dx, dy, dyaw in changes:
+            plan.targets = tuple(targets)
+            self._evaluate_pose(plan, t_start, sample)
+            X_from = rigid_transform(sample.X_d)
+            X_to = RigidTransform(
+                RotationMatrix(AngleAxis(math.radians(dyaw), self._n_W)) @ end.rotation(),
+                end.translation() + self._R_WC @ np.array([dx, dy, 0.0]))
+            if t_end > t_start and not X_from.IsExactlyEqualTo(X_to):
+                times = np.array([t_start, t_end])
+                sub = _Plan(PiecewisePose.MakeLinear(times, [X_from, X_to]), times,
+                            X_from, base.z_d, [(t_start, t_end)])
+                moving.append((t_start, t_end))
+            else:
+                sub = _Plan(None, np.array([t_start]), X_to, base.z_d, [])
+                moving.append((t_start, t_start))
+            targets.append((t_start, sub))
+        plan.targets, plan.moving = tuple(targets), moving
+        return plan
+
     def evaluate(self, plan: _Plan, t: float, sample: "_Sample | None" = None) -> _Sample:
         """The desired values at time ``t`` for ``plan``."""
         if sample is None:
@@ -485,6 +544,9 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         return sample
 
     def _evaluate_pose(self, plan: _Plan, t: float, sample: _Sample) -> None:
+        if plan.targets and t >= plan.targets[0][0]:       # a target change's segment
+            plan = plan.targets[bisect.bisect_right(
+                [start for start, _ in plan.targets], t) - 1][1]
         times = plan.times
         if plan.path is None or t >= times[-1]:
             X = plan.path.GetPose(times[-1]) if plan.path is not None else plan.X_start
@@ -540,17 +602,38 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         if plan is None:
             if len(self._plans) > 16:
                 self._plans.clear()
-            plan = self._plans[key] = self.resolve_plan(
-                rigid_transform(start[:POSE_DIM]), start[POSE_DIM:-1])
+            plan = self.resolve_plan(rigid_transform(start[:POSE_DIM]),
+                                     start[POSE_DIM:-1])
             plan.live = bool(start[-1])
+            if not plan.live and self._task.target_changes:   # a live session's replay
+                plan = self.with_targets(plan, tuple(
+                    tuple(change) for change in self._task.target_changes))
+            self._plans[key] = plan
         return plan
+
+    def _live_plan(self, context, plan: _Plan) -> _Plan:
+        """``plan`` with the live session's target changes (its input target_changes,
+        a tuple replaced whole at each change: memoized by identity)."""
+        changes = self._target_changes.Eval(context)
+        if not changes:
+            return plan
+        entry = self._live_plans.get(id(changes))
+        if entry is None or entry[0] is not changes or entry[1] is not plan:
+            if len(self._live_plans) > 16:
+                self._live_plans.clear()
+            entry = self._live_plans[id(changes)] = (changes, plan,
+                                                     self.with_targets(plan, changes))
+        return entry[2]
 
     def _initialize(self, context, state) -> None:
         X, z = self._X.Eval(context), self._z.Eval(context)
-        live = self._changes.HasValue(context)
+        live = self._changes.HasValue(context) and self._target_changes.HasValue(context)
         discrete_state = state.get_mutable_discrete_state()
         discrete_state.set_value(self._start, np.concatenate((X, z, [float(live)])))
         plan = self.resolve_plan(rigid_transform(X), z)
+        if not live and self._task.target_changes:
+            plan = self.with_targets(plan, tuple(
+                tuple(change) for change in self._task.target_changes))
         t = context.get_time()
         sample = self.evaluate(plan, t)
         if live:
@@ -576,6 +659,8 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         if t_next > self._static_after + 2 * T and not self.plan(context).live:
             return
         plan = self.plan(context)
+        if plan.live:
+            plan = self._live_plan(context, plan)
         if _within(plan.moving, t_next, T):
             desired = discrete_state.get_mutable_value(self._desired)
             desired[_POSE_NOW] = desired[_POSE_NEXT]

@@ -356,21 +356,21 @@ def execute_run(scenario: "Scenario", out_dir: Path, progress: bool = True, stre
                                            chunk=chunk, loop=loop)
         extra = None
         if live:
-            context = run.live.force.GetMyContextFromRoot(simulator.get_context())
-            extra = {"live_changes": [list(change)
-                                      for change in run.live.force.user_changes(context)]}
-            write_scenario(replay_scenario(scenario, run.live.force.changes(context),
+            context = simulator.get_context()
+            extra = {"live_changes": run.live.user_changes(context)}
+            write_scenario(replay_scenario(scenario, run.live.task_changes(context),
                                            status.sim_time_s), writer)
         return write_results(run, simulator.get_context(), status, out_dir, stream,
                              writer, extra=extra)
 
 
-def replay_scenario(scenario: "Scenario", changes, duration: float) -> "Scenario":
-    """The scenario of a live run as it ran: its F_d changes as task.force_changes and
-    its duration up to where it stopped; running it repeats the session's log."""
-    return dc.replace(
-        scenario, simulation_duration=duration,
-        task=dc.replace(scenario.task, force_changes=[list(c) for c in changes]))
+def replay_scenario(scenario: "Scenario", changes: dict, duration: float) -> "Scenario":
+    """The scenario of a live run as it ran: its changes (TaskConfig fields: F_d's
+    task.force_changes, the target's task.target_changes) and its duration up to where
+    it stopped; running it repeats the session's log."""
+    return dc.replace(scenario, simulation_duration=duration, task=dc.replace(
+        scenario.task, **{name: [list(c) for c in value]
+                          for name, value in changes.items()}))
 
 
 def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,

@@ -1,13 +1,15 @@
 """A live run: the controls added to a run's diagram, and the real-time loop.
 
 ``--live`` runs the scenario at real time with Meshcat served (its URL printed), the
-F_d slider (force_control.LiveForceControl) and the F_e / F_d readouts
-(readout.ForceReadout) in its panel, and two buttons: "Pause / resume" and "Stop".
+F_d slider (force_control.LiveForceControl), the target's x, y and yaw sliders
+(target_control.LiveTargetControl) and the F_e / F_d readouts (readout.ForceReadout)
+in its panel, and two buttons: "Pause / resume" and "Stop".
 Stop ends the run as a finished one (status completed, reason "stopped by the user",
 every output written); so does the scenario's duration. What the user changed is in
-the outputs: scenario.yaml holds F_d's changes as ``task.force_changes`` and the run's
-duration up to the stop, so running it again repeats the session's log sample for
-sample; metrics.json lists each slider value read, with its time (``live_changes``).
+the outputs: scenario.yaml holds F_d's changes as ``task.force_changes``, the target's
+as ``task.target_changes``, and the run's duration up to the stop, so running it again
+repeats the session's log sample for sample; metrics.json lists each value read, with
+its time (``live_changes``).
 """
 
 import dataclasses as dc
@@ -20,6 +22,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from tjhic_drake.run.live.force_control import LiveForceControl
 from tjhic_drake.run.live.readout import ForceReadout
+from tjhic_drake.run.live.target_control import LiveTargetControl
 
 STOP = "Stop"
 PAUSE = "Pause / resume"
@@ -33,18 +36,39 @@ class LiveControls:
 
     meshcat: Meshcat
     force: LiveForceControl
+    target: LiveTargetControl
     readout: ForceReadout
+
+    def task_changes(self, context) -> dict:
+        """What the user changed, as TaskConfig fields (``context``: the run's)."""
+        return {"force_changes": self.force.changes(
+                    self.force.GetMyContextFromRoot(context)),
+                "target_changes": self.target.changes(
+                    self.target.GetMyContextFromRoot(context))}
+
+    def user_changes(self, context) -> dict:
+        """Every value the controls were read at, with its time (metrics.json's
+        ``live_changes``): F_d [t, N] and the target [t, dx m, dy m, dyaw degrees]."""
+        return {"F_d": [list(change) for change in self.force.user_changes(
+                    self.force.GetMyContextFromRoot(context))],
+                "target": [list(change) for change in self.target.user_changes(
+                    self.target.GetMyContextFromRoot(context))]}
 
 
 def add_live_controls(builder: DiagramBuilder, scenario, meshcat: Meshcat, controller,
                       wrench_port, force_direction_W: np.ndarray) -> LiveControls:
-    """The F_d slider feeding ``controller``'s force_changes input, the readouts of
-    ``wrench_port`` (F_e) and the controller's F_d, and the two buttons."""
+    """The F_d slider and the target sliders feeding ``controller``'s force_changes and
+    target_changes inputs, the readouts of ``wrench_port`` (F_e) and the controller's
+    F_d, and the two buttons."""
     force = builder.AddNamedSystem("live_force", LiveForceControl(
         meshcat, scenario.task, scenario.desired_force, scenario.live,
         scenario.controller.control_period))
     builder.Connect(force.GetOutputPort("force_changes"),
                     controller.GetInputPort("force_changes"))
+    target = builder.AddNamedSystem("live_target", LiveTargetControl(
+        meshcat, scenario.live, scenario.controller.control_period))
+    builder.Connect(target.GetOutputPort("target_changes"),
+                    controller.GetInputPort("target_changes"))
     readout = builder.AddNamedSystem("live_readout", ForceReadout(
         meshcat, force_direction_W, scenario.live.force_limits))
     builder.Connect(wrench_port, readout.GetInputPort("F_e"))
@@ -53,7 +77,7 @@ def add_live_controls(builder: DiagramBuilder, scenario, meshcat: Meshcat, contr
         if name in meshcat.GetButtonNames():
             meshcat.DeleteButton(name)
         meshcat.AddButton(name)
-    return LiveControls(meshcat, force, readout)
+    return LiveControls(meshcat, force, target, readout)
 
 
 def run_live(simulator, duration: float, poll_period: float, controls: LiveControls,
