@@ -293,3 +293,21 @@ def test_target_changes_move_the_pose_by_minimum_jerk_from_where_it_is():
     np.testing.assert_allclose(at, sample(dut, context, 1.5)["X_d"], atol=1e-12)
     np.testing.assert_allclose(pose_parts(sample(two, context2, 3.5)["X_d"])[0],
                                p0 + [0.0, 0.03, 0.0], atol=1e-12)
+
+
+def test_selection_changes_switch_the_normal_between_force_and_position():
+    """task.selection_changes (a live session's toggle): from each switch on, the axes
+    along the force direction take its mode, the others keep the selection's; the
+    CTGM's output holds it from the switch's tick, through a Simulator at 1 ms."""
+    from pydrake.systems.analysis import Simulator
+
+    task = TaskConfig(selection=[SelectionSegment(0.0, [1, 1, 0, 1, 1, 1])],
+                      selection_changes=[[0.5, 1.0], [1.2, 0.0]])
+    dut, context = make_dut(task)
+    simulator = Simulator(dut, context)
+    simulator.Initialize()
+    for t, S_z in ((0.2, 0.0), (0.499, 0.0), (0.5, 1.0), (1.0, 1.0), (1.2, 0.0),
+                   (2.0, 0.0)):
+        simulator.AdvanceTo(t)
+        S = output(dut, context, "S")
+        assert list(S) == [1, 1, S_z, 1, 1, 1], (t, S)

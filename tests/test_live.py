@@ -72,7 +72,8 @@ def test_the_slider_ramps_F_d_from_two_ticks_ahead_at_the_set_rate(meshcat):
                          [-20.0, *[c[1] for c in changes]])
     np.testing.assert_allclose([profile.value(ti) for ti in t], expected, atol=1e-12)
     # A change during that ramp starts from where the ramp is (−25 N at 0.752 s).
-    again = dut.changed(changes, 0.75, -10.0)
+    again, made = dut.changed(changes, -30.0, 0.75, -10.0)
+    assert made == (0.75, -10.0)
     f_a = -20.0 - 20.0 * (0.75 + 2 * T - (0.5 + 2 * T))
     assert again[:-2] == changes[:1]
     assert again[-2][0] == 0.75 + 2 * T and again[-2][1] == pytest.approx(f_a, abs=1e-12)
@@ -115,6 +116,8 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
       more than 10 mm of the way, and stays within the sliding task's 20 mm of it.
     * The measured contact force reaches the last F_d (within 5 %) within the main
       task's settling bound (2 s) after its ramp.
+    * The normal's toggle, clicked twice: position control (S_z 1: the pad lifts and
+      the force falls), then force control again (the force back at F_d).
     * Pause holds the simulation (1.5 s of wall time, not simulated); Stop ends the
       run as a finished one: completed, "stopped by the user", every output written;
       metrics.json lists the three values read, with their times.
@@ -130,6 +133,7 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
 
     from tjhic_drake.run.live.readout import DESIRED
     from tjhic_drake.run.live.session import PAUSE, STOP
+    from tjhic_drake.run.live.selection_toggle import TOGGLE
     from tjhic_drake.run.live.target_control import TARGET_X
 
     def shot(browser):
@@ -147,7 +151,7 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
 
     port = free_port()
     scenario = load_scenario(CONTACT, None, CONTACT_START[:-1].replace(
-        "simulation_duration: 3.0", "simulation_duration: 20.0")
+        "simulation_duration: 3.0", "simulation_duration: 30.0")
         + f", visualization: {{port: {port}}}}}")
     stream = _Printed("live: open")
     seen, problems, pictures = {}, [], []
@@ -164,8 +168,8 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
                         time.sleep(max(0.0, start + 4.0 - time.monotonic()))
                         type_slider(browser, TARGET_X, 15.0)
                     time.sleep(max(0.0, start + at - time.monotonic()))
-                    pressed = time.monotonic()
                     type_slider(browser, FORCE_SLIDER, value)
+                    pressed = time.monotonic()             # (its Enter key: sent)
                     while slider_value(browser, DESIRED) == seen.get("shown", -20.0) \
                             and time.monotonic() - pressed < 5.0:
                         time.sleep(0.02)
@@ -176,7 +180,10 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
                 time.sleep(1.5)
                 shot(browser)
                 click_button(browser, PAUSE)
-                time.sleep(max(0.0, start + 9.5 - time.monotonic()))
+                for at in (11.0, 14.0):                  # position, then force again
+                    time.sleep(max(0.0, start + at - time.monotonic()))
+                    click_button(browser, TOGGLE)
+                time.sleep(max(0.0, start + 17.5 - time.monotonic()))
                 click_button(browser, STOP)
         except Exception as e:  # noqa: BLE001 -- reported by the test below
             import traceback
@@ -189,7 +196,7 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
     hand.join()
     assert not problems, problems
     assert live["status"] == "completed" and live["reason"] == "stopped by the user"
-    assert live["sim_time_s"] < 20.0
+    assert live["sim_time_s"] < 30.0
     assert not live["files_not_written"]
     # paused for 1.5 s of wall time: the simulation waited
     assert live["wall_time_s"] - live["sim_time_s"] >= 1.3, live["wall_time_s"]
@@ -207,10 +214,24 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
     n = np.array([0.0, 0.0, 1.0])
     t_last = live["live_changes"]["F_d"][-1][0]
     ramp = abs(-25.0 - -15.0) / LiveConfig().force_rate
+    (t_position, position), (t_force, force_mode) = live["live_changes"]["normal"]
+    assert (position, force_mode) == (1.0, 0.0)
     settled = (log["t"] >= t_last + ramp) & (log["t"] <= t_last + ramp + 2.0)
     force = log["f_contact"][:, :3] @ n
     assert np.any(np.abs(force[settled] - -25.0) <= 0.05 * 25.0)
-    assert np.all(np.abs(force[log["t"] > t_last + ramp + 2.0] - -25.0) <= 0.05 * 25.0)
+    held = (log["t"] > t_last + ramp + 2.0) & (log["t"] < t_position)
+    assert held.any() and np.all(np.abs(force[held] - -25.0) <= 0.05 * 25.0), (t_last, t_position, live["live_changes"])
+    # The toggle: S_z 1 from the first switch to the second, 0 around them; in
+    # position control the pad goes back to X_d's height, just above the table, and the
+    # force falls below a quarter of F_d within 3 s; in force control again it is back
+    # within 5 % of F_d within the settling bound plus the approach (3 s).
+    S_z = log["S"][:, 2]
+    assert np.all(S_z[(log["t"] >= t_position) & (log["t"] < t_force)] == 1.0)
+    assert np.all(S_z[(log["t"] < t_position) | (log["t"] >= t_force)] == 0.0)
+    lifted = (log["t"] >= t_position) & (log["t"] <= t_position + 3.0)
+    assert np.any(np.abs(force[lifted]) < 0.25 * 25.0)
+    pressed = (log["t"] >= t_force) & (log["t"] <= t_force + 3.0)
+    assert np.any(np.abs(force[pressed] - -25.0) <= 0.05 * 25.0)
 
     # The target: X_d 15 mm along C's x (here W's) once its move (0.75 s at 20 mm/s)
     # is over; the pad there within 1 mm a second later, pressing all the while.
@@ -227,6 +248,7 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
 
     again = load_scenario(tmp_path / "live" / "scenario.yaml")
     assert len(again.task.force_changes) == 6 and len(again.task.target_changes) == 1
+    assert len(again.task.selection_changes) == 2
     assert again.simulation_duration == live["sim_time_s"]
     replay = execute_run(again, tmp_path / "replay", progress=False, stream=io.StringIO())
     assert replay["status"] == "completed"
@@ -264,3 +286,24 @@ def test_the_controls_are_read_on_control_ticks_nearest_the_poll_period(T, expec
 
     assert poll_every(LiveConfig(), T) == pytest.approx(expected, abs=1e-12)
     assert round(poll_every(LiveConfig(), T) / T, 9).is_integer()
+
+
+def test_only_a_live_run_may_go_on_without_an_end(tmp_path):
+    """simulation_duration: inf is refused, one line naming it and --live, for a run
+    that is not live; live, it loads, and the run's end is what its outputs can hold
+    (check_outputs_fit's sums for the log and the recording, solved for the duration)."""
+    from tjhic_drake.errors import ConfigurationError
+    from tjhic_drake.run.execute import build_run
+
+    with pytest.raises(ConfigurationError, match="only a --live run") as error:
+        load_scenario(CONTACT, None, "{simulation_duration: .inf}")
+    assert error.value.field == "simulation_duration"
+    scenario = load_scenario(CONTACT, None, "{simulation_duration: .inf, visualization: "
+                             "{enabled: true}}", live=True)
+    run = build_run(scenario, tmp_path, live=True)
+    per_second = (2 * (1 + run.loggers.num_values) * 8 / scenario.logging.period
+                  + 2600 / scenario.visualization.publish_period)
+    from tjhic_drake.run.execute import _available_memory
+    assert run.longest_duration == pytest.approx(_available_memory() / 2 / per_second,
+                                                 rel=0.05)
+    release_meshcat(run.visualization.meshcat)

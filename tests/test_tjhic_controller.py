@@ -58,7 +58,8 @@ def test_the_controller_diagram_is_fig_1(arm):
     inputs = {dut.get_input_port(i).get_name(): dut.get_input_port(i).size()
               for i in range(dut.num_input_ports())}
     assert inputs == {"estimated_state": 14, "measured_wrench": 6,   # and, abstract and
-                      "force_changes": 0, "target_changes": 0}   # optional: run.live
+                      "force_changes": 0, "target_changes": 0,   # optional: run.live
+                      "selection_changes": 0}
     assert dut.GetOutputPort("actuation").size() == 7
     names = {dut.GetSystems()[i].get_name() for i in range(len(dut.GetSystems()))}
     assert names == {"CTGM", "FKM", "HICM", "ATJCM", "torque_saturation", "CTGM_signals"}

@@ -55,6 +55,20 @@ class Waypoint:
     rpy_deg: typing.Optional[list[float]] = None
 
 
+def _require_changes(name: str, changes: list, size: int, what: str) -> list:
+    """A live session's changes (TaskConfig's force_changes, target_changes,
+    selection_changes): entries of ``size`` finite numbers ``what``, their times (the
+    first number) increasing strictly from a time after the start."""
+    points = [require_vector(f"{name}[{i}]", point, size, what=f"numbers {what}")
+              for i, point in enumerate(changes)]
+    if points and not points[0][0] > 0:
+        raise config_error(f"{name}[0][0]", points[0][0], "must be > 0 s: a change "
+                           "comes after the start (the task's own holds before it)")
+    if points:
+        require_increasing(f"{name}[*][0]", [point[0] for point in points], points[0][0])
+    return points
+
+
 @dc.dataclass
 class SelectionSegment:
     """S from ``start_time`` until the next segment: the 6 diagonal entries of the
@@ -100,6 +114,12 @@ class TaskConfig:
             ending at t_end, from where it is to the path's last pose shifted by
             (dx, dy) along the task frame's x and y and turned by dyaw about the
             surface normal; the path's later waypoints are left out.
+        selection_changes: [[t, mode], ...] (s, 0 or 1), switches made while the run
+            ran (a live session's toggle): from t on, the translational axes along the
+            force direction are force-controlled (mode 0: S = 0 there) or
+            position-controlled (mode 1: S = 1, and F_d drops out there, eq. 5a), the
+            other axes as the selection has them. The HICM's deviation carries over
+            each switch, so the reference does not jump.
         selection: S(t) by segments (approach, then slide, ...), the first at time 0.
     """
 
@@ -115,6 +135,7 @@ class TaskConfig:
     force_breakpoints: list[list[float]] = dc.field(default_factory=list)
     force_changes: list[list[float]] = dc.field(default_factory=list)
     target_changes: list[list[float]] = dc.field(default_factory=list)
+    selection_changes: list[list[float]] = dc.field(default_factory=list)
     selection: typing.List[SelectionSegment] = dc.field(
         default_factory=lambda: [SelectionSegment()])
 
@@ -141,28 +162,18 @@ class TaskConfig:
             if points[-1][1] != desired_force:
                 raise config_error(name, self.force_breakpoints,
                                    f"must end at desired_force = {desired_force} N")
-        if self.force_changes:
-            name = f"{field}.force_changes"
-            points = [require_vector(f"{name}[{i}]", point, 2, what="numbers [t, F]")
-                      for i, point in enumerate(self.force_changes)]
-            if not points[0][0] > 0:
-                raise config_error(f"{name}[0][0]", points[0][0], "must be > 0 s: a "
-                                   "change comes after the start (the profile holds "
-                                   "before it)")
-            require_increasing(f"{name}[*][0]", [t for t, _ in points], points[0][0])
-        if self.target_changes:
-            name = f"{field}.target_changes"
-            points = [require_vector(f"{name}[{i}]", point, 5, what="numbers "
-                                     "[t_start, t_end, dx, dy, dyaw]")
-                      for i, point in enumerate(self.target_changes)]
-            if not points[0][0] > 0:
-                raise config_error(f"{name}[0][0]", points[0][0], "must be > 0 s: a "
-                                   "change comes after the start")
-            require_increasing(f"{name}[*][0]", [p[0] for p in points], points[0][0])
-            for i, point in enumerate(points):
-                if not point[1] >= point[0]:
-                    raise config_error(f"{name}[{i}][1]", point[1],
-                                       f"must be >= its t_start {point[0]} s")
+        _require_changes(f"{field}.force_changes", self.force_changes, 2, "[t, F]")
+        for i, point in enumerate(_require_changes(
+                f"{field}.target_changes", self.target_changes, 5,
+                "[t_start, t_end, dx, dy, dyaw]")):
+            if not point[1] >= point[0]:
+                raise config_error(f"{field}.target_changes[{i}][1]", point[1],
+                                   f"must be >= its t_start {point[0]} s")
+        for i, (_, mode) in enumerate(_require_changes(
+                f"{field}.selection_changes", self.selection_changes, 2, "[t, mode]")):
+            if mode not in (0.0, 1.0):
+                raise config_error(f"{field}.selection_changes[{i}][1]", mode, "must be 0 "
+                                   "(force control along the normal) or 1 (position)")
         if not self.selection:
             raise config_error(f"{field}.selection", [], "needs a first segment with "
                                "start_time 0")
@@ -433,11 +444,16 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         self._force_direction = np.concatenate((self._n_W, np.zeros(3)))
         self._selection_times = [s.start_time for s in task.selection]
         self._selection_values = [np.asarray(s.S, dtype=float) for s in task.selection]
+        #: the translational axes of C along the force direction (a switch's axes)
+        self._normal_axes = np.flatnonzero(np.abs(n) > 0)
+        self._switch_times = [change[0] for change in task.selection_changes]
+        self._switching = self._selection_times + self._switch_times
         # After this time nothing the CTGM outputs can change.
         self._static_after = max([task.waypoints[-1].time, self._selection_times[-1],
                                   task.align_time]
                                  + [end for _, end in self._force_changing]
-                                 + [change[1] for change in task.target_changes])
+                                 + [change[1] for change in task.target_changes]
+                                 + self._switch_times)
 
         self._X = self.DeclareVectorInputPort("X", POSE_DIM)
         self._z = self.DeclareVectorInputPort("z", r)
@@ -447,6 +463,8 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
                                                       AbstractValue.Make(()))
         self._target_changes = self.DeclareAbstractInputPort("target_changes",
                                                              AbstractValue.Make(()))
+        self._selection_changes = self.DeclareAbstractInputPort("selection_changes",
+                                                                AbstractValue.Make(()))
         self._live_profiles, self._live_plans = {}, {}
         # The measured start (X, z) is numeric state, in the Context. The plan is a pure
         # function of it (and of the task, fixed at construction), made once per start
@@ -585,8 +603,17 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
                 self._task, self._desired_force, changes))
         self._evaluate_force(t, sample, entry[1])
 
-    def _selection_at(self, t: float) -> np.ndarray:
-        return self._selection_values[bisect.bisect_right(self._selection_times, t) - 1]
+    def _selection_at(self, t: float, changes=None) -> np.ndarray:
+        """S(t): the selection's segment at t, its normal axes switched by the last of
+        the selection changes (``changes``, default the task's) at or before t."""
+        S = self._selection_values[bisect.bisect_right(self._selection_times, t) - 1]
+        changes = self._task.selection_changes if changes is None else changes
+        if changes:
+            i = bisect.bisect_right([change[0] for change in changes], t) - 1
+            if i >= 0:
+                S = S.copy()
+                S[self._normal_axes] = changes[i][1]
+        return S
 
     def _write(self, discrete_state, sample: _Sample, names) -> None:
         desired = discrete_state.get_mutable_value(self._desired)
@@ -627,7 +654,8 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
 
     def _initialize(self, context, state) -> None:
         X, z = self._X.Eval(context), self._z.Eval(context)
-        live = self._changes.HasValue(context) and self._target_changes.HasValue(context)
+        live = all(port.HasValue(context) for port in (
+            self._changes, self._target_changes, self._selection_changes))
         discrete_state = state.get_mutable_discrete_state()
         discrete_state.set_value(self._start, np.concatenate((X, z, [float(live)])))
         plan = self.resolve_plan(rigid_transform(X), z)
@@ -674,6 +702,10 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
             sample = _Sample(self._r)
             self._evaluate_force(t_next, sample)
             self._write(discrete_state, sample, ("F_d",))
-        if any(t_next - self._T < start <= t_next for start in self._selection_times):
+        if plan.live:     # S as the live session has it, every tick (0s and 1s: the
+            # same values as a replay's, which writes them only when they switch)
+            discrete_state.get_mutable_value(self._desired)[DESIRED["S"]] = \
+                self._selection_at(t_next, self._selection_changes.Eval(context))
+        elif any(t_next - self._T < start <= t_next for start in self._switching):
             discrete_state.get_mutable_value(self._desired)[DESIRED["S"]] = \
                 self._selection_at(t_next)

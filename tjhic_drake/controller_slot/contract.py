@@ -4,9 +4,9 @@ plan and limits they all share.
 The contract. A controller in the slot is a Diagram with::
 
     estimated_state (2n: q, q̇), measured_wrench (6: F_e, paper order [f; τ], in W
-    about E; absent for a controller that controls no force), force_changes and
-    target_changes (abstract, optional: F_d's and the target's changes from a live
-    session, tjhic_drake.run.live)
+    about E; absent for a controller that controls no force), force_changes,
+    target_changes and selection_changes (abstract, optional: F_d's, the target's and
+    the normal's force/position changes from a live session, tjhic_drake.run.live)
         ──▶ controller ──▶ actuation (n, saturated at the effort limits)
 
 and, for the loggers and monitors, those of :data:`DIAGNOSTICS` it has, under these
@@ -89,9 +89,9 @@ def add_plan_and_limits(builder: DiagramBuilder, arm: ArmModel, config,
     saturation = builder.AddNamedSystem(
         "torque_saturation", Saturation(-arm.effort_limits, arm.effort_limits))
     builder.ExportInput(fkm.GetInputPort("state"), "estimated_state")
-    # F_d's and the target's live changes (tjhic_drake.run.live connects them; left
-    # unconnected, the CTGM follows its own profile and path)
-    for name in ("force_changes", "target_changes"):
+    # F_d's, the target's and the selection's live changes (tjhic_drake.run.live
+    # connects them; left unconnected, the CTGM follows its own profile and path)
+    for name in ("force_changes", "target_changes", "selection_changes"):
         builder.ExportInput(ctgm.GetInputPort(name), name)
     for name in ("X", "z"):
         builder.Connect(fkm.GetOutputPort(name), ctgm.GetInputPort(name))

@@ -26,6 +26,7 @@ tjhic_drake.controller_slot's registry.
 
 import contextlib
 import dataclasses as dc
+import math
 import os
 import shutil
 import sys
@@ -80,6 +81,8 @@ class TjhicRun:
     effort_limits: typing.Optional[np.ndarray] = None
     #: a live run's controls (tjhic_drake.run.live; None: not live)
     live: "LiveControls | None" = None
+    #: s, the longest run whose outputs fit in memory and on disk (check_outputs_fit)
+    longest_duration: float = math.inf
 
 
 @dc.dataclass
@@ -187,8 +190,9 @@ def _build_run(scenario: "Scenario", out_dir, live: bool = False) -> TjhicRun:
                         watchdog.GetInputPort("state"))
         for name in ("tau_command", "F_e", "X", "sigma_min", "f_contact"):
             builder.Connect(ports[name], watchdog.GetInputPort(name))
+    longest = math.inf
     if out_dir is not None:
-        check_outputs_fit(scenario, loggers, out_dir)
+        longest = check_outputs_fit(scenario, loggers, out_dir)
     visualization = add_visualization(builder, station, scenario.visualization,
                                       ports["X"], ports["f_contact"])
     controls = None
@@ -200,7 +204,7 @@ def _build_run(scenario: "Scenario", out_dir, live: bool = False) -> TjhicRun:
     diagram = builder.Build()
     diagram.set_name("run")
     return TjhicRun(scenario, diagram, station, controller, loggers, visualization, R_WC,
-                    loop.gains, loop.effort_limits, controls)
+                    loop.gains, loop.effort_limits, controls, longest)
 
 
 def task_frame(scenario: "Scenario", arm) -> RotationMatrix:
@@ -247,13 +251,18 @@ def format_metrics(metrics: dict) -> str:
 RECORDING_BYTES_PER_FRAME = 2600
 
 
-def check_outputs_fit(scenario: "Scenario", loggers: SignalLoggers, out_dir: Path) -> None:
+def check_outputs_fit(scenario: "Scenario", loggers: SignalLoggers, out_dir: Path) -> float:
     """Refuses (ConfigurationError on simulation_duration) a run whose log, held in
     memory while it runs and copied once when saved, would not fit in half the memory
     available now, or whose log and recording would not fit on the output folder's
-    disk. The log: duration / logging.period samples × (logged values + 1) × 8 bytes."""
+    disk. The log: duration / logging.period samples × (logged values + 1) × 8 bytes.
+    Returns the longest duration, s, that fits both (what a live run without an end,
+    simulation_duration inf, may run for)."""
     duration, period = scenario.simulation_duration, scenario.logging.period
     values = 1 + loggers.num_values
+    longest = _longest_that_fits(scenario, values, out_dir)
+    if math.isinf(duration):
+        return longest
     samples = int(duration / period) + 1
     log_bytes = samples * values * 8
     recording = 0
@@ -278,6 +287,22 @@ def check_outputs_fit(scenario: "Scenario", loggers: SignalLoggers, out_dir: Pat
                 + f", {_size(need)} in all, more than {what} ({_size(have)}): shorten "
                 "the run, or lengthen logging.period (and visualization.publish_period, "
                 "or set visualization.record: false)")
+    return longest
+
+
+def _longest_that_fits(scenario: "Scenario", values: int, out_dir: Path) -> float:
+    """s: the longest run whose log (``values`` per sample) and recording fit in half
+    the memory available and on ``out_dir``'s disk (check_outputs_fit's sums, per
+    simulated second, solved for the duration)."""
+    period, options = scenario.logging.period, scenario.visualization
+    recording = RECORDING_BYTES_PER_FRAME / options.publish_period \
+        if options.enabled and options.record else 0.0
+    log = values * 8 / period                              # bytes per simulated s
+    folder = Path(out_dir).resolve()
+    while not folder.exists():
+        folder = folder.parent
+    return max(0.0, min(_available_memory() / 2 / (2 * log + recording),
+                        shutil.disk_usage(folder).free / (log + recording)))
 
 
 def _available_memory() -> float:
@@ -338,10 +363,17 @@ def execute_run(scenario: "Scenario", out_dir: Path, progress: bool = True, stre
             if run.visualization is not None:
                 run.visualization.start_recording(live=live)
 
-        loop = None
+        loop, duration = None, scenario.simulation_duration
         if live:
+            if math.isinf(duration):           # until Stop, or what the outputs hold
+                duration = run.longest_duration
+                until = (f"it runs until then (or at most {duration / 3600:.3g} h of "
+                         "simulated time, what memory and disk hold of its log and "
+                         "recording)")
+            else:
+                until = f"it runs until then or to its {duration:g} s"
             print(f"live: open {run.visualization.meshcat.web_url()} in a browser; "
-                  f"'{STOP}' in its panel ends the run", file=stream, flush=True)
+                  f"'{STOP}' in its panel ends the run; {until}", file=stream, flush=True)
 
             def loop(simulator, duration):
                 return run_live(simulator, duration, poll_every(
@@ -350,7 +382,7 @@ def execute_run(scenario: "Scenario", out_dir: Path, progress: bool = True, stre
 
         chunk = check_interval(scenario.plant_config.time_step,
                                scenario.controller.control_period)
-        status, simulator = run_simulation(run.diagram, scenario.simulation_duration,
+        status, simulator = run_simulation(run.diagram, duration,
                                            progress=progress and not live,
                                            before_start=start, stream=stream, stop=stop,
                                            chunk=chunk, loop=loop)
@@ -444,10 +476,11 @@ def run_script(script: str, description: str, scenario_name: "str | None" = None
         name = args.scenario_name
         if name is None and Path(args.scenario_file) == own_file:
             name = scenario_name
-        scenario = load_scenario(args.scenario_file, name, args.scenario_text)
+        scenario = load_scenario(args.scenario_file, name, args.scenario_text,
+                                 live=args.live)
         if args.meshcat_port is not None:
             scenario = apply_overrides(scenario, f"{{visualization: {{port: "
-                                                 f"{args.meshcat_port}}}}}")
+                                                 f"{args.meshcat_port}}}}}", live=args.live)
         print(f"{script}: {args.scenario_file}" + (f" [{name}]" if name else "") +
               f", {scenario.simulation_duration:g} s simulated; writing to {args.out}/",
               flush=True)

@@ -16,6 +16,7 @@ new place (MOVED_FIELDS).
 
 
 import dataclasses as dc
+import math
 import typing
 from pathlib import Path
 
@@ -452,6 +453,7 @@ def load_scenario(
     scenario_text: str = "{}",
     schema: type = Scenario,
     file_field: str = "--scenario_file",
+    live: bool = False,
 ):
     """Reads a scenario: defaults, then the named scenario of ``filename`` (if given),
     then the fields in ``scenario_text`` (YAML) on top. Unknown or misspelled fields,
@@ -462,7 +464,8 @@ def load_scenario(
     the file holds a single scenario; a file holding several needs one (the error lists
     them). It is ignored for a file of bare fields. Files and texts are bounded
     (MAX_SCENARIO_BYTES, MAX_YAML_NODES) before they are parsed. ``file_field``: what
-    the file's errors call it (a study's base.scenario_file, say)."""
+    the file's errors call it (a study's base.scenario_file, say). ``live``: for a
+    --live run, which alone may have simulation_duration: inf."""
     scenario = schema()
     scenario_text = scenario_text if scenario_text.strip() else "{}"
     if filename is not None:
@@ -481,15 +484,25 @@ def load_scenario(
                         "--scenario_text")
     scenario = _load_typed(schema, scenario_text, None, scenario,
                            f"--scenario_text {scenario_text!r}")
-    return _finish(scenario)
+    return _finish(scenario, live)
 
 
-def _finish(scenario):
+def _finish(scenario, live: bool = False):
     """The last steps of every load (load_scenario, apply_overrides): every number
     finite, every rule of Scenario.validate, the arm's path completed, and the scenario's
-    written form (scenario.yaml) within what a load accepts back."""
-    require_all_finite(scenario)
-    scenario.validate()
+    written form (scenario.yaml) within what a load accepts back. ``live`` (a --live
+    run, tjhic_drake.run.live): simulation_duration may be inf, the run then going
+    until its Stop button."""
+    checked = scenario
+    if math.isinf(scenario.simulation_duration) and scenario.simulation_duration > 0:
+        if not live:
+            raise ConfigurationError("simulation_duration", (
+                "simulation_duration = inf: a run needs a finite duration; only a --live "
+                "run may go on without an end (until its Stop button). Give a duration "
+                "in s, or add --live"))
+        checked = dc.replace(scenario, simulation_duration=1.0)
+    require_all_finite(checked)
+    checked.validate()
     scenario = _complete_the_arm(scenario)
     require_writable_back(scenario)
     return scenario
@@ -577,13 +590,14 @@ def _child_name(data, name, schema, filename):
     return name
 
 
-def apply_overrides(scenario: "Scenario", scenario_text: str):
-    """A copy of ``scenario`` with the fields of ``scenario_text`` (YAML) on top, validated;
-    nested fields merge, so successive overrides compose."""
+def apply_overrides(scenario: "Scenario", scenario_text: str, live: bool = False):
+    """A copy of ``scenario`` with the fields of ``scenario_text`` (YAML) on top, validated
+    (``live`` as in load_scenario); nested fields merge, so successive overrides
+    compose."""
     _check_moved_fields(parse_scenario_yaml(scenario_text, "overrides"), "overrides")
     scenario = _load_typed(type(scenario), scenario_text, None, scenario,
                            f"overrides {scenario_text!r}")
-    return _finish(scenario)
+    return _finish(scenario, live)
 
 
 def _complete_the_arm(scenario: "Scenario") -> "Scenario":

@@ -1,15 +1,11 @@
 """The F_d slider of a live run: Meshcat's slider → the CTGM's force changes."""
 
-import typing
-
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat
-from pydrake.systems.framework import EventStatus
 
 from tjhic_drake.controller.ctgm import ForceProfile, TaskConfig
-from tjhic_drake.leaf_system import PythonLeafSystem
-from tjhic_drake.run.live.live_config import LiveConfig, poll_every
+from tjhic_drake.run.live.live_config import LiveConfig
+from tjhic_drake.run.live.live_control import LiveControl
 
 #: the slider's label in Meshcat's panel
 FORCE_SLIDER = "F_d (N)"
@@ -17,7 +13,7 @@ FORCE_SLIDER = "F_d (N)"
 FORCE_STEP = 0.5
 
 
-class LiveForceControl(PythonLeafSystem):
+class LiveForceControl(LiveControl):
     """F_d from Meshcat's slider, as force changes the CTGM follows (TaskConfig's
     ``force_changes``: [(t, F), ...], replaced whole at each change).
 
@@ -43,51 +39,25 @@ class LiveForceControl(PythonLeafSystem):
 
     def __init__(self, meshcat: Meshcat, task: TaskConfig, desired_force: float,
                  config: LiveConfig, control_period: float):
-        super().__init__()
         self._meshcat = meshcat
         self._task, self._desired_force = task, desired_force
         self._rate = config.force_rate
-        self._T = control_period
         low, high = config.force_limits
         if FORCE_SLIDER in meshcat.GetSliderNames():
             meshcat.DeleteSlider(FORCE_SLIDER)
-        self._initial = meshcat.AddSlider(FORCE_SLIDER, low, high, FORCE_STEP,
-                                          float(np.clip(desired_force, low, high)))
-        # (changes, the slider's last value, the user's changes [(t, F*)])
-        self._state = self.DeclareAbstractState(AbstractValue.Make(
-            ((), self._initial, ())))
-        self.DeclareAbstractOutputPort(
-            "force_changes", lambda: AbstractValue.Make(()), self._calc_changes,
-            {self.abstract_state_ticket(self._state)})
-        self.DeclarePeriodicUnrestrictedUpdateEvent(poll_every(config, control_period),
-                                                    0.0, self._poll)
+        first = meshcat.AddSlider(FORCE_SLIDER, low, high, FORCE_STEP,
+                                  float(np.clip(desired_force, low, high)))
+        super().__init__("force_changes", first, config, control_period)
 
-    def _calc_changes(self, context, output) -> None:
-        output.set_value(context.get_abstract_state(self._state).get_value()[0])
+    def read(self) -> float:
+        return float(self._meshcat.GetSliderValue(FORCE_SLIDER))
 
-    def user_changes(self, context) -> typing.Tuple[typing.Tuple[float, float], ...]:
-        """Every new slider value read so far, with the time it was read: ((t, F*), ...)."""
-        return context.get_abstract_state(self._state).get_value()[2]
-
-    def changes(self, context) -> tuple:
-        """The force changes so far (TaskConfig.force_changes)."""
-        return context.get_abstract_state(self._state).get_value()[0]
-
-    def _poll(self, context, state) -> EventStatus:
-        changes, last, user = context.get_abstract_state(self._state).get_value()
-        value = float(self._meshcat.GetSliderValue(FORCE_SLIDER))
-        if value == last:
-            return EventStatus.DidNothing()
-        t = context.get_time()
-        state.get_mutable_abstract_state(self._state).set_value(
-            (self.changed(changes, t, value), value, user + ((t, value),)))
-        return EventStatus.Succeeded()
-
-    def changed(self, changes: tuple, t: float, value: float) -> tuple:
+    def changed(self, changes: tuple, last: float, t: float, value: float):
         """The force changes after the slider is read at ``t`` as ``value`` (class
-        docstring)."""
+        docstring), and the user's change (t, value)."""
         t_a = t + 2 * self._T
         f_a = float(ForceProfile(self._task, self._desired_force, changes).value(t_a))
         kept = tuple(point for point in changes if point[0] < t_a)
         ramp = abs(value - f_a) / self._rate
-        return kept + ((t_a, f_a),) + (((t_a + ramp, value),) if ramp > 0 else ())
+        return (kept + ((t_a, f_a),) + (((t_a + ramp, value),) if ramp > 0 else ()),
+                (t, value))

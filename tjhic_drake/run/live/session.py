@@ -2,12 +2,14 @@
 
 ``--live`` runs the scenario at real time with Meshcat served (its URL printed), the
 F_d slider (force_control.LiveForceControl), the target's x, y and yaw sliders
-(target_control.LiveTargetControl) and the F_e / F_d readouts (readout.ForceReadout)
-in its panel, and two buttons: "Pause / resume" and "Stop".
+(target_control.LiveTargetControl), the normal's force/position toggle
+(selection_toggle.LiveSelectionToggle) and the F_e / F_d readouts (readout.ForceReadout)
+in its panel, and two more buttons: "Pause / resume" and "Stop".
 Stop ends the run as a finished one (status completed, reason "stopped by the user",
 every output written); so does the scenario's duration. What the user changed is in
 the outputs: scenario.yaml holds F_d's changes as ``task.force_changes``, the target's
-as ``task.target_changes``, and the run's duration up to the stop, so running it again
+as ``task.target_changes``, the toggle's as ``task.selection_changes``, and the run's
+duration up to the stop, so running it again
 repeats the session's log sample for sample; metrics.json lists each value read, with
 its time (``live_changes``).
 """
@@ -22,6 +24,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from tjhic_drake.run.live.force_control import LiveForceControl
 from tjhic_drake.run.live.readout import ForceReadout
+from tjhic_drake.run.live.selection_toggle import LiveSelectionToggle
 from tjhic_drake.run.live.target_control import LiveTargetControl
 
 STOP = "Stop"
@@ -37,22 +40,27 @@ class LiveControls:
     meshcat: Meshcat
     force: LiveForceControl
     target: LiveTargetControl
+    selection: LiveSelectionToggle
     readout: ForceReadout
+
+    def _context(self, system, context):
+        return system.GetMyContextFromRoot(context)
 
     def task_changes(self, context) -> dict:
         """What the user changed, as TaskConfig fields (``context``: the run's)."""
-        return {"force_changes": self.force.changes(
-                    self.force.GetMyContextFromRoot(context)),
-                "target_changes": self.target.changes(
-                    self.target.GetMyContextFromRoot(context))}
+        return {"force_changes": self.force.changes(self._context(self.force, context)),
+                "target_changes": self.target.changes(self._context(self.target, context)),
+                "selection_changes": self.selection.changes(
+                    self._context(self.selection, context))}
 
     def user_changes(self, context) -> dict:
         """Every value the controls were read at, with its time (metrics.json's
-        ``live_changes``): F_d [t, N] and the target [t, dx m, dy m, dyaw degrees]."""
-        return {"F_d": [list(change) for change in self.force.user_changes(
-                    self.force.GetMyContextFromRoot(context))],
-                "target": [list(change) for change in self.target.user_changes(
-                    self.target.GetMyContextFromRoot(context))]}
+        ``live_changes``): F_d [t, N], the target [t, dx m, dy m, dyaw degrees] and
+        the normal's switches [t, mode: 0 force, 1 position]."""
+        return {name: [list(change) for change in system.user_changes(
+                    self._context(system, context))]
+                for name, system in (("F_d", self.force), ("target", self.target),
+                                     ("normal", self.selection))}
 
 
 def add_live_controls(builder: DiagramBuilder, scenario, meshcat: Meshcat, controller,
@@ -69,6 +77,10 @@ def add_live_controls(builder: DiagramBuilder, scenario, meshcat: Meshcat, contr
         meshcat, scenario.live, scenario.controller.control_period))
     builder.Connect(target.GetOutputPort("target_changes"),
                     controller.GetInputPort("target_changes"))
+    selection = builder.AddNamedSystem("live_selection", LiveSelectionToggle(
+        meshcat, scenario.task, scenario.live, scenario.controller.control_period))
+    builder.Connect(selection.GetOutputPort("selection_changes"),
+                    controller.GetInputPort("selection_changes"))
     readout = builder.AddNamedSystem("live_readout", ForceReadout(
         meshcat, force_direction_W, scenario.live.force_limits))
     builder.Connect(wrench_port, readout.GetInputPort("F_e"))
@@ -77,7 +89,7 @@ def add_live_controls(builder: DiagramBuilder, scenario, meshcat: Meshcat, contr
         if name in meshcat.GetButtonNames():
             meshcat.DeleteButton(name)
         meshcat.AddButton(name)
-    return LiveControls(meshcat, force, target, readout)
+    return LiveControls(meshcat, force, target, selection, readout)
 
 
 def run_live(simulator, duration: float, poll_period: float, controls: LiveControls,

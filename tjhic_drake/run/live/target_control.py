@@ -1,21 +1,18 @@
 """The target sliders of a live run: Meshcat's sliders → the CTGM's target changes."""
 
 import math
-import typing
 
-from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat
-from pydrake.systems.framework import EventStatus
 
-from tjhic_drake.leaf_system import PythonLeafSystem
-from tjhic_drake.run.live.live_config import LiveConfig, poll_every
+from tjhic_drake.run.live.live_config import LiveConfig
+from tjhic_drake.run.live.live_control import LiveControl
 
 #: the sliders' labels in Meshcat's panel, and their units' scale to SI
 TARGET_X, TARGET_Y, TARGET_YAW = "target x (mm)", "target y (mm)", "target yaw (deg)"
 SLIDERS = ((TARGET_X, 1e-3), (TARGET_Y, 1e-3), (TARGET_YAW, 1.0))
 
 
-class LiveTargetControl(PythonLeafSystem):
+class LiveTargetControl(LiveControl):
     """The desired pose's target from three Meshcat sliders, as target changes the
     CTGM follows (TaskConfig's ``target_changes``: [(t_start, t_end, dx, dy, dyaw)],
     replaced whole at each change).
@@ -39,9 +36,7 @@ class LiveTargetControl(PythonLeafSystem):
     """
 
     def __init__(self, meshcat: Meshcat, config: LiveConfig, control_period: float):
-        super().__init__()
         self._meshcat = meshcat
-        self._T = control_period
         self._speed, self._yaw_rate = config.target_speed, config.yaw_rate
         ranges = {TARGET_X: 1e3 * config.target_range, TARGET_Y: 1e3 * config.target_range,
                   TARGET_YAW: config.yaw_range}
@@ -50,41 +45,18 @@ class LiveTargetControl(PythonLeafSystem):
                 meshcat.DeleteSlider(name)
             meshcat.AddSlider(name, -ranges[name], ranges[name],
                               1.0 if name != TARGET_YAW else 0.5, 0.0)
-        # (changes, the last offset read (dx, dy, dyaw), the user's changes)
-        self._state = self.DeclareAbstractState(AbstractValue.Make(((), (0.0, 0.0, 0.0),
-                                                                    ())))
-        self.DeclareAbstractOutputPort(
-            "target_changes", lambda: AbstractValue.Make(()), self._calc_changes,
-            {self.abstract_state_ticket(self._state)})
-        self.DeclarePeriodicUnrestrictedUpdateEvent(poll_every(config, control_period),
-                                                    0.0, self._poll)
+        super().__init__("target_changes", (0.0, 0.0, 0.0), config, control_period)
 
-    def _calc_changes(self, context, output) -> None:
-        output.set_value(context.get_abstract_state(self._state).get_value()[0])
+    def read(self) -> tuple:
+        """The offset (dx, dy, dyaw) in m, m, degrees."""
+        return tuple(float(self._meshcat.GetSliderValue(name)) * scale
+                     for name, scale in SLIDERS)
 
-    def changes(self, context) -> tuple:
-        """The target changes so far (TaskConfig.target_changes)."""
-        return context.get_abstract_state(self._state).get_value()[0]
-
-    def user_changes(self, context) -> typing.Tuple[tuple, ...]:
-        """Every new offset read, with its time: ((t, dx, dy, dyaw), ...) in m, m, deg."""
-        return context.get_abstract_state(self._state).get_value()[2]
-
-    def _poll(self, context, state) -> EventStatus:
-        changes, last, user = context.get_abstract_state(self._state).get_value()
-        offset = tuple(float(self._meshcat.GetSliderValue(name)) * scale
-                       for name, scale in SLIDERS)
-        if offset == last:
-            return EventStatus.DidNothing()
-        t = context.get_time()
-        state.get_mutable_abstract_state(self._state).set_value(
-            (self.changed(changes, last, t, offset), offset, user + ((t, *offset),)))
-        return EventStatus.Succeeded()
-
-    def changed(self, changes: tuple, last: tuple, t: float, offset: tuple) -> tuple:
+    def changed(self, changes: tuple, last: tuple, t: float, offset: tuple):
         """The target changes after the sliders are read at ``t`` as ``offset``, the
-        previous offset read being ``last`` (class docstring)."""
+        previous offset read being ``last`` (class docstring), and the user's change
+        (t, dx, dy, dyaw)."""
         t_s = t + 3 * self._T
         move = max(math.hypot(offset[0] - last[0], offset[1] - last[1]) / self._speed,
                    abs(offset[2] - last[2]) / self._yaw_rate)
-        return changes + ((t_s, t_s + move, *offset),)
+        return changes + ((t_s, t_s + move, *offset),), (t, *offset)
