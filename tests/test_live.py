@@ -307,3 +307,22 @@ def test_only_a_live_run_may_go_on_without_an_end(tmp_path):
     assert run.longest_duration == pytest.approx(_available_memory() / 2 / per_second,
                                                  rel=0.05)
     release_meshcat(run.visualization.meshcat)
+
+
+def test_every_diagram_script_s_scenario_builds_live(tmp_path):
+    """--live on every diagram script: each one's scenario builds with the live
+    controls, among them hold_home's gravity compensation, which controls no force
+    (its readout shows F_e alone)."""
+    from tjhic_drake.run.execute import build_run
+
+    from tjhic_drake.run.scenario import parse_scenario_yaml
+
+    for script in sorted((ROOT / "diagrams").glob("*.scenario.yaml")):
+        names = list(parse_scenario_yaml(script.read_text(), str(script)))
+        scenario = load_scenario(script, names[0] if len(names) > 1 else None,
+                                 "{visualization: {enabled: true}}", live=True)
+        run = build_run(scenario, tmp_path / script.stem, live=True)
+        assert run.live is not None
+        assert run.controller.HasOutputPort("F_d") == \
+            run.live.readout.HasInputPort("F_d"), script.name
+        release_meshcat(run.visualization.meshcat)

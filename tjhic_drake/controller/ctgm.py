@@ -447,7 +447,6 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         #: the translational axes of C along the force direction (a switch's axes)
         self._normal_axes = np.flatnonzero(np.abs(n) > 0)
         self._switch_times = [change[0] for change in task.selection_changes]
-        self._switching = self._selection_times + self._switch_times
         # After this time nothing the CTGM outputs can change.
         self._static_after = max([task.waypoints[-1].time, self._selection_times[-1],
                                   task.align_time]
@@ -702,10 +701,12 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
             sample = _Sample(self._r)
             self._evaluate_force(t_next, sample)
             self._write(discrete_state, sample, ("F_d",))
-        if plan.live:     # S as the live session has it, every tick (0s and 1s: the
-            # same values as a replay's, which writes them only when they switch)
+        # S: at the selection's own switches (as before); from a live session's first
+        # switch on, every tick (its times need not fall on the tick grid, and a window
+        # (t − T, t] can miss a time by a rounding), the same rule live and in a replay
+        switches = (self._selection_changes.Eval(context) if plan.live
+                    else self._task.selection_changes)
+        if (switches and t_next >= switches[0][0] - T) or any(
+                t_next - T < start <= t_next for start in self._selection_times):
             discrete_state.get_mutable_value(self._desired)[DESIRED["S"]] = \
-                self._selection_at(t_next, self._selection_changes.Eval(context))
-        elif any(t_next - self._T < start <= t_next for start in self._switching):
-            discrete_state.get_mutable_value(self._desired)[DESIRED["S"]] = \
-                self._selection_at(t_next)
+                self._selection_at(t_next, switches)

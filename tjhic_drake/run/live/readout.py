@@ -24,21 +24,25 @@ class ForceReadout(PythonLeafSystem):
         F_e (6, the wrist sensor's), F_d (6, the CTGM's) ──▶ ForceReadout
     """
 
-    def __init__(self, meshcat: Meshcat, normal_W: np.ndarray, limits) -> None:
+    def __init__(self, meshcat: Meshcat, normal_W: np.ndarray, limits,
+                 desired: bool = True) -> None:
+        """``desired``: whether there is an F_d to show (a controller that controls no
+        force, gravity compensation, has none: only F_e is shown)."""
         super().__init__()
         self._meshcat = meshcat
         self._n = np.concatenate((np.asarray(normal_W, dtype=float), np.zeros(3)))
         low = limits[0]                  # live.force_limits' lowest (negative)
-        for name in (MEASURED, DESIRED):
+        self._ports = [(MEASURED, self.DeclareVectorInputPort("F_e", TASK_DIM))]
+        if desired:
+            self._ports.append((DESIRED, self.DeclareVectorInputPort("F_d", TASK_DIM)))
+        for name, _ in self._ports:
             if name in meshcat.GetSliderNames():
                 meshcat.DeleteSlider(name)
             # twice the slider's range below (a touchdown overshoots), a little above
             meshcat.AddSlider(name, 2 * low, -0.25 * low, 0.1, 0.0)
-        self._F_e = self.DeclareVectorInputPort("F_e", TASK_DIM)
-        self._F_d = self.DeclareVectorInputPort("F_d", TASK_DIM)
         self.DeclarePeriodicPublishEvent(READOUT_PERIOD, 0.0, self._show)
 
     def _show(self, context) -> EventStatus:
-        for name, port in ((MEASURED, self._F_e), (DESIRED, self._F_d)):
+        for name, port in self._ports:
             self._meshcat.SetSliderValue(name, float(port.Eval(context) @ self._n))
         return EventStatus.Succeeded()

@@ -81,10 +81,12 @@ def add_live_controls(builder: DiagramBuilder, scenario, meshcat: Meshcat, contr
         meshcat, scenario.task, scenario.live, scenario.controller.control_period))
     builder.Connect(selection.GetOutputPort("selection_changes"),
                     controller.GetInputPort("selection_changes"))
+    desired = controller.HasOutputPort("F_d")    # (gravity compensation: no force)
     readout = builder.AddNamedSystem("live_readout", ForceReadout(
-        meshcat, force_direction_W, scenario.live.force_limits))
+        meshcat, force_direction_W, scenario.live.force_limits, desired))
     builder.Connect(wrench_port, readout.GetInputPort("F_e"))
-    builder.Connect(controller.GetOutputPort("F_d"), readout.GetInputPort("F_d"))
+    if desired:
+        builder.Connect(controller.GetOutputPort("F_d"), readout.GetInputPort("F_d"))
     for name in (PAUSE, STOP):
         if name in meshcat.GetButtonNames():
             meshcat.DeleteButton(name)
