@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from tjhic_drake.controller.ctgm import ForceProfile, TaskConfig
+from tjhic_drake.controller.ctgm import ForceProfile, SelectionSegment, TaskConfig
 from tjhic_drake.run.execute import execute_run
 from tjhic_drake.run.live.force_control import FORCE_SLIDER, LiveForceControl
 from tjhic_drake.run.live.live_config import LiveConfig
@@ -91,6 +91,42 @@ def test_the_slider_cannot_leave_the_scenario_s_limits(meshcat):
     assert meshcat.GetSliderValue(FORCE_SLIDER) == -5.0
     context = poll_once(dut, 0.2)
     assert dut.changes(context)[-1][1] == -5.0
+
+
+def test_the_target_sliders_move_the_target_from_three_ticks_ahead_at_the_set_speed(
+        meshcat):
+    """The target sliders read at t = 0.4 s as (12 mm, −5 mm, 6°) from (0, 0, 0): one
+    change from t + 3T, taking the longer of |Δ(x, y)| / target_speed (13 mm at
+    20 mm/s: 0.65 s) and |Δyaw| / yaw_rate (6° at 15°/s: 0.4 s)."""
+    from tjhic_drake.run.live.target_control import TARGET_X, TARGET_Y, TARGET_YAW
+    from tjhic_drake.run.live.target_control import LiveTargetControl
+
+    dut = LiveTargetControl(meshcat, LiveConfig(), T)
+    for name, value in ((TARGET_X, 12.0), (TARGET_Y, -5.0), (TARGET_YAW, 6.0)):
+        meshcat.SetSliderValue(name, value)
+    context = poll_once(dut, 0.4)
+    ((t_s, t_end, dx, dy, dyaw),) = dut.changes(context)
+    assert t_s == 0.4 + 3 * T
+    assert t_end - t_s == pytest.approx(np.hypot(0.012, 0.005) / 0.02, abs=1e-12)
+    assert (dx, dy, dyaw) == pytest.approx((0.012, -0.005, 6.0), abs=1e-15)
+    meshcat.SetSliderValue(TARGET_X, 500.0)                 # beyond target_range
+    assert meshcat.GetSliderValue(TARGET_X) == 100.0
+
+
+def test_the_toggle_switches_the_normal_at_each_odd_number_of_clicks(meshcat):
+    """LiveSelectionToggle's rule (its clicks come from a browser: the Chromium test
+    clicks it): from force (the task's S_z = 0), one new click switches to position at
+    t + 3T, two new clicks in one poll leave it as it was, and the next click switches
+    back to force."""
+    from tjhic_drake.run.live.selection_toggle import LiveSelectionToggle
+
+    dut = LiveSelectionToggle(meshcat, TaskConfig(
+        selection=[SelectionSegment(0.0, [1, 1, 0, 1, 1, 1])]), LiveConfig(), T)
+    changes, made = dut.changed((), 0, 1.0, 1)
+    assert changes == ((1.0 + 3 * T, 1.0),) and made == changes[0]
+    assert dut.changed(changes, 1, 2.0, 3) == (changes, None)
+    again, made = dut.changed(changes, 3, 2.5, 4)
+    assert again == changes + ((2.5 + 3 * T, 0.0),)
 
 
 class _Printed(io.StringIO):
@@ -228,6 +264,13 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
     S_z = log["S"][:, 2]
     assert np.all(S_z[(log["t"] >= t_position) & (log["t"] < t_force)] == 1.0)
     assert np.all(S_z[(log["t"] < t_position) | (log["t"] >= t_force)] == 0.0)
+    # ... with no jump of the reference at either switch (the HICM's deviation carries
+    # over): between two 10 ms samples there X_r,z moves no faster than the force
+    # row's approach, |F_d| / B_d (eq. 2: 56 mm/s), with half of it to spare
+    approach = 25.0 / scenario.controller.hicm.B_force[2]
+    around = [np.abs(np.diff(log["X_r"][(log["t"] > t - 0.1) & (log["t"] < t + 0.1), 2]))
+              for t in (t_position, t_force)]
+    assert max(a.max() for a in around) < 1.5 * approach * scenario.logging.period
     lifted = (log["t"] >= t_position) & (log["t"] <= t_position + 3.0)
     assert np.any(np.abs(force[lifted]) < 0.25 * 25.0)
     pressed = (log["t"] >= t_force) & (log["t"] <= t_force + 3.0)
