@@ -575,3 +575,37 @@ def test_the_doc_table_shows_grid_values_as_text():
     assert table.splitlines()[0] == "| point | status | result |"
     assert "| &lt;b&gt;x&lt;/b&gt;\\| | completed | pass |" in table, table
     assert "| plain | completed | **fail** (contact\\_time\\_s) |" in table, table
+
+
+def test_a_hard_stop_resubmits_the_other_points_on_the_worker_it_restarts():
+    """The runner's _overdue, on a scheduler (a stand-in here) that had given the stuck
+    point's worker another point too: the stuck one is cancelled and failed, its worker
+    restarted, and the other one is cancelled and handed back to be submitted again,
+    not failed (CI once saw it failed as if it had killed the worker: allowed-failures
+    0 makes a restarted worker's points KilledWorker)."""
+    from types import SimpleNamespace
+
+    from tjhic_drake.studies import runner
+
+    cancelled, restarted = [], []
+
+    class Scheduler:
+        def processing(self):
+            return {"w1": ["stuck", "other"], "w2": ["fine"]}
+
+        def cancel(self, futures):
+            cancelled.append(futures)
+
+        def restart_workers(self, workers, timeout, raise_for_error):
+            restarted.extend(workers)
+            return {worker: "OK" for worker in workers}
+
+    point = SimpleNamespace(id="p")
+    submitted = {key: (point, 0.0, f"future of {key}") for key in ("stuck", "other",
+                                                                     "fine")}
+    started = {"stuck": 0.0, "other": 99.0, "fine": 99.0}
+    stops, bystanders = runner._overdue(Scheduler(), submitted, started, 10.0, 100.0)
+    assert [stop.key for stop in stops] == ["stuck"]
+    assert "past its hard limit of 10 s" in stops[0].row["reason"]
+    assert bystanders == ["other"] and restarted == ["w1"]
+    assert cancelled == ["future of stuck", ["future of other"]]

@@ -219,8 +219,8 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
     started: dict = {}                     # future key -> when first seen running
     last_poll = 0.0
 
-    def submit_next(queue) -> bool:
-        point = next(pending, None)
+    def submit_next(queue, point=None) -> bool:
+        point = next(pending, None) if point is None else point
         if point is None:
             return False
         # a key of its own for each submission: the scheduler hands back a result it
@@ -249,7 +249,12 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
                 now = time.perf_counter()
                 if now - last_poll >= _RUNNING_POLL_S:
                     last_poll = now
-                    batch = _overdue(client, submitted, started, hard_limit, now)
+                    batch, bystanders = _overdue(client, submitted, started, hard_limit,
+                                                 now)
+                    for key in bystanders:   # on a restarted worker: not theirs to fail
+                        point, _, _ = submitted.pop(key)
+                        started.pop(key, None)
+                        submit_next(queue, point)
                 if not batch:
                     time.sleep(0.05)
                     continue
@@ -324,21 +329,28 @@ class HardStop:
 
 
 def _overdue(client: Client, submitted: dict, started: dict, hard_limit: float,
-             now: float) -> list:
-    """HardStops of the points running longer than ``hard_limit``: each one's future is
-    cancelled and its worker restarted (through its nanny, which kills the process if it
-    does not stop: a worker stuck in C code cannot answer). ``started`` (key -> when
-    first seen running) is updated from the scheduler."""
-    running = {key: worker for worker, keys in client.processing().items()
+             now: float) -> tuple:
+    """(HardStops of the points running longer than ``hard_limit``, the keys of the
+    other points that were on their workers). Each overdue point's future is cancelled
+    and its worker restarted (through its nanny, which kills the process if it does not
+    stop: a worker stuck in C code cannot answer); the other points the scheduler had
+    given that worker are cancelled too, to be submitted again by the caller (with
+    allowed-failures 0 the restart would fail them as if they had killed it).
+    ``started`` (key -> when first seen running) is updated from the scheduler."""
+    processing = client.processing()
+    running = {key: worker for worker, keys in processing.items()
                for key in keys if key in submitted}
     for key in running:
         started.setdefault(key, now)
-    stops = []
+    stops, bystanders = [], []
     for key, worker in running.items():
-        if now - started[key] < hard_limit:
+        if now - started[key] < hard_limit or key in bystanders:
             continue
         point, _, future = submitted[key]
         client.cancel(future)
+        others = [k for k in processing.get(worker, ()) if k in submitted and k != key]
+        client.cancel([submitted[k][2] for k in others])
+        bystanders += others
         outcome = client.restart_workers([worker], timeout=60, raise_for_error=False)
         how = ("its worker process was stopped and restarted" if outcome.get(worker) == "OK"
                else f"its worker could not be restarted ({outcome.get(worker, 'no nanny')}: "
@@ -350,7 +362,7 @@ def _overdue(client: Client, submitted: dict, started: dict, hard_limit: float,
                       f"the grace to write its outputs), stuck where the run's own check "
                       f"does not come (a build, or one long step); {how}",
             "files_not_written": "every output (the point never finished)"}))
-    return stops
+    return stops, bystanders
 
 
 def _collect(future, point) -> "dict | None":
