@@ -320,7 +320,6 @@ class _Plan:
         self.moving = moving      # [t_i, t_i+1] of the segments whose ends differ
         self.live = False         # whether F_d comes from a live session's changes
         self.targets = ()         # (t_start, _Plan from there on) of each target change
-        self.changes = None       # the target changes it was made with
 
 
 class _Sample:
@@ -525,7 +524,7 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         if not changes:
             return base
         plan = _Plan(base.path, base.times, base.X_start, base.z_d, [])
-        plan.live, plan.changes = base.live, changes
+        plan.live = base.live
         end = base.path.GetPose(base.times[-1]) if base.path is not None else base.X_start
         first = changes[0][0]
         moving = [segment for segment in base.moving if segment[0] < first]

@@ -260,7 +260,12 @@ def check_outputs_fit(scenario: "Scenario", loggers: SignalLoggers, out_dir: Pat
     simulation_duration inf, may run for)."""
     duration, period = scenario.simulation_duration, scenario.logging.period
     values = 1 + loggers.num_values
-    longest = _longest_that_fits(scenario, values, out_dir)
+    memory = _available_memory()
+    folder = Path(out_dir).resolve()
+    while not folder.exists():
+        folder = folder.parent
+    disk = shutil.disk_usage(folder).free
+    longest = _longest_that_fits(scenario, values, memory, disk)
     if math.isinf(duration):
         return longest
     samples = int(duration / period) + 1
@@ -270,11 +275,6 @@ def check_outputs_fit(scenario: "Scenario", loggers: SignalLoggers, out_dir: Pat
     if options.enabled and options.record:
         recording = (int(duration / options.publish_period) + 1) \
             * RECORDING_BYTES_PER_FRAME
-    memory = _available_memory()
-    folder = Path(out_dir).resolve()
-    while not folder.exists():
-        folder = folder.parent
-    disk = shutil.disk_usage(folder).free
     needs = [(2 * log_bytes + recording, memory / 2, "half the memory available"),
              (log_bytes + recording, disk, f"the free space on {folder}")]
     for need, have, what in needs:
@@ -290,19 +290,16 @@ def check_outputs_fit(scenario: "Scenario", loggers: SignalLoggers, out_dir: Pat
     return longest
 
 
-def _longest_that_fits(scenario: "Scenario", values: int, out_dir: Path) -> float:
+def _longest_that_fits(scenario: "Scenario", values: int, memory: float,
+                       disk: float) -> float:
     """s: the longest run whose log (``values`` per sample) and recording fit in half
-    the memory available and on ``out_dir``'s disk (check_outputs_fit's sums, per
-    simulated second, solved for the duration)."""
+    of ``memory`` and in ``disk`` bytes (check_outputs_fit's sums, per simulated
+    second, solved for the duration)."""
     period, options = scenario.logging.period, scenario.visualization
     recording = RECORDING_BYTES_PER_FRAME / options.publish_period \
         if options.enabled and options.record else 0.0
     log = values * 8 / period                              # bytes per simulated s
-    folder = Path(out_dir).resolve()
-    while not folder.exists():
-        folder = folder.parent
-    return max(0.0, min(_available_memory() / 2 / (2 * log + recording),
-                        shutil.disk_usage(folder).free / (log + recording)))
+    return max(0.0, min(memory / 2 / (2 * log + recording), disk / (log + recording)))
 
 
 def _available_memory() -> float:
