@@ -334,11 +334,14 @@ def test_a_point_stuck_where_no_check_comes_has_its_worker_stopped(tmp_path, cli
 
     monkeypatch.setattr(runner, "HARD_STOP_GRACE_S", 3.0)
     study = load_study(study_file(tmp_path, BASE + """\
-time_limit: 2.0
+time_limit: 4.0
 points:
 - {name: stuck}
-- {name: fine, overrides: {desired_force: -10.0}}
+- {name: fine, overrides: {desired_force: -10.0, simulation_duration: 0.3}}
 """))
+    # 'fine' is short and its limit wide: when the scheduler had queued it behind the
+    # stuck point, it runs again on the restarted worker, whose first point pays the
+    # process's first build (CI: a 2 s limit failed it at 2.9 s)
     stuck = study.points[0].id
     client.run(_hang_the_build_of, str(tmp_path / "out" / "runs" / stuck))
     pids = set(client.run(os.getpid).values())
@@ -349,10 +352,11 @@ points:
     rows = {r["label"]: r for r in ResultsTable(tmp_path / "out").rows}
     assert outcome.ran == 2 and not outcome.stopped
     assert rows["stuck"]["status"] == "failed"
-    assert "past its hard limit of 5 s" in rows["stuck"]["reason"]
+    assert "past its hard limit of 7 s" in rows["stuck"]["reason"]
     assert "its worker process was stopped and restarted" in rows["stuck"]["reason"]
-    assert rows["stuck"]["wall_s"] >= runner.hard_stop_after(2.0)
-    assert rows["fine"]["status"] == "completed"
+    assert rows["stuck"]["wall_s"] >= runner.hard_stop_after(4.0)
+    assert rows["fine"]["status"] == "completed", (rows["fine"]["reason"],
+                                                   rows["fine"]["wall_s"])
     assert not (tmp_path / "out" / "runs" / stuck / "metrics.json").exists()
     gone = [pid for pid in pids if not psutil.pid_exists(pid)]
     assert len(gone) == 1, pids
