@@ -34,6 +34,9 @@ simulation_surface_cleaning: &main
       B_force: [450, 450, 450, 450, 450, 450]
       force_travel_limit: 0.5  # m: X_d is 0.45 m above the table; if contact is lost the reference stops
       # 5 cm below the table top (not in the paper; HicmConfig.force_travel_limit).
+      force_damping_below: 8000.0  # N/m: on a surface the HICM measures softer than this,
+      # B_force on the normal is lowered in proportion once in contact (not in the paper;
+      # HicmConfig.force_damping_below, docs/rates.md); 0 keeps Table 1's B_force always.
     # The paper gives no ATJCM gains for its simulation. These are derived by the gain
     # rule (controller.gains: derived, the default; tjhic_drake/controller/gain_rule.py,
     # docs/rates.md) for this arm, the control period and the station's transport delay:

@@ -401,3 +401,29 @@ def test_explicit_gains_the_sampled_loop_cannot_hold_are_refused(tmp_path, monke
     assert runs[0.004]["torque_saturated_fraction"] > 0.5
     assert runs[0.001]["torque_saturated_fraction"] == 0.0
     assert runs[0.004]["position_error_max_m"] > 3 * runs[0.001]["position_error_max_m"]
+
+
+def test_the_check_sees_the_hicm_s_contact_damping_on_each_surface(main_arm):
+    """The HICM lowers B_d on the normal on surfaces softer than
+    controller.hicm.force_damping_below (hicm.py, "Contact damping schedule"), so the
+    rule's check must model that damper there: on 3 kN/m its least mode equals the one
+    computed with the schedule off and B_force written by hand as B_force · 3 / 8 on
+    the force axis, and differs from Table 1's; on 20 kN/m it is Table 1's."""
+    from tjhic_drake.run.gains import explicit_gains_check
+
+    _, arm, R_WC = main_arm
+
+    def least(K, below, B_z):
+        scenario = with_rate(json.dumps({"surface": {"stiffness": K}}))
+        controller = resolve_gains(scenario, arm, R_WC).controller
+        B_force = list(controller.hicm.B_force)
+        B_force[2] = B_z
+        controller = dc.replace(controller, hicm=dc.replace(
+            controller.hicm, force_damping_below=below, B_force=B_force))
+        case = explicit_gains_check(scenario, arm, R_WC, controller)
+        return case.damping_ratio, case.frequency
+
+    scheduled = least(3000.0, 8000.0, 450.0)
+    assert scheduled == pytest.approx(least(3000.0, 0.0, 450.0 * 3 / 8), rel=1e-12)
+    assert scheduled != pytest.approx(least(3000.0, 0.0, 450.0), rel=1e-6)
+    assert least(20000.0, 8000.0, 450.0) == least(20000.0, 0.0, 450.0)

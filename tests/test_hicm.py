@@ -342,3 +342,95 @@ def test_left_jacobian_is_the_derivative_of_exp(scale):
         skew = np.array(((0, -omega[2], omega[1]), (omega[2], 0, -omega[0]),
                          (-omega[1], omega[0], 0)))
         np.testing.assert_allclose(derivative, skew @ exp(w), atol=1e-8)
+
+
+def _press_on_spring(config, K_c, F_d, seconds, period=T, surface_moves_away_at=None):
+    """The force axis pressing on a spring surface at rest under the pad, with the
+    measured pose following the reference (a stiff inner loop): X = X_r each tick.
+    Returns the HICM, its context and the (t, F_e) history."""
+    surface = X0.translation()[Z]
+    dut, context = make_dut(config, period)
+    F = np.zeros(6)
+    F[Z] = F_d
+    fix_inputs(dut, context, F_d=F)
+    dut.ExecuteInitializationEvents(context)
+    history = []
+    for k in range(int(round(seconds / period))):
+        t = k * period
+        X_r = dut.GetOutputPort("X_r").Eval(context)
+        top = surface if surface_moves_away_at is None or t < surface_moves_away_at \
+            else surface - 1.0
+        fe = np.zeros(6)
+        fe[Z] = spring_contact_force(X_r[Z], top, K_c)
+        dut.GetInputPort("F_e").FixValue(context, fe)
+        dut.GetInputPort("X").FixValue(context, X_r)
+        history.append((t, fe[Z]))
+        step(dut, context)
+    return dut, context, np.array(history)
+
+
+def _contact_state(dut, context):
+    estimate = dut.contact_estimate(context)
+    return estimate["touched"], estimate["p0"], estimate["F0"], estimate["k"]
+
+
+def test_the_contact_damping_schedule_reads_the_spring_and_lowers_B_d_in_proportion():
+    """On a linear spring of 3 kN/m the estimate (force against penetration since
+    touchdown) is the spring's stiffness to 1e-9; B_d becomes B_force · k̂ / 8 kN/m, and
+    one update is then the exact zero-order hold of M Δ̈ + B_d Δ̇ = u with that damper
+    (Drake's DiscreteTimeApproximation); the force still settles at F_d exactly, faster
+    than with Table 1's B_d (the slow pole k / B_d)."""
+    from pydrake.systems.analysis import DiscreteTimeApproximation
+    from pydrake.systems.primitives import LinearSystem
+
+    from tjhic_drake.controller.hicm import force_damping_factor
+
+    M, B, K_c, F_d = 5.0, 450.0, 3000.0, -30.0
+    config = HicmConfig()
+    dut, context, history = _press_on_spring(config, K_c, F_d, 1.5)
+    touched, _, _, k = _contact_state(dut, context)
+    assert touched[Z] == 1.0 and k[Z] == pytest.approx(K_c, rel=1e-9)
+    B_c = B * force_damping_factor(k[Z], config.force_damping_below)
+    assert B_c == pytest.approx(B * K_c / 8000.0, rel=1e-9)
+
+    # one update against the exact hold of (M, B_c), from this state and input
+    deviation = context.get_discrete_state(0).value().copy()
+    F_e = dut.GetInputPort("F_e").Eval(context)[Z]
+    u = F_d - F_e
+    A = np.array(((0.0, 1.0), (0.0, -B_c / M)))
+    hold = DiscreteTimeApproximation(LinearSystem(
+        A, np.array(((0.0,), (1.0 / M,))), np.zeros((1, 2)), np.zeros((1, 1))), T)
+    expected = hold.A() @ deviation[[Z, 6 + Z]] + hold.B()[:, 0] * u
+    step(dut, context)
+    np.testing.assert_allclose(context.get_discrete_state(0).value()[[Z, 6 + Z]],
+                               expected, rtol=1e-9, atol=1e-15)
+
+    # settles at F_d, within 1 % sooner than Table 1's damper does
+    def within_one_percent(h):
+        outside = np.nonzero(np.abs(h[:, 1] - F_d) > 0.01 * abs(F_d))[0]
+        return h[outside[-1] + 1, 0]
+    _, _, table_1 = _press_on_spring(HicmConfig(force_damping_below=0.0), K_c, F_d, 1.5)
+    assert history[-1, 1] == pytest.approx(F_d, abs=1e-4)
+    assert within_one_percent(history) < 0.6 * within_one_percent(table_1)
+
+
+def test_on_a_surface_stiffer_than_the_schedule_s_knee_the_update_is_table_1_s_exactly():
+    """On 20 kN/m (above force_damping_below) the estimate is made, but B_d stays
+    B_force: every update equals the unscheduled HICM's bit for bit."""
+    scheduled, c1, h1 = _press_on_spring(HicmConfig(), 20000.0, -20.0, 0.5)
+    _, c2, h2 = _press_on_spring(HicmConfig(force_damping_below=0.0), 20000.0, -20.0, 0.5)
+    assert _contact_state(scheduled, c1)[3][Z] == pytest.approx(20000.0, rel=1e-9)
+    assert np.array_equal(h1, h2)
+    assert np.array_equal(c1.get_discrete_state(0).value(), c2.get_discrete_state(0).value())
+
+
+def test_contact_lost_forgets_the_estimate_and_gives_back_table_1_s_damper():
+    """When the surface drops away (F_e = 0) the estimate is forgotten and the free-space
+    approach is eq. (2)'s with Table 1's B_d again: the reference's speed returns to
+    F_d / B_force."""
+    dut, context, _ = _press_on_spring(HicmConfig(), 3000.0, -30.0, 2.0,
+                                       surface_moves_away_at=1.0)
+    touched, p0, F0, k = _contact_state(dut, context)
+    assert touched[Z] == 0.0 and k[Z] == 0.0 and p0[Z] == 0.0 and F0[Z] == 0.0
+    assert dut.GetOutputPort("Xdot_r").Eval(context)[Z] == pytest.approx(-30.0 / 450.0,
+                                                                         rel=1e-9)

@@ -85,11 +85,18 @@ def compose_reference(delta, delta_dot, x_d, xdot_d, X_r, Xdot_r):
 
 @_jit
 def hicm_advance(W, deviation, F_d, Xddot_d, Xdot_d, F_e, limited, travel_limit,
-                 R_WC, x_d_next, xdot_d_next, new_deviation, X_r, Xdot_r):
+                 R_WC, x_d_next, xdot_d_next, new_deviation, X_r, Xdot_r, M, B, T):
     """One HICM tick: [Δ; Δ̇]⁺ = W [Δ; Δ̇; F_d; Ẍ_d; Ẋ_d; F_e] (eq. 5's exact
     zero-order-hold update, hicm._Mode), the force axes' travel limit (|Δᵢ| ≤ limit and
     Δ̇ᵢ = 0 there, on the ``limited`` axes, when limit > 0), then the reference composed
-    with the next desired pose (compose_reference), Δ rotated from C to W by R_WC."""
+    with the next desired pose (compose_reference), Δ rotated from C to W by R_WC.
+
+    A translational force axis i with B[i] > 0 (the HICM's contact damping schedule)
+    is advanced instead with that damper, by the same exact hold of
+    M_i Δ̈ + B_i Δ̇ = u_i (no stiffness: eq. 1), a = B_i / M_i, e = exp(−a T):
+
+        Δ⁺ = Δ + (1 − e) / a · Δ̇ + (T − (1 − e) / a) / B_i · u_i,
+        Δ̇⁺ = e Δ̇ + (1 − e) / B_i · u_i,   u_i = F_d − M_i Ẍ_d − B_i Ẋ_d − F_e (in C)."""
     u = np.empty(36)
     u[0:12] = deviation
     u[12:18] = F_d
@@ -101,6 +108,20 @@ def hicm_advance(W, deviation, F_d, Xddot_d, Xdot_d, F_e, limited, travel_limit,
         for j in range(36):
             total += W[i, j] * u[j]
         new_deviation[i] = total
+    for i in range(3):
+        if B[i] > 0.0:
+            f_d = xdd = xd = f_e = 0.0          # the inputs along C's axis i
+            for r in range(3):
+                f_d += R_WC[r, i] * F_d[r]
+                xdd += R_WC[r, i] * Xddot_d[r]
+                xd += R_WC[r, i] * Xdot_d[r]
+                f_e += R_WC[r, i] * F_e[r]
+            u_i = f_d - M[i] * xdd - B[i] * xd - f_e
+            a = B[i] / M[i]
+            e = math.exp(-a * T)
+            new_deviation[i] = (deviation[i] + (1.0 - e) / a * deviation[6 + i]
+                                + (T - (1.0 - e) / a) / B[i] * u_i)
+            new_deviation[6 + i] = e * deviation[6 + i] + (1.0 - e) / B[i] * u_i
     if travel_limit > 0.0:
         for i in range(6):
             if limited[i] and abs(new_deviation[i]) > travel_limit:

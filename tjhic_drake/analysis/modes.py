@@ -54,7 +54,8 @@ and the mode that rings after contact.
 States left out of A (StateInfo.role), both checked on every analysis
 (ModalAnalysis.checks):
 
-    held         the CTGM's samples (X_d, Ẋ_d, Ẍ_d, F_d, S, Z_d and the recorded start):
+    held         the CTGM's samples (X_d, Ẋ_d, Ẍ_d, F_d, S, Z_d and the recorded start)
+                 and the HICM's touchdown record (hicm.py, "Contact damping schedule"):
                  constant once the task is static; they parametrize the equilibrium,
                  and kept they would only add eigenvalues z = 1. Checked: f leaves
                  them unchanged.
@@ -125,6 +126,7 @@ KINDS = {
     "τ": (30.0, 3e-5),      # N·m
     "f": (10.0, 1e-4),      # N (sensor filter)
     "m": (1.0, 1e-5),       # N·m (sensor filter)
+    "k": (1e3, 1e-2),       # N/m (the HICM's contact stiffness estimate)
     "other": (1.0, 1e-8),
 }
 
@@ -305,6 +307,11 @@ class ClosedLoop:
             kind = "q" if i < n else "v"
             return StateInfo(index, "plant", f"plant {kind}{i % n + 1}", kind)
         if isinstance(leaf, HybridImpedanceModule):
+            if group == 3:     # the contact damping schedule: touchdown held, k̂ active
+                what = ("touched", "p_n0", "F_n0", "k̂")[i // 3]
+                label = f"{name} {what}_{AXES[i % 3]}"
+                return (StateInfo(index, name, label, "k") if what == "k̂"
+                        else StateInfo(index, name, label, "other", "held"))
             if group > 0:      # X_r, Ẋ_r held for the next tick: functions of Δ and X_d
                 return StateInfo(index, name, f"{name} {('X_r', 'Xdot_r')[group - 1]}[{i}]",
                                  "other", "derived")

@@ -101,6 +101,7 @@ from pydrake.solvers import MathematicalProgram, Solve
 from tjhic_drake.controller.arm_model import ArmModel, model_joint_damping
 from tjhic_drake.controller.atjcm import AtjcmConfig
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
+from tjhic_drake.controller.hicm import force_damping_factor
 from tjhic_drake.controller.sampled_loop import (
     PIN_DAMPING,
     ContactModel,
@@ -566,17 +567,25 @@ def check_sampled_loop(arm: ArmModel, kinematics: typing.Sequence[PostureKinemat
     ``first_on_surface`` on) on each stiffness of ``contact_range`` (along ``normal``,
     in W). ``mode_shapes``: also which joint and task coordinate move most in each
     case's least damped mode (sampled_loop.least_mode_shape)."""
-    gains = LoopGains(np.asarray(stiffness), np.asarray(D), np.asarray(K_v),
-                      np.asarray(selection, dtype=float), hicm)
+    selection = np.asarray(selection, dtype=float)
     B_j = model_joint_damping(arm.plant)
     surfaces = [0.0] + sorted(set(float(k) for k in contact_range))
+    # the HICM's contact damping schedule: the B_d it sets on each surface
+    force_axes = (selection < 0.5) & (np.arange(TASK_DIM) < 3)
+    below = float(hicm.get("force_damping_below", 0.0))
+    gains = {}
+    for K_c in surfaces:
+        B_force = np.asarray(hicm["B_force"], dtype=float).copy()
+        B_force[force_axes] *= force_damping_factor(K_c, below)
+        gains[K_c] = LoopGains(np.asarray(stiffness), np.asarray(D), np.asarray(K_v),
+                               selection, {**hicm, "B_force": B_force})
     cases = []
     for j, (M, J) in enumerate(kinematics):
         for K_c in (surfaces if j >= first_on_surface else [0.0]):
             contact = ContactModel() if K_c == 0 else ContactModel(
                 K_c, hunt_crossley_dissipation * abs(desired_force), PIN_DAMPING,
                 tuple(float(c) for c in normal))
-            A = one_period_map(M, J, gains, T, delay, h, contact, B_j, R_WC)
+            A = one_period_map(M, J, gains[K_c], T, delay, h, contact, B_j, R_WC)
             zeta, frequency = sampled_modes(A, T).least
             shape = least_mode_shape(A, T, J) if mode_shapes else (-1, -1)
             cases.append(CheckedCase(j, K_c, zeta, frequency, *shape))

@@ -42,6 +42,14 @@ class HicmConfig:
             F_d / B_d while there is no contact, so when contact is lost (the pad slides
             off the table) the arm would follow it without end; with a limit it stops
             there. Set it a little beyond the expected distance from X_d to the surface.
+        force_damping_below: N/m, not in the paper: the contact damping schedule
+            (HybridImpedanceModule, "Contact damping schedule"). In contact, on a surface
+            whose stiffness the HICM estimates below this, B_force on the normal is
+            lowered in proportion, so that the force loop's pole K / B_d stays that of a
+            surface this stiff; on stiffer ones, and before contact, it is B_force. The
+            default, 8 kN/m, is below Table 1's own surface (10 kN/m, which the estimate
+            reads at 9.3-9.8 kN/m), so the paper's runs keep Table 1's B_d exactly.
+            0: Table 1's B_force always (the paper's scheme).
     """
 
     M_position: typing.List[float] = dc.field(default_factory=lambda: [477.0] * 6)
@@ -50,21 +58,47 @@ class HicmConfig:
     M_force: typing.List[float] = dc.field(default_factory=lambda: [5.0] * 6)
     B_force: typing.List[float] = dc.field(default_factory=lambda: [450.0] * 6)
     force_travel_limit: float = 0.0
+    force_damping_below: float = 8000.0
 
     def validate(self, field: str) -> None:
         """Checks every field (called once, when the scenario loads)."""
         require_nonnegative(f"{field}.force_travel_limit", self.force_travel_limit, "m",
                             " (0: no limit)")
+        require_nonnegative(f"{field}.force_damping_below", self.force_damping_below,
+                            "N/m", " (0: Table 1's B_force always)")
         for name in _GAINS:
             require_vector(f"{field}.{name}", getattr(self, name), TASK_DIM, positive=True,
                            what="numbers (axes x y z α β γ)")
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The five gain vectors as arrays."""
-        return {name: np.asarray(getattr(self, name), dtype=float) for name in _GAINS}
+        """The five gain vectors as arrays, and ``force_damping_below`` (a 0-d array)."""
+        arrays = {name: np.asarray(getattr(self, name), dtype=float) for name in _GAINS}
+        arrays["force_damping_below"] = np.asarray(float(self.force_damping_below))
+        return arrays
 
 
 _GAINS = ("M_position", "B_position", "K_position", "M_force", "B_force")
+
+#: The contact damping schedule (HybridImpedanceModule, "Contact damping schedule"):
+#: the lowest fraction of B_force it sets (on a surface 10 times softer than
+#: force_damping_below and softer still, B_d stays at a tenth of B_force);
+FORCE_DAMPING_FLOOR = 0.1
+#: contact begins when the pad presses with this fraction of |F_d| (at least
+#: TOUCH_FORCE_MIN N), and ends when it presses with less than half of that;
+TOUCH_FRACTION = 0.05
+TOUCH_FORCE_MIN = 0.5
+#: the stiffness is estimated once the pad presses with half of |F_d|, through a
+#: first-order low-pass of this time constant (s).
+STIFFNESS_FILTER_S = 0.05
+
+
+def force_damping_factor(stiffness: float, below: float) -> float:
+    """B_d / B_force on a force axis in contact with a surface of ``stiffness`` (N/m):
+    min(1, max(FORCE_DAMPING_FLOOR, stiffness / below)); 1 when ``below`` is 0 (no
+    schedule) or the stiffness is not known yet (0)."""
+    if below <= 0.0 or stiffness <= 0.0:
+        return 1.0
+    return min(1.0, max(FORCE_DAMPING_FLOOR, stiffness / below))
 
 
 class HybridImpedanceModule(PythonLeafSystem):
@@ -111,6 +145,26 @@ class HybridImpedanceModule(PythonLeafSystem):
     response to inputs that are constant over each period (a step in X_d, a constant F_d
     in free space) matches the continuous solution exactly at the sample times; the only
     discretization effect is the hold of F_e, which the closed loop samples once per T.
+
+    Contact damping schedule (HicmConfig.force_damping_below, not in the paper). On a
+    force axis in contact the loop is M_d Δ̈ + B_d Δ̇ = F_d − F_e with F_e ≈ k Δ: its slow
+    pole is k / B_d (plus the surface's own damping), 22 /s with Table 1's B_d on its own
+    10 kN/m but 6.7 /s on 3 kN/m, where the force error then decays for seconds
+    (docs/rates.md, "Why those points miss"). So on each translational force axis the
+    HICM estimates the surface's stiffness, as force against penetration since touchdown:
+
+        k̂ ← low-pass( (F_n − F_n,0) / δ ),   δ = s (p_n − p_n,0),   s = sign(F_d,n)
+
+    with F_n = s F_e,n the pressing force and p_n the pad's position along the axis
+    (from the FKM), both in C; (p_n,0, F_n,0) are taken at touchdown, when F_n first
+    reaches TOUCH_FRACTION |F_d|, and k̂ once F_n ≥ |F_d| / 2 (its filter:
+    STIFFNESS_FILTER_S). It lowers that axis' damper to B_d = B_force ·
+    force_damping_factor(k̂, below), which keeps the pole k / B_d of a surface of
+    ``below`` on softer ones. Friction does not enter (F_n and δ are along the normal).
+    Before contact (the approach at F_d / B_d, eq. 2), on surfaces at least ``below``
+    stiff, and once contact is lost (F_n below half the touchdown force) B_d is
+    B_force, and the update is exactly the precomputed one. The estimate lives in the
+    HICM's state (``contact``: per axis touched, p_n,0, F_n,0, k̂).
 
     Outputs: X_r = X_d ⊕ Δ (what the ATJCM tracks) and Ẋ_r (above), held in the HICM's
     state: each update, having advanced Δ, composes them with the CTGM's desired pose and
@@ -165,6 +219,8 @@ class HybridImpedanceModule(PythonLeafSystem):
             self._Phi[s], self._Gamma[s] = Phi, Gamma
         self._modes = {}  # S pattern → _Mode (a task has one or two)
         self._travel_limit = config.force_travel_limit
+        self._damping_below = float(config.force_damping_below)
+        self._no_schedule = np.zeros(TASK_DIM)
 
         self._desired = self.DeclareVectorInputPort("desired", DESIRED_SIZE)
         self._F_e = self.DeclareVectorInputPort("F_e", TASK_DIM)
@@ -173,6 +229,8 @@ class HybridImpedanceModule(PythonLeafSystem):
         self._deviation = self.DeclareDiscreteState(2 * TASK_DIM)  # [Δ (6); Δ̇ (6)]
         self._X_r = self.DeclareDiscreteState(POSE_DIM)
         self._Xdot_r = self.DeclareDiscreteState(TASK_DIM)
+        # per translational axis: touched (0/1), p_n,0, F_n,0, k̂ (the schedule's state)
+        self._contact = self.DeclareDiscreteState(12)
         self.DeclareStateOutputPort("X_r", self._X_r)
         self.DeclareStateOutputPort("Xdot_r", self._Xdot_r)
         self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
@@ -191,17 +249,66 @@ class HybridImpedanceModule(PythonLeafSystem):
     def _update(self, context, discrete_state) -> None:
         desired = self._desired.Eval(context)
         mode = self._mode(desired[DESIRED["S"]])
+        F_e = self._F_e.Eval(context)
+        B = self._no_schedule
+        if self._damping_below > 0.0 and mode.limited.any():
+            B = self._schedule(context, discrete_state, desired, F_e, mode)
         # [Δ; Δ̇]⁺ = Φ [Δ; Δ̇] + Γ u, the force axes' travel limit, and the reference
         # composed with the next desired pose (kernels.hicm_advance), written in place
         # into the update's state (no scratch on the System).
         kernels.hicm_advance(
             mode.W, context.get_discrete_state(self._deviation).value(),
             desired[DESIRED["F_d"]], desired[DESIRED["Xddot_d"]],
-            desired[DESIRED["Xdot_d"]], self._F_e.Eval(context), mode.limited,
+            desired[DESIRED["Xdot_d"]], F_e, mode.limited,
             self._travel_limit, self._R_WC3, desired[DESIRED["X_d_next"]],
             desired[DESIRED["Xdot_d_next"]], discrete_state.get_mutable_value(
                 self._deviation), discrete_state.get_mutable_value(self._X_r),
-            discrete_state.get_mutable_value(self._Xdot_r))
+            discrete_state.get_mutable_value(self._Xdot_r), self._M[0], B,
+            self.control_period)
+
+    def contact_estimate(self, context) -> dict:
+        """The contact damping schedule's state per translational axis of C (class
+        docstring): ``touched`` (0/1), ``p0`` and ``F0`` at touchdown (m, N), and the
+        stiffness estimate ``k`` (N/m, 0 while there is none)."""
+        state = context.get_discrete_state(self._contact).value()
+        return dict(touched=state[0:3], p0=state[3:6], F0=state[6:9], k=state[9:12])
+
+    def _schedule(self, context, discrete_state, desired, F_e, mode) -> np.ndarray:
+        """Advances the contact estimate (class docstring, "Contact damping schedule")
+        and returns the damper of each translational force axis whose B_d it lowers
+        this tick (0 elsewhere: the precomputed update)."""
+        state = context.get_discrete_state(self._contact).value()
+        touched, p0, F0, k = (state[0:3].copy(), state[3:6].copy(), state[6:9].copy(),
+                              state[9:12].copy())
+        R = self._R_WC3
+        p = R.T @ self._X.Eval(context)[:3]
+        F = R.T @ F_e[:3]
+        F_d = R.T @ desired[DESIRED["F_d"]][:3]
+        B = np.zeros(TASK_DIM)
+        gain = min(1.0, self.control_period / STIFFNESS_FILTER_S)
+        for i in range(3):
+            s = np.sign(F_d[i])
+            if not mode.limited[i] or s == 0.0:
+                touched[i] = p0[i] = F0[i] = k[i] = 0.0
+                continue
+            target = abs(F_d[i])
+            touch = max(TOUCH_FORCE_MIN, TOUCH_FRACTION * target)
+            pressing = s * F[i]
+            if touched[i] == 0.0:
+                if pressing >= touch:
+                    touched[i], p0[i], F0[i], k[i] = 1.0, p[i], pressing, 0.0
+            elif pressing < 0.5 * touch:                         # contact lost
+                touched[i] = p0[i] = F0[i] = k[i] = 0.0
+            else:
+                depth = s * (p[i] - p0[i])
+                if pressing >= 0.5 * target and depth > 0.0:
+                    measured = (pressing - F0[i]) / depth
+                    k[i] = measured if k[i] == 0.0 else k[i] + gain * (measured - k[i])
+            factor = force_damping_factor(k[i], self._damping_below)
+            if factor < 1.0:
+                B[i] = self._B[0][i] * factor
+        discrete_state.set_value(self._contact, np.concatenate((touched, p0, F0, k)))
+        return B
 
     def _next_desired(self, context) -> tuple:
         """The CTGM's desired pose and velocity one period ahead (X_d_next, Xdot_d_next)."""
