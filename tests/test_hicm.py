@@ -54,7 +54,7 @@ def test_port_sizes():
     sizes = {dut.get_input_port(i).get_name(): dut.get_input_port(i).size()
              for i in range(dut.num_input_ports())}
     assert sizes == dict(desired=60, F_e=6, X=12, Xdot=6)
-    assert [dut.get_output_port(i).size() for i in range(dut.num_output_ports())] == [12, 6]
+    assert [dut.get_output_port(i).size() for i in range(dut.num_output_ports())] == [12, 6, 3]
 
 
 def test_initialization_is_eq_5b():

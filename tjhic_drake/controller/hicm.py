@@ -176,7 +176,7 @@ class HybridImpedanceModule(PythonLeafSystem):
 
         desired (60: the CTGM's X_d, Xdot_d, Xddot_d, F_d, S, X_d_next, Xdot_d_next,
         Xddot_d_next, ctgm.DESIRED_SIGNALS), F_e (6), X (12), Xdot (6)
-            ──▶ HICM ──▶ X_r (12), Xdot_r (6)
+            ──▶ HICM ──▶ X_r (12), Xdot_r (6), contact_stiffness (3: k̂, a diagnostic)
 
     The CTGM's signals arrive in one port, read once per tick (ctgm.py, "One port").
     The measured pose X and velocity Ẋ (from the FKM) and X_d are read only at
@@ -233,6 +233,10 @@ class HybridImpedanceModule(PythonLeafSystem):
         self._contact = self.DeclareDiscreteState(12)
         self.DeclareStateOutputPort("X_r", self._X_r)
         self.DeclareStateOutputPort("Xdot_r", self._Xdot_r)
+        self.DeclareVectorOutputPort(
+            "contact_stiffness", 3,
+            lambda context, out: out.SetFromVector(self.contact_estimate(context)["k"]),
+            prerequisites_of_calc={self.xd_ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
 

@@ -52,6 +52,8 @@ DIAGNOSTICS = {
     "z_d": "the additional tasks' targets (CTGM)",
     "X_r": "the reference the held torque was computed from (TJ-HIC's HICM, as the "
            "ATJCM used it)",
+    "contact_stiffness": "the surface's stiffness as the HICM estimates it, per "
+                         "translational axis of the task frame (TJ-HIC's HICM; 0: none)",
 }
 
 #: The plan's diagnostics, exported by every kind from its FKM and CTGM.

@@ -92,7 +92,8 @@ def make_tjhic_controller(arm: ArmModel, config, task: TaskConfig,
     builder.Connect(atjcm.GetOutputPort("tau"), saturation.get_input_port())
     export_diagnostics(builder, fkm, plan, {
         "tau_command": atjcm.GetOutputPort("tau"), "y_err": atjcm.GetOutputPort("y_err"),
-        "X_r": atjcm.GetOutputPort("X_r_used")})
+        "X_r": atjcm.GetOutputPort("X_r_used"),
+        "contact_stiffness": hicm.GetOutputPort("contact_stiffness")})
     diagram = builder.Build()
     diagram.set_name("TJ-HIC")
     return diagram

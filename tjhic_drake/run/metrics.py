@@ -398,6 +398,25 @@ def _contact_losses(run):
     return int(np.count_nonzero(touching[:-1] & ~touching[1:]))
 
 
+@metric("contact_stiffness_estimate_N_per_m", "N/m", signals=("contact_stiffness",),
+        window="steady")
+def _contact_stiffness(run):
+    """The median over the steady window of the HICM's estimate k̂ of the surface's
+    stiffness along the force direction (its contact damping schedule, hicm.py: force
+    against penetration since touchdown); None where there is none (another kind of
+    controller, no contact, no steady window)."""
+    if "contact_stiffness" not in run.log:
+        return None
+    n_C = np.abs(np.asarray(run.scenario.task.force_direction, dtype=float))
+    w = run.windows
+    if w.steady is None:
+        return None
+    k = run.log["contact_stiffness"][w.steady:, int(np.argmax(n_C))]
+    if not np.any(k > 0):
+        return None
+    return float(np.median(k[k > 0]))
+
+
 @metric("end_effector_z_min_m", "m", signals=("X",))
 def _depth(run):
     """The lowest coordinate of E along the surface normal n (from W's origin, n · p):

@@ -52,6 +52,10 @@ SIGNALS = {
     "sigma_min": ("mixed", "smallest singular value of the augmented Jacobian (FKM)"),
     "sigma_min_e": ("mixed", "smallest singular value of the end-effector Jacobian J_e "
                     "(FKM)"),
+    "contact_stiffness": ("N/m", "the surface's stiffness k̂ the HICM estimates on each "
+                          "translational axis of the task frame C, from force against "
+                          "penetration since touchdown (0: no estimate; its contact "
+                          "damping schedule, hicm.py)"),
 }
 
 
@@ -63,7 +67,8 @@ _TASK = list(TASK_AXES)
 #: (component_names).
 _COMPONENTS = {"F_e": _WRENCH, "F_d": _WRENCH, "f_contact": ["f_x", "f_y", "f_z"],
                "S": _TASK, "X": _POSE, "X_d": _POSE, "X_r": _POSE, "Xdot_d": _TWIST,
-               "sigma_min": ["σ_min"], "sigma_min_e": ["σ_min"]}
+               "sigma_min": ["σ_min"], "sigma_min_e": ["σ_min"],
+               "contact_stiffness": ["k_x", "k_y", "k_z"]}
 #: The prefix of the numbered signals' columns (1-based, as the paper's q2).
 _NUMBERED = {"q": "q", "v": "v", "tau_command": "τ", "tau_applied": "τ", "z": "z",
              "z_d": "z", "y_err": "ỹ"}
