@@ -427,3 +427,27 @@ def test_the_check_sees_the_hicm_s_contact_damping_on_each_surface(main_arm):
     assert scheduled == pytest.approx(least(3000.0, 0.0, 450.0 * 3 / 8), rel=1e-12)
     assert scheduled != pytest.approx(least(3000.0, 0.0, 450.0), rel=1e-6)
     assert least(20000.0, 8000.0, 450.0) == least(20000.0, 0.0, 450.0)
+
+
+@pytest.mark.parametrize("T, delay", [(0.001, 0.0), (0.002, 0.002), (0.004, 0.004),
+                                      (0.008, 0.0)])
+def test_the_contact_damping_schedule_s_knee_is_capped_for_the_rate(main_arm, T, delay):
+    """The schedule's pole below / B_d is kept a decade slower than the fastest mode the
+    sampled loop can damp: the resolved force_damping_below is min(the scenario's,
+    B_force ω_max / 10), with ω_max the rule's own (its DerivedGains), for derived and
+    explicit gains alike; a lower value the scenario gives is kept."""
+    _, arm, R_WC = main_arm
+    text = {"controller": {"control_period": T}, "station": {"actuation_delay": delay}}
+    resolved = resolve_gains(with_rate(json.dumps(text)), arm, R_WC)
+    expected = min(8000.0, 450.0 * resolved.derived.omega_max / 10.0)
+    assert resolved.controller.hicm.force_damping_below == pytest.approx(expected,
+                                                                         rel=1e-12)
+    assert "force_damping_below" in resolved.as_yaml()
+    explicit = resolve_gains(with_rate(json.dumps({**text, "controller": {
+        **text["controller"], "gains": "explicit",
+        "atjcm": dc.asdict(resolved.controller.atjcm)}})), arm, R_WC)
+    assert explicit.controller.hicm.force_damping_below == pytest.approx(expected,
+                                                                         rel=1e-12)
+    lower = resolve_gains(with_rate(json.dumps({**text, "controller": {
+        **text["controller"], "hicm": {"force_damping_below": 1000.0}}})), arm, R_WC)
+    assert lower.controller.hicm.force_damping_below == min(1000.0, expected)

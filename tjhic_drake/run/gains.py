@@ -27,6 +27,7 @@ from tjhic_drake.controller_slot import ControllerConfig
 from tjhic_drake.controller.ctgm import facing_orientation
 from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.controller.arm_model import model_joint_damping
+from tjhic_drake.controller.sampled_loop import fastest_dampable_mode
 from tjhic_drake.controller.gain_rule import (
     CheckedCase,
     DerivedGains,
@@ -68,7 +69,8 @@ class ResolvedGains:
                 f"{d.delay * 1e3:g} ms: stiffness K_p σ/2 = "
                 f"{np.round(d.stiffness, 0).tolist()}, task damping α {d.alpha:.3g} /s, "
                 f"β {d.beta:.3g} s; sampled loop's least ζ {least.damping_ratio:.3f} "
-                f"({least.frequency:.1f} Hz, {where})"
+                f"({least.frequency:.1f} Hz, {where}); contact damping schedule below "
+                f"{c.hicm.force_damping_below:.0f} N/m"
                 + (f"; backed off: {d.backed_off}" if d.backed_off else ""))
 
     def as_yaml(self) -> str:
@@ -98,6 +100,10 @@ class ResolvedGains:
         if a.task_damping_matrix:
             lines.append("    task_damping_matrix:")
             lines += [f"    - {_fmt(row)}" for row in a.task_damping_matrix]
+        lines += ["  hicm:   # the contact damping schedule's knee, capped for the rate "
+                  "(run/gains.py, sampled_force_damping_below)",
+                  f"    force_damping_below: "
+                  f"{self.controller.hicm.force_damping_below:.6g}"]
         return "\n".join(lines) + "\n"
 
 
@@ -117,6 +123,9 @@ def resolve_gains(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix,
         controller = dc.replace(controller, atjcm=dc.replace(
             controller.atjcm, joint_damping_compensation=[0.0]))
         scenario = dc.replace(scenario, controller=controller)
+    controller = dc.replace(controller, hicm=dc.replace(
+        controller.hicm, force_damping_below=sampled_force_damping_below(scenario)))
+    scenario = dc.replace(scenario, controller=controller)
     if controller.gains == "explicit":
         resolved = dc.replace(controller, atjcm=controller.atjcm.with_paper_gains())
         if controller.kind == "tjhic":
@@ -143,6 +152,40 @@ def resolve_gains(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix,
         resolved = dc.replace(resolved, raibert_craig=_raibert_craig_for_rate(
             controller.raibert_craig or RaibertCraigConfig(), derived))
     return ResolvedGains(resolved, derived)
+
+
+#: The HICM's contact damping schedule keeps the force loop's pole, force_damping_below
+#: / B_force, this many times slower than the fastest mode the sampled loop can damp.
+SCHEDULE_SEPARATION = 10.0
+
+
+def sampled_force_damping_below(scenario: "Scenario") -> float:
+    """controller.hicm.force_damping_below, capped for the control period and the
+    transport delay: the schedule (hicm.py, "Contact damping schedule") makes the force
+    loop's pole on a soft surface below / B_d, and that pole is kept a decade
+    (SCHEDULE_SEPARATION) slower than ω_max, the fastest mode the sampled loop can damp
+    (gain_rule step 1), as an outer loop is kept slower than the inner one it commands:
+
+        below ≤ min_i B_force,i · ω_max / SCHEDULE_SEPARATION   (i: the force axes)
+
+    At 1 ms, and at 2 ms with no delay, that is above the default 8 kN/m; at 4 ms with a
+    one-period delay (ω_max 57 rad/s) it is 2.6 kN/m, so a 3 kN/m surface keeps Table
+    1's B_d: there the lighter damper let a 5 Hz pad mode ring (0.18 N, docs/rates.md),
+    which the rule's contact model (a normal spring, the pad pinned in its plane) does
+    not have."""
+    c = scenario.controller
+    below = float(c.hicm.force_damping_below)
+    S = np.asarray(scenario.task.selection[-1].S, dtype=float)
+    force_axes = (S[:3] < 0.5)
+    if below <= 0.0 or not force_axes.any():
+        return below
+    T = c.control_period
+    rule = c.gain_rule
+    omega_max = fastest_dampable_mode(scenario.station.actuation_delay / T,
+                                      scenario.plant_config.time_step / T,
+                                      rule.damping_ratio, rule.mass_uncertainty) / T
+    B = float(np.min(np.asarray(c.hicm.B_force, dtype=float)[:3][force_axes]))
+    return min(below, B * omega_max / SCHEDULE_SEPARATION)
 
 
 #: Explicit gains are refused below this least ζ of the model: a mode that grows, by
