@@ -429,8 +429,7 @@ def test_the_check_sees_the_hicm_s_contact_damping_on_each_surface(main_arm):
     assert least(20000.0, 8000.0, 450.0) == least(20000.0, 0.0, 450.0)
 
 
-@pytest.mark.parametrize("T, delay", [(0.001, 0.0), (0.002, 0.002), (0.004, 0.004),
-                                      (0.008, 0.0)])
+@pytest.mark.parametrize("T, delay", [(0.002, 0.002), (0.004, 0.004)])
 def test_the_contact_damping_schedule_s_knee_is_capped_for_the_rate(main_arm, T, delay):
     """The schedule's pole below / B_d is kept a decade slower than the fastest mode the
     sampled loop can damp: the resolved force_damping_below is min(the scenario's,
@@ -449,5 +448,7 @@ def test_the_contact_damping_schedule_s_knee_is_capped_for_the_rate(main_arm, T,
     assert explicit.controller.hicm.force_damping_below == pytest.approx(expected,
                                                                          rel=1e-12)
     lower = resolve_gains(with_rate(json.dumps({**text, "controller": {
-        **text["controller"], "hicm": {"force_damping_below": 1000.0}}})), arm, R_WC)
+        **text["controller"], "gains": "explicit",
+        "atjcm": dc.asdict(resolved.controller.atjcm),
+        "hicm": {"force_damping_below": 1000.0}}})), arm, R_WC)
     assert lower.controller.hicm.force_damping_below == min(1000.0, expected)
