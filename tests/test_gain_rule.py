@@ -412,10 +412,11 @@ def test_the_check_sees_the_hicm_s_contact_damping_on_each_surface(main_arm):
     from tjhic_drake.run.gains import explicit_gains_check
 
     _, arm, R_WC = main_arm
+    derived = resolve_gains(with_rate("{}"), arm, R_WC).controller
 
     def least(K, below, B_z):
         scenario = with_rate(json.dumps({"surface": {"stiffness": K}}))
-        controller = resolve_gains(scenario, arm, R_WC).controller
+        controller = dc.replace(scenario.controller, atjcm=derived.atjcm)
         B_force = list(controller.hicm.B_force)
         B_force[2] = B_z
         controller = dc.replace(controller, hicm=dc.replace(
