@@ -48,7 +48,8 @@ class HicmConfig:
             lowered in proportion, so that the force loop's pole K / B_d stays that of a
             surface this stiff; on stiffer ones, and before contact, it is B_force. The
             default, 8 kN/m, is below Table 1's own surface (10 kN/m, which the estimate
-            reads at ESTIMATE_10K), so the paper's runs keep Table 1's B_d exactly.
+            reads at 9.4-10.2 kN/m at 1 and 2 ms), so the paper's runs keep Table 1's
+            B_d exactly.
             A run caps it for its control period and transport delay
             (run/gains.py, sampled_force_damping_below: the force loop a decade slower
             than the fastest mode the sampled loop can damp; 2.6 kN/m at 4 ms with a
