@@ -304,7 +304,11 @@ def test_the_check_covers_the_whole_range_of_surfaces_not_only_its_ends(monkeypa
     from tjhic_drake.run.scenario import apply_overrides
     from tjhic_drake.controller import gain_rule
 
-    scenario = load_scenario(MAIN, "panda", "{controller: {control_period: 0.004}, "
+    # (the HICM's contact damping schedule off: it lowers B_d on the range's soft end,
+    # where the ends-only check then backs off; the mode this test is about is on
+    # 10-30 kN/m, above the schedule's knee)
+    scenario = load_scenario(MAIN, "panda", "{controller: {control_period: 0.004, "
+                             "hicm: {force_damping_below: 0}}, "
                              "station: {actuation_delay: 0.004}, desired_force: -10}")
     arm = scenario.arm_model()
     R_WC = task_frame(scenario, arm)

@@ -310,7 +310,8 @@ class ClosedLoop:
             if group == 3:     # the contact damping schedule: touchdown held, k̂ active
                 what = ("touched", "p_n0", "F_n0", "k̂")[i // 3]
                 label = f"{name} {what}_{AXES[i % 3]}"
-                return (StateInfo(index, name, label, "k") if what == "k̂"
+                return (StateInfo(index, name, label, "k")
+                        if what == "k̂" and leaf.schedules_force_damping
                         else StateInfo(index, name, label, "other", "held"))
             if group > 0:      # X_r, Ẋ_r held for the next tick: functions of Δ and X_d
                 return StateInfo(index, name, f"{name} {('X_r', 'Xdot_r')[group - 1]}[{i}]",

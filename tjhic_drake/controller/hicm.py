@@ -274,6 +274,12 @@ class HybridImpedanceModule(PythonLeafSystem):
             discrete_state.get_mutable_value(self._Xdot_r), self._M[0], B,
             self.control_period)
 
+    @property
+    def schedules_force_damping(self) -> bool:
+        """Whether the contact damping schedule is on (force_damping_below > 0); off,
+        its state is never written."""
+        return self._damping_below > 0.0
+
     def contact_estimate(self, context) -> dict:
         """The contact damping schedule's state per translational axis of C (class
         docstring): ``touched`` (0/1), ``p0`` and ``F0`` at touchdown (m, N), and the

@@ -404,8 +404,8 @@ def _contact_stiffness(run):
     """The median over the steady window of the HICM's estimate k̂ of the surface's
     stiffness along the force direction (its contact damping schedule, hicm.py: force
     against penetration since touchdown); None where there is none (another kind of
-    controller, no contact, no steady window)."""
-    if "contact_stiffness" not in run.log:
+    controller, no contact, no steady window; force_metrics, from the force alone)."""
+    if run.log is None or "contact_stiffness" not in run.log:
         return None
     n_C = np.abs(np.asarray(run.scenario.task.force_direction, dtype=float))
     w = run.windows
