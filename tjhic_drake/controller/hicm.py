@@ -225,6 +225,8 @@ class HybridImpedanceModule(PythonLeafSystem):
         self._travel_limit = config.force_travel_limit
         self._damping_below = float(config.force_damping_below)
         self._no_schedule = np.zeros(TASK_DIM)
+        self._R_CW3 = np.ascontiguousarray(R_WC.matrix().T)
+        self._filter_gain = min(1.0, control_period / STIFFNESS_FILTER_S)
 
         self._desired = self.DeclareVectorInputPort("desired", DESIRED_SIZE)
         self._F_e = self.DeclareVectorInputPort("F_e", TASK_DIM)
@@ -259,7 +261,7 @@ class HybridImpedanceModule(PythonLeafSystem):
         mode = self._mode(desired[DESIRED["S"]])
         F_e = self._F_e.Eval(context)
         B = self._no_schedule
-        if self._damping_below > 0.0 and mode.limited.any():
+        if self._damping_below > 0.0:
             B = self._schedule(context, discrete_state, desired, F_e, mode)
         # [Δ; Δ̇]⁺ = Φ [Δ; Δ̇] + Γ u, the force axes' travel limit, and the reference
         # composed with the next desired pose (kernels.hicm_advance), written in place
@@ -292,14 +294,18 @@ class HybridImpedanceModule(PythonLeafSystem):
         and returns the damper of each translational force axis whose B_d it lowers
         this tick (0 elsewhere: the precomputed update)."""
         state = context.get_discrete_state(self._contact).value()
-        touched, p0, F0, k = (state[0:3].copy(), state[3:6].copy(), state[6:9].copy(),
-                              state[9:12].copy())
-        R = self._R_WC3
-        p = R.T @ self._X.Eval(context)[:3]
-        F = R.T @ F_e[:3]
-        F_d = R.T @ desired[DESIRED["F_d"]][:3]
+        if not mode.limited.any():            # no force axis: nothing to estimate
+            if state[0:3].any():
+                discrete_state.set_value(self._contact, np.zeros(12))
+            return self._no_schedule
+        state = state.copy()
+        touched, p0, F0, k = state[0:3], state[3:6], state[6:9], state[9:12]   # views
+        R_CW = self._R_CW3
+        p = R_CW @ self._X.Eval(context)[:3]
+        F = R_CW @ F_e[:3]
+        F_d = R_CW @ desired[DESIRED["F_d"]][:3]
         B = np.zeros(TASK_DIM)
-        gain = min(1.0, self.control_period / STIFFNESS_FILTER_S)
+        gain = self._filter_gain
         for i in range(3):
             s = np.sign(F_d[i])
             if not mode.limited[i] or s == 0.0:
@@ -321,7 +327,7 @@ class HybridImpedanceModule(PythonLeafSystem):
             factor = force_damping_factor(k[i], self._damping_below)
             if factor < 1.0:
                 B[i] = self._B[0][i] * factor
-        discrete_state.set_value(self._contact, np.concatenate((touched, p0, F0, k)))
+        discrete_state.set_value(self._contact, state)
         return B
 
     def _next_desired(self, context) -> tuple:

@@ -310,10 +310,12 @@ def robust_mode_damping(omega_T: float, delay_T: float, step_T: float,
 
 
 @functools.lru_cache(maxsize=256)
+@functools.lru_cache(maxsize=64)
 def fastest_dampable_mode(delay_T: float, step_T: float, zeta_min: float,
                           mass_uncertainty: float) -> float:
     """ω_max T: the fastest mode (in rad per period) whose robust sampled damping
-    (robust_mode_damping) still reaches ``zeta_min``; by bisection."""
+    (robust_mode_damping) still reaches ``zeta_min``; by bisection (30 ms; cached: a
+    run asks for it for the schedule's knee and again in the rule)."""
     low, high = 0.005, 2.0
     if robust_mode_damping(low, delay_T, step_T, mass_uncertainty)[1] < zeta_min:
         return 0.0

@@ -399,13 +399,14 @@ def _contact_losses(run):
 
 
 @metric("contact_stiffness_estimate_N_per_m", "N/m", signals=("contact_stiffness",),
-        window="steady")
+        window="steady, the HICM's estimate")
 def _contact_stiffness(run):
     """The median over the steady window of the HICM's estimate k̂ of the surface's
     stiffness along the force direction (its contact damping schedule, hicm.py: force
     against penetration since touchdown); None where there is none (another kind of
-    controller, no contact, no steady window; force_metrics, from the force alone)."""
-    if run.log is None or "contact_stiffness" not in run.log:
+    controller, no contact, no steady window). Not one of force_metrics' (FORCE_WINDOWS):
+    it reads the log, not the force alone."""
+    if "contact_stiffness" not in run.log:
         return None
     n_C = np.abs(np.asarray(run.scenario.task.force_direction, dtype=float))
     w = run.windows
