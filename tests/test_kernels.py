@@ -127,3 +127,105 @@ def test_transpose_jacobian_torque_is_equation_12_in_numpy():
         damping = D @ (Ydot_r - J @ v) if D.size else 0.0
         np.testing.assert_allclose(tau, J.T @ (wrench + damping) - K_v * v - tau_g,
                                    atol=1e-12)
+
+
+def test_within_safety_limits_is_every_limit_in_numpy():
+    """The safety layer's compiled fast path against the five limits written with numpy
+    (hardware.safety_layer's docstring), on commands and states placed on both sides of
+    each limit one at a time, and a NaN in each input."""
+    n = 7
+    torque, rate, velocity, force = RNG.uniform(5, 50, n), 0.8, RNG.uniform(1, 3, n), 60.0
+    lower, upper = -RNG.uniform(1, 3, n), RNG.uniform(1, 3, n)
+
+    def numpy_within(tau, previous, x, wrench):
+        q, v = x[:n], x[n:]
+        return bool(np.all(np.abs(tau) <= torque) and np.all(np.abs(tau - previous) <= rate)
+                    and np.all((q >= lower) & (q <= upper)) and np.all(np.abs(v) <= velocity)
+                    and np.linalg.norm(wrench[:3]) <= force)
+
+    cases = 0
+    for _ in range(200):
+        tau = RNG.uniform(-0.9, 0.9, n) * torque
+        previous = tau + RNG.uniform(-0.9, 0.9, n) * rate
+        x = np.concatenate((RNG.uniform(0.1, 0.9, n) * (upper - lower) + lower,
+                            RNG.uniform(-0.9, 0.9, n) * velocity))
+        wrench = np.concatenate((RNG.normal(size=3) * 20, RNG.normal(size=3)))
+        j, which = RNG.integers(n), RNG.integers(6)
+        if which == 0:
+            tau[j] = np.sign(RNG.normal()) * torque[j] * RNG.uniform(0.95, 1.05)
+        elif which == 1:
+            previous[j] = tau[j] + rate * RNG.uniform(0.95, 1.05)
+        elif which == 2:
+            x[j] = upper[j] * RNG.uniform(0.95, 1.05)
+        elif which == 3:
+            x[n + j] = -velocity[j] * RNG.uniform(0.95, 1.05)
+        elif which == 4:
+            wrench[:3] *= force * RNG.uniform(0.95, 1.05) / np.linalg.norm(wrench[:3])
+        else:
+            (tau, previous, x, wrench)[RNG.integers(4)][0] = np.nan
+        expected = numpy_within(tau, previous, x, wrench)
+        assert kernels.within_safety_limits(tau, previous, x, wrench, torque, rate, lower,
+                                            upper, velocity, force) == expected
+        cases += not expected
+    assert 50 < cases < 150                 # both outcomes were met, many times
+
+
+def test_contact_schedule_is_the_estimator_written_out_in_numpy():
+    """The HICM's contact damping schedule (kernels.contact_schedule) against its rule
+    written with numpy (hicm.HybridImpedanceModule, "Contact damping schedule"), along
+    a press, a hold, a release and a press again on a tilted frame C, with the force
+    along C's axes 0 and 2 and axis 1 a position axis."""
+    R_CW = random_rotation().matrix()
+    B_force = np.array([30.0, 30.0, 40.0, 1.0, 1.0, 1.0])
+    limited = np.array([True, False, True, False, False, False])
+    below, gain, floor, fraction, minimum = 8000.0, 0.05, 0.1, 0.05, 0.5
+    F_d_C = np.array([-20.0, 0.0, 15.0])
+    k_true = np.array([3000.0, 0.0, 12000.0])
+
+    def numpy_rule(state, p, F):
+        state = state.copy()
+        B = np.zeros(6)
+        for i in range(3):
+            s = np.sign(F_d_C[i])
+            if not limited[i] or s == 0:
+                state[[i, 3 + i, 6 + i, 9 + i]] = 0.0
+                continue
+            touch = max(minimum, fraction * abs(F_d_C[i]))
+            pressing = s * F[i]
+            if state[i] == 0:
+                if pressing >= touch:
+                    state[[i, 3 + i, 6 + i, 9 + i]] = 1.0, p[i], pressing, 0.0
+            elif pressing < 0.5 * touch:
+                state[[i, 3 + i, 6 + i, 9 + i]] = 0.0
+            else:
+                depth = s * (p[i] - state[3 + i])
+                if pressing >= 0.5 * abs(F_d_C[i]) and depth > 0:
+                    measured = (pressing - state[6 + i]) / depth
+                    k = state[9 + i]
+                    state[9 + i] = measured if k == 0 else k + gain * (measured - k)
+            factor = 1.0 if state[9 + i] <= 0 else min(1.0, max(floor, state[9 + i] / below))
+            if factor < 1.0:
+                B[i] = B_force[i] * factor
+        return state, B
+
+    state = np.zeros(12)
+    surface = np.array([0.01, 0.0, -0.02])      # where each axis' surface begins, in C
+    depths = np.concatenate((np.linspace(-2e-3, 8e-3, 60), np.full(40, 8e-3),
+                             np.linspace(8e-3, -2e-3, 30), np.linspace(-2e-3, 5e-3, 40)))
+    scheduled = 0
+    for d in depths:
+        s = np.sign(F_d_C)
+        p_C = surface + s * d
+        F_C = s * k_true * max(d, 0.0) + RNG.normal(size=3) * 0.05
+        X = np.concatenate((R_CW.T @ p_C, np.zeros(9)))
+        F_e = np.concatenate((R_CW.T @ F_C, np.zeros(3)))
+        F_d = np.concatenate((R_CW.T @ F_d_C, np.zeros(3)))
+        expected_state, expected_B = numpy_rule(state, p_C, F_C)
+        new_state, B = np.empty(12), np.empty(6)
+        kernels.contact_schedule(state, new_state, limited, X, F_e, F_d, R_CW, B_force,
+                                 below, gain, floor, fraction, minimum, B)
+        np.testing.assert_allclose(new_state, expected_state, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(B, expected_B, rtol=1e-9, atol=1e-12)
+        state = new_state
+        scheduled += B[0] > 0
+    assert scheduled > 50                    # the soft axis was scheduled on the way

@@ -142,6 +142,83 @@ def hicm_advance(W, deviation, F_d, Xddot_d, Xdot_d, F_e, limited, travel_limit,
 
 
 @_jit
+def damping_factor(stiffness, below, floor):
+    """B_d / B_force on a force axis pressing a surface of ``stiffness`` (N/m), the
+    HICM's contact damping schedule: min(1, max(floor, stiffness / below)); 1 when
+    ``below`` is 0 (no schedule) or the stiffness is not known yet (0)."""
+    if below <= 0.0 or stiffness <= 0.0:
+        return 1.0
+    return min(1.0, max(floor, stiffness / below))
+
+
+@_jit
+def contact_schedule(state, new_state, limited, X, F_e, F_d, R_CW, B_force, below,
+                     gain, floor, touch_fraction, touch_min, B):
+    """One tick of the HICM's contact damping schedule (hicm.HybridImpedanceModule,
+    "Contact damping schedule"), per translational axis i of C with a force to press:
+
+        s = sign(F_d,n),  F_n = s F_e,n,  touch = max(touch_min, touch_fraction |F_d,n|)
+        untouched:  F_n ≥ touch            → touched, p_n,0 = p_n, F_n,0 = F_n, k̂ = 0
+        touched:    F_n < touch / 2        → contact lost: all 0
+                    F_n ≥ |F_d,n| / 2, δ = s (p_n − p_n,0) > 0
+                                           → k̂ ← (F_n − F_n,0) / δ (first), else
+                                             k̂ + gain ((F_n − F_n,0) / δ − k̂)
+
+    p_n, F_e,n, F_d,n: the pad's position (X[:3]), the measured force and the desired
+    one along C's axis i (R_CW rotates W into C). ``state`` and ``new_state`` (12):
+    touched (0/1), p_n,0, F_n,0, k̂ per axis; an axis not ``limited`` (position) or
+    with F_d,n = 0 is zeroed. B (6) gets B_force,i · damping_factor(k̂, below, floor)
+    where that factor is below 1, and 0 elsewhere (hicm_advance's precomputed update)."""
+    for i in range(12):
+        new_state[i] = state[i]
+    for i in range(6):
+        B[i] = 0.0
+    for i in range(3):
+        p = R_CW[i, 0] * X[0] + R_CW[i, 1] * X[1] + R_CW[i, 2] * X[2]
+        f = R_CW[i, 0] * F_e[0] + R_CW[i, 1] * F_e[1] + R_CW[i, 2] * F_e[2]
+        f_d = R_CW[i, 0] * F_d[0] + R_CW[i, 1] * F_d[1] + R_CW[i, 2] * F_d[2]
+        if not limited[i] or f_d == 0.0:
+            new_state[i] = new_state[3 + i] = new_state[6 + i] = new_state[9 + i] = 0.0
+            continue
+        s = 1.0 if f_d > 0.0 else -1.0
+        target = abs(f_d)
+        touch = max(touch_min, touch_fraction * target)
+        pressing = s * f
+        if new_state[i] == 0.0:
+            if pressing >= touch:
+                new_state[i], new_state[3 + i] = 1.0, p
+                new_state[6 + i], new_state[9 + i] = pressing, 0.0
+        elif pressing < 0.5 * touch:                                # contact lost
+            new_state[i] = new_state[3 + i] = new_state[6 + i] = new_state[9 + i] = 0.0
+        else:
+            depth = s * (p - new_state[3 + i])
+            if pressing >= 0.5 * target and depth > 0.0:
+                measured = (pressing - new_state[6 + i]) / depth
+                k = new_state[9 + i]
+                new_state[9 + i] = measured if k == 0.0 else k + gain * (measured - k)
+        factor = damping_factor(new_state[9 + i], below, floor)
+        if factor < 1.0:
+            B[i] = B_force[i] * factor
+
+
+@_jit
+def within_safety_limits(tau, previous, x, wrench, torque_limit, rate_step, lower,
+                         upper, velocity_limit, force_limit):
+    """Whether a command passes the safety layer's checks (hardware.safety_layer):
+    |τ_j| ≤ torque_limit_j, |τ_j − τ_prev,j| ≤ rate_step, lower_j ≤ q_j ≤ upper_j,
+    |q̇_j| ≤ velocity_limit_j and |f| ≤ force_limit, x = [q; q̇], f = wrench[:3].
+    A NaN anywhere fails (every comparison with it is false)."""
+    n = tau.size
+    for j in range(n):
+        if not (abs(tau[j]) <= torque_limit[j] and abs(tau[j] - previous[j]) <= rate_step
+                and lower[j] <= x[j] <= upper[j] and abs(x[n + j]) <= velocity_limit[j]):
+            return False
+    force = math.sqrt(wrench[0] * wrench[0] + wrench[1] * wrench[1]
+                      + wrench[2] * wrench[2])
+    return force <= force_limit
+
+
+@_jit
 def orientation_error(x_d, x, out, at):
     """out[at:at + 3] = e_o(R_d, R) = ½ (n × n_d + s × s_d + a × a_d), the equivalent
     angle-axis error of two 12-vector poses (paper §II.1.3; task_space.orientation_error)."""

@@ -99,10 +99,8 @@ STIFFNESS_FILTER_S = 0.05
 def force_damping_factor(stiffness: float, below: float) -> float:
     """B_d / B_force on a force axis in contact with a surface of ``stiffness`` (N/m):
     min(1, max(FORCE_DAMPING_FLOOR, stiffness / below)); 1 when ``below`` is 0 (no
-    schedule) or the stiffness is not known yet (0)."""
-    if below <= 0.0 or stiffness <= 0.0:
-        return 1.0
-    return min(1.0, max(FORCE_DAMPING_FLOOR, stiffness / below))
+    schedule) or the stiffness is not known yet (0) (kernels.damping_factor)."""
+    return kernels.damping_factor(float(stiffness), float(below), FORCE_DAMPING_FLOOR)
 
 
 class HybridImpedanceModule(PythonLeafSystem):
@@ -290,44 +288,20 @@ class HybridImpedanceModule(PythonLeafSystem):
         return dict(touched=state[0:3], p0=state[3:6], F0=state[6:9], k=state[9:12])
 
     def _schedule(self, context, discrete_state, desired, F_e, mode) -> np.ndarray:
-        """Advances the contact estimate (class docstring, "Contact damping schedule")
-        and returns the damper of each translational force axis whose B_d it lowers
-        this tick (0 elsewhere: the precomputed update)."""
+        """Advances the contact estimate (class docstring, "Contact damping schedule";
+        kernels.contact_schedule) and returns the damper of each translational force
+        axis whose B_d it lowers this tick (0 elsewhere: the precomputed update)."""
         state = context.get_discrete_state(self._contact).value()
-        if not mode.limited.any():            # no force axis: nothing to estimate
+        if not mode.presses:                  # no force axis: nothing to estimate
             if state[0:3].any():
                 discrete_state.set_value(self._contact, np.zeros(12))
             return self._no_schedule
-        state = state.copy()
-        touched, p0, F0, k = state[0:3], state[3:6], state[6:9], state[9:12]   # views
-        R_CW = self._R_CW3
-        p = R_CW @ self._X.Eval(context)[:3]
-        F = R_CW @ F_e[:3]
-        F_d = R_CW @ desired[DESIRED["F_d"]][:3]
-        B = np.zeros(TASK_DIM)
-        gain = self._filter_gain
-        for i in range(3):
-            s = np.sign(F_d[i])
-            if not mode.limited[i] or s == 0.0:
-                touched[i] = p0[i] = F0[i] = k[i] = 0.0
-                continue
-            target = abs(F_d[i])
-            touch = max(TOUCH_FORCE_MIN, TOUCH_FRACTION * target)
-            pressing = s * F[i]
-            if touched[i] == 0.0:
-                if pressing >= touch:
-                    touched[i], p0[i], F0[i], k[i] = 1.0, p[i], pressing, 0.0
-            elif pressing < 0.5 * touch:                         # contact lost
-                touched[i] = p0[i] = F0[i] = k[i] = 0.0
-            else:
-                depth = s * (p[i] - p0[i])
-                if pressing >= 0.5 * target and depth > 0.0:
-                    measured = (pressing - F0[i]) / depth
-                    k[i] = measured if k[i] == 0.0 else k[i] + gain * (measured - k[i])
-            factor = force_damping_factor(k[i], self._damping_below)
-            if factor < 1.0:
-                B[i] = self._B[0][i] * factor
-        discrete_state.set_value(self._contact, state)
+        B = np.empty(TASK_DIM)
+        kernels.contact_schedule(
+            state, discrete_state.get_mutable_value(self._contact), mode.limited,
+            self._X.Eval(context), F_e, desired[DESIRED["F_d"]], self._R_CW3,
+            self._B[0], self._damping_below, self._filter_gain, FORCE_DAMPING_FLOOR,
+            TOUCH_FRACTION, TOUCH_FORCE_MIN, B)
         return B
 
     def _next_desired(self, context) -> tuple:
@@ -386,6 +360,7 @@ class _Mode:
         B = np.where(position, B[1], B[0])
         force = (~position).astype(float)               # the (I − S) diagonal
         self.limited = ~position & (np.arange(TASK_DIM) < 3)  # force axes, translational
+        self.presses = bool(self.limited.any())       # a translational force axis at all
         P = np.where(position[:, None, None], Phi[1], Phi[0])    # (6, 2, 2)
         G = np.where(position[:, None], Gamma[1], Gamma[0])      # (6, 2)
         n = TASK_DIM

@@ -28,6 +28,7 @@ Ports::
 import numpy as np
 from pydrake.common.value import AbstractValue
 
+from tjhic_drake import kernels
 from tjhic_drake.leaf_system import PythonLeafSystem
 
 
@@ -49,9 +50,7 @@ class SafetyLayer(PythonLeafSystem):
         self._upper = np.asarray(position_upper, dtype=float) - position_margin
         self._velocity_limit = np.asarray(velocity_limit, dtype=float)
         self._force_limit = force_limit
-        self._bounds = np.concatenate((
-            self._torque_limit, np.full(n, torque_rate_limit * control_period * (1 + 1e-9)),
-            self._upper, -self._lower, self._velocity_limit, (force_limit,)))
+        self._rate_step = torque_rate_limit * control_period * (1 + 1e-9)
         self._torque = self.DeclareVectorInputPort("torque", n)
         self._state = self.DeclareVectorInputPort("estimated_state", 2 * n)
         self._wrench = self.DeclareVectorInputPort("measured_wrench", 6)
@@ -73,28 +72,28 @@ class SafetyLayer(PythonLeafSystem):
         return self._breach_port.Eval(context)
 
     def _calc_breach(self, context, output) -> None:
-        # The fast path is one vector test against bounds stacked once (NaN fails it);
+        # The fast path is one compiled test of every limit (kernels; NaN fails it);
         # only a breach spells out which.
         tau = self._torque.Eval(context)
         x = self._state.Eval(context)
-        f = self._wrench.Eval(context)[:3]
-        n = self._n
+        wrench = self._wrench.Eval(context)
         previous = context.get_discrete_state(self._previous).value()
-        rate = np.abs(tau - previous)
-        force = float(np.sqrt(f @ f))
-        signed = np.concatenate((np.abs(tau), rate, x[:n], -x[:n], np.abs(x[n:]),
-                                 (force,)))
-        if (signed <= self._bounds).all():
+        if kernels.within_safety_limits(tau, previous, x, wrench, self._torque_limit,
+                                        self._rate_step, self._lower, self._upper,
+                                        self._velocity_limit, self._force_limit):
             output.set_value("")
             return
-        output.set_value(self._why(context, tau, rate, x[:n], x[n:], force))
+        n = self._n
+        f = wrench[:3]
+        output.set_value(self._why(context, tau, np.abs(tau - previous), x[:n], x[n:],
+                                   float(np.sqrt(f @ f))))
 
     def _why(self, context, tau, rate, q, v, force) -> str:
         checks = (
             (~(np.abs(tau) <= self._torque_limit),
              lambda j: f"joint {j + 1}'s torque command {tau[j]:.2f} N·m exceeds "
                        f"hardware.safety.torque_limit ({self._torque_limit[j]:g} N·m)"),
-            (~(rate <= self._rate * self._T * (1 + 1e-9)),
+            (~(rate <= self._rate_step),
              lambda j: f"joint {j + 1}'s torque command changed by "
                        f"{rate[j] / self._T:.0f} N·m/s, above "
                        f"hardware.safety.torque_rate_limit ({self._rate:g} N·m/s)"),
