@@ -306,11 +306,13 @@ MAX_YAML_NODES = 100_000
 _YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
-def read_scenario_file(filename: "str | Path", field: str = "--scenario_file") -> str:
-    """The text of a scenario file; ConfigurationError (``field``) if it is missing, a
-    folder, unreadable, not UTF-8 text, or larger than MAX_SCENARIO_BYTES."""
+def read_scenario_file(filename: "str | Path", field: str = "--scenario_file",
+                       fix: str = "give the path of a YAML scenario file, e.g. "
+                                  "diagrams/hold_home.scenario.yaml") -> str:
+    """The text of a scenario file; ConfigurationError (``field``, ending with ``fix``)
+    if it is missing, a folder, unreadable, not UTF-8 text, or larger than
+    MAX_SCENARIO_BYTES."""
     path = Path(filename)
-    fix = "give the path of a YAML scenario file, e.g. diagrams/hold_home.scenario.yaml"
     problem = path_problem(path)
     if problem:
         raise ConfigurationError(field, f"{field} = '{path}': {problem}; {fix}")

@@ -81,6 +81,8 @@ if typing.TYPE_CHECKING:
 STUDY_KEYS = ("base", "cases", "grid", "points", "random", "metrics", "pass_if",
               "pass_if_by", "criteria", "time_limit", "record")
 #: Distributions a random field may be drawn from, and how many parameters each takes.
+#: what a bad study file's line asks for
+STUDY_FILE_FIX = "give the path of a study file, e.g. scripts/studies/smallest.study.yaml"
 DISTRIBUTIONS = {"uniform": 2, "log_uniform": 2, "normal": 2, "choice": None}
 #: Criteria a metric may be held to.
 COMPARISONS = ("max", "min", "equals")
@@ -121,7 +123,7 @@ class Study:
 def load_study(path: "str | Path") -> Study:
     """Reads, validates and expands a study file (module docstring)."""
     path = Path(path)
-    text = read_scenario_file(path, "study file")
+    text = read_scenario_file(path, "study file", STUDY_FILE_FIX)
     data = parse_scenario_yaml(text, f"study file {path}")
     unknown = sorted(set(data) - set(STUDY_KEYS))
     if unknown:
@@ -195,7 +197,7 @@ def study_base(path: "str | Path") -> dict:
     on another's scenario (the tests, the benchmark and the controller comparison use
     the robustness campaign's window)."""
     path = Path(path)
-    base = dict(parse_scenario_yaml(read_scenario_file(path, "study file"),
+    base = dict(parse_scenario_yaml(read_scenario_file(path, "study file", STUDY_FILE_FIX),
                                     f"study file {path}")["base"])
     file = Path(str(base["scenario_file"]))
     if not file.is_absolute() and (path.parent / file).exists():
