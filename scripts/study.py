@@ -103,11 +103,13 @@ def main(args) -> int:
             if pending_points(study, Path(args.out), args.retry_failed):
                 if args.scheduler:
                     client = _connect(Client, args.scheduler)
+                    _warn_if_retrying(client, args.scheduler)
                 else:
                     cluster = make_local_cluster(args.workers)
                     client = Client(cluster)
             outcome = run_study(study, args.out, client, progress=not args.quiet,
-                                retry_failed=args.retry_failed)
+                                retry_failed=args.retry_failed,
+                                warm_workers=bool(args.scheduler))
         finally:
             if cluster is not None:
                 client.close()
@@ -163,6 +165,21 @@ def _connect(client_type, address: str):
     raise ConfigurationError("--scheduler", (
         f"--scheduler = {address}: no Dask scheduler answered within "
         f"{CONNECT_TIMEOUT:g} s; is it one, and is it running?"))
+
+
+def _warn_if_retrying(client, address: str) -> None:
+    """One warning line when the scheduler at ``address`` runs again a point whose worker
+    died (its allowed-failures is not 0): such a point would run up to that many more
+    times, on other workers, before its row says failed."""
+    from tjhic_drake.studies.runner import scheduler_retries
+
+    retries = scheduler_retries(client)
+    if retries:
+        print(f"warning: --scheduler = {address}: the scheduler runs a point whose worker "
+              f"died again, up to {retries} times (distributed.scheduler.allowed-failures "
+              f"= {retries}); start it with allowed-failures 0 (scripts/slurm_cluster.py "
+              "does) so that such a point is a failed row at once", file=sys.stderr,
+              flush=True)
 
 
 def _report(args, study, outcome) -> int:

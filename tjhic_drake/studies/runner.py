@@ -7,7 +7,13 @@ row in the results table as soon as it finishes.
   Slurm included (docs/studies.md). The scheduler of a LocalCluster is told not to
   retry a point whose worker died (``distributed.scheduler.allowed-failures: 0``), so
   a point that crashes its worker, or exhausts its memory, is a ``failed`` row at once;
-  set the same on an external scheduler.
+  scripts/slurm_cluster.py sets the same on the scheduler it starts, and
+  scripts/study.py warns about an external scheduler that lacks it (scheduler_retries).
+* **Warm workers.** On a cluster whose workers come and go (``warm_workers``: Slurm
+  jobs, any ``--scheduler``), the runner waits for a first worker, and each worker, when
+  it joins, first runs the study's first point briefly (warm_up) and only then takes
+  points (_WarmWorkers). On a LocalCluster the workers import the package before the
+  clock starts.
 * **What crosses.** A worker receives the point's id, its resolved scenario as YAML text,
   its folder and its time limit (tjhic_drake.studies.run_point); it returns a row.
 * **Resuming.** A point whose id already has a row in the table is not run again.
@@ -44,6 +50,7 @@ from pathlib import Path
 
 import dask
 from distributed import Client, LocalCluster, as_completed
+from distributed import wait as distributed_wait
 from distributed.client import FutureCancelledError
 from tqdm import tqdm
 
@@ -168,11 +175,105 @@ def make_local_cluster(workers: "int | None" = None) -> LocalCluster:
                         silence_logs=logging.CRITICAL)
 
 
-def _warm_up() -> int:
-    """Run on each worker before the clock starts: imports the package (pydrake and
-    the compiled kernels), which a worker otherwise pays in its first point."""
-    import tjhic_drake.run.execute  # noqa: F401
+#: simulated s of a study's first point that each worker runs when it joins (_WarmWorkers)
+WARM_UP_S = 0.01
+#: s the runner waits for a first worker (a Slurm job may queue this long)
+WAIT_FOR_WORKERS_S = 600.0
+
+
+def warm_up(scenario_yaml: str = "") -> int:
+    """What a worker runs before its first point: imports the package
+    (pydrake and the compiled kernels), then, given a study's first point, runs it for
+    WARM_UP_S of simulated time into a temporary folder, removed after: numba's kernels
+    loaded from its cache, the first model parse and the first figures are then paid
+    here, not inside a point. A scenario that does not run is left to its point to
+    report. The worker's process id."""
+    import contextlib
+    import io
+    import shutil
+    import tempfile
+
+    from tjhic_drake.run.execute import execute_run
+    from tjhic_drake.run.scenario import apply_overrides, load_scenario
+
+    if scenario_yaml:
+        folder = Path(tempfile.mkdtemp(prefix="tjhic_warm_up_"))
+        try:
+            with contextlib.redirect_stderr(io.StringIO()):
+                scenario = apply_overrides(load_scenario(scenario_text=scenario_yaml),
+                                           f"{{simulation_duration: {WARM_UP_S}}}")
+                execute_run(scenario, folder, progress=False, stream=io.StringIO())
+        except Exception:  # noqa: BLE001 -- its point will say what is wrong
+            pass
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
     return os.getpid()
+
+
+class _WarmWorkers:
+    """The workers a study may give points to, on a cluster whose workers come and go
+    (Slurm jobs start when Slurm starts them, end at their walltime or on scancel): each
+    worker that joins first runs :func:`warm_up` as a task pinned to it, and takes points
+    only once that is done, so that no point waits behind a worker's start-up."""
+
+    def __init__(self, client: Client, scenario_yaml: str):
+        self._client, self._yaml = client, scenario_yaml
+        self.warm: dict = {}                    # address -> threads
+        self._warming: dict = {}                # address -> its warm-up's future
+
+    def refresh(self) -> int:
+        """Starts the warm-up of each worker that joined, admits those whose warm-up is
+        done, forgets those that left; the threads of the admitted workers."""
+        threads = self._client.nthreads()
+        for address in list(self.warm):
+            if address not in threads:
+                del self.warm[address]
+        for address, future in list(self._warming.items()):
+            if address not in threads:
+                future.cancel()
+                del self._warming[address]
+            elif future.done():
+                self.warm[address] = threads[address]
+                future.release()
+                del self._warming[address]
+        for address in threads:
+            if address not in self.warm and address not in self._warming:
+                self._warming[address] = self._client.submit(
+                    warm_up, self._yaml, workers=[address], allow_other_workers=False,
+                    pure=False, key=f"warm-up-{uuid.uuid4().hex[:12]}")
+        return sum(self.warm.values())
+
+    def wait(self) -> int:
+        """refresh(), after waiting for the warm-ups under way (the study's start)."""
+        self.refresh()
+        distributed_wait(list(self._warming.values()))
+        return self.refresh()
+
+
+def scheduler_retries(client: Client) -> int:
+    """The scheduler's ``allowed-failures``: how many times it runs again a task whose
+    worker died (0 wanted: the point is then a failed row at once)."""
+    return int(client.run_on_scheduler(
+        lambda dask_scheduler: dask_scheduler.allowed_failures))
+
+
+def wait_for_workers(client: Client, stream=None, timeout: float = WAIT_FOR_WORKERS_S):
+    """Returns once the cluster has a worker; says that it waits if none is there yet;
+    ConfigurationError (the scheduler) if none joins within ``timeout`` s."""
+    import sys
+
+    from tjhic_drake.errors import ConfigurationError
+
+    if client.nthreads():
+        return
+    print(f"waiting for a worker to join the scheduler (up to {timeout:g} s) ...",
+          file=stream or sys.stdout, flush=True)
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except TimeoutError:
+        raise ConfigurationError("--scheduler", (
+            f"--scheduler: no worker joined {client.scheduler.address} within "
+            f"{timeout:g} s; are its workers (or Slurm jobs: squeue) running?")) from None
 
 
 def pending_points(study: Study, out_dir: Path, retry_failed: bool = False,
@@ -188,8 +289,14 @@ def pending_points(study: Study, out_dir: Path, retry_failed: bool = False,
 
 def run_study(study: Study, out_dir: Path, client: "Client | None",
               progress: bool = True, retry_failed: bool = False,
-              on_submit: typing.Callable[[str, object], None] = None) -> StudyOutcome:
+              on_submit: typing.Callable[[str, object], None] = None,
+              warm_workers: bool = False) -> StudyOutcome:
     """Runs every point of ``study`` that has no row yet (module docstring).
+
+    ``warm_workers`` (for a cluster whose workers come and go, such as Slurm jobs: the
+    runner's ``--scheduler``): each worker, when it joins, first runs the study's first
+    point for WARM_UP_S into a temporary folder, and takes points only after
+    (_WarmWorkers); otherwise the workers there at the start import the package.
 
     ``retry_failed`` runs again the points whose row is ``failed``. ``on_submit(id,
     future)`` is called as each point is submitted (the tests use it to find a point's
@@ -204,12 +311,18 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
         stats_file = out_dir / STUDY_STATS
         stats = json.loads(stats_file.read_text()) if stats_file.exists() else {}
         return StudyOutcome(0, len(study.points), False, stats)
-    client.run(_warm_up)
-    slots = max(1, sum(client.nthreads().values()))
+    wait_for_workers(client)
+    if warm_workers:
+        workers = _WarmWorkers(client, todo[0].scenario_yaml)
+        slots = max(1, workers.wait())
+    else:
+        workers = None
+        client.run(warm_up)
+        slots = max(1, sum(client.nthreads().values()))
     import psutil
     me = psutil.Process()
     start = time.perf_counter()
-    submitted, overheads, walls, rss_after_10 = {}, [], [], None
+    submitted, overheads, walls, totals, rss_after_10 = {}, [], [], [], None
     counts = {"done": 0, "failed": 0}
     bar = tqdm(total=len(study.points), initial=len(study.points) - len(todo),
                disable=not progress, unit="point", dynamic_ncols=True)
@@ -255,6 +368,11 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
                         point, _, _ = submitted.pop(key)
                         started.pop(key, None)
                         submit_next(queue, point)
+                    if workers is not None:    # workers that joined, warm, or left
+                        slots = max(1, workers.refresh())
+                        while not stop.received and len(submitted) < slots \
+                                and submit_next(queue):
+                            pass
                 if not batch:
                     time.sleep(0.05)
                     continue
@@ -274,7 +392,8 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
                     continue
                 walls.append(row["wall_s"])
                 if row["wall_s"] > 0:     # not a point whose worker died
-                    overheads.append(time.perf_counter() - submitted_at - row["wall_s"])
+                    totals.append(time.perf_counter() - submitted_at)
+                    overheads.append(totals[-1] - row["wall_s"])
                 ok, failed = passes(row, point.pass_if)
                 row = {"id": point.id, "label": point.label, **point.fields,
                        **row, "passed": ok if point.pass_if else None,
@@ -304,6 +423,11 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
         "sum_point_wall_s": sum(walls),
         "parallel_efficiency": sum(walls) / wall if walls and wall else None,
         "overhead_per_point_median_s": statistics.median(overheads) if overheads else None,
+        # the first point collected against the others, from submission to its row
+        "first_point_overhead_s": overheads[0] if overheads else None,
+        "first_point_total_s": totals[0] if totals else None,
+        "later_point_total_median_s": statistics.median(totals[1:]) if len(totals) > 1
+        else None,
         "runner_rss_after_10_points_MB": rss_after_10 / 1e6 if rss_after_10 else None,
         "runner_rss_end_MB": me.memory_info().rss / 1e6,
     }
