@@ -4,7 +4,8 @@ scheduler told not to retry a point that killed its worker (allowed-failures 0).
 
     python3 scripts/slurm_cluster.py --partition PART [--account ACCOUNT] [--jobs 2]
         [--cores_per_job 1] [--walltime 01:00:00] [--memory 2GB]
-        [--prologue "source ~/tjhic-drake/.venv/bin/activate"] [--host ADDR] [--port 8786]
+        [--prologue "source ~/tjhic-drake/.venv/bin/activate"] [--python PYTHON]
+        [--log_directory DIR] [--host ADDR] [--port 8786]
 
 It prints the scheduler's address (``scheduler: tcp://host:port``), then the workers as
 they join; give that address to ``scripts/study.py STUDY.yaml --out DIR --scheduler
@@ -34,6 +35,9 @@ def make_parser():
                         help="a line the job script runs first (repeatable)")
     parser.add_argument("--python", default="",
                         help="the workers' Python (default: this one, on a shared path)")
+    parser.add_argument("--log_directory", default="",
+                        help="where the jobs' output goes (default: Slurm's slurm-<id>.out "
+                             "here)")
     parser.add_argument("--host", default="",
                         help="the scheduler's address, as the compute nodes reach it")
     parser.add_argument("--port", type=int, default=8786, help="the scheduler's port")
@@ -45,7 +49,7 @@ def make_parser():
 def main(args) -> int:
     options = SlurmOptions(args.partition, args.account, args.cores_per_job, args.jobs,
                            args.walltime, args.memory, tuple(args.prologue), args.host,
-                           args.port, args.python)
+                           args.port, args.python, args.log_directory)
     with StopSignals() as stop:
         cluster = make_slurm_cluster(options)
         try:

@@ -63,8 +63,9 @@ def slurm_cluster(tmp_path_factory):
     previous = os.environ.get("SLURM_CONF")
     os.environ["SLURM_CONF"] = str(slurm.conf)
     try:
-        cluster = make_slurm_cluster(SlurmOptions(PARTITION, jobs=2, port=0,
-                                                  host="127.0.0.1", walltime="00:30:00"))
+        cluster = make_slurm_cluster(SlurmOptions(
+            PARTITION, jobs=2, port=0, host="127.0.0.1", walltime="00:30:00",
+            log_directory=str(slurm.folder / "jobs")))
         with Client(cluster) as client:
             yield slurm, cluster, client
         cluster.close()
@@ -176,8 +177,9 @@ def test_a_partition_slurm_does_not_have_is_one_line_naming_it(slurm_cluster):
     before = set(slurm.jobs())
     result = subprocess.run(
         [sys.executable, str(DIAGRAMS_DIR.parent / "scripts" / "slurm_cluster.py"),
-         "--partition", "no_such_partition", "--port", "0", "--host", "127.0.0.1"],
-        env=slurm.env, capture_output=True, text=True, timeout=120)
+         "--partition", "no_such_partition", "--port", "0", "--host", "127.0.0.1",
+         "--log_directory", str(slurm.folder / "jobs")],
+        env=slurm.env, capture_output=True, text=True, timeout=120, cwd=slurm.folder)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and "partition" in lines[0]

@@ -47,6 +47,8 @@ class SlurmOptions:
     host: str = ""              # the scheduler's address; "" = the first interface's
     port: int = 8786            # 0 = any free port
     python: str = ""            # the workers' Python; "" = this one (a shared path)
+    log_directory: str = ""     # the jobs' output files; "" = Slurm's (slurm-<id>.out
+                                # in the folder this is started from)
 
     def validate(self) -> None:
         """One ConfigurationError naming the first option that is wrong."""
@@ -96,7 +98,7 @@ def make_slurm_cluster(options: SlurmOptions):
         cores=options.cores_per_job, processes=options.cores_per_job,
         memory=options.memory, walltime=options.walltime,
         job_script_prologue=list(options.prologue), python=options.python or sys.executable,
-        scheduler_options=scheduler_options)
+        scheduler_options=scheduler_options, log_directory=options.log_directory or None)
     _check_submission(cluster)
     cluster.scale(jobs=options.jobs)
     return cluster
