@@ -47,6 +47,13 @@ def test_a_second_run_into_a_folder_being_written_is_refused(tmp_path):
         assert second.returncode == 2
         errors = [l for l in second.stderr.splitlines() if l.startswith("error:")]
         assert len(errors) == 1 and f"(PID {first.pid})" in errors[0], second.stderr
+        # nor inside it (a whole run was written into the busy run's folder)
+        inside = subprocess.run([sys.executable, str(MAIN), "--out", str(out / "sub"),
+                                 "--scenario_text", B], cwd=ROOT, capture_output=True,
+                                text=True, timeout=300)
+        errors = [l for l in inside.stderr.splitlines() if l.startswith("error:")]
+        assert inside.returncode == 2 and len(errors) == 1, inside.stderr
+        assert f"(PID {first.pid})" in errors[0] and not (out / "sub").exists()
         first.communicate(timeout=600)
     finally:
         first.kill()
@@ -89,7 +96,9 @@ def test_an_empty_out_is_refused_in_one_line(tmp_path):
 
 
 @pytest.mark.parametrize("holder", ["a study's folder", "a study's point folder",
-                                    "a study without its identity file", "a user's figures"])
+                                    "a study without its identity file", "a user's figures",
+                                    "a link to a study's point folder",
+                                    "another run's figures folder"])
 def test_a_run_never_replaces_what_no_run_wrote(holder, tmp_path):
     """A main run into a study's folder deleted the study's figures/<metric>.png and
     wrote a run beside its table; into one of its runs/<id>, it replaced that point's
@@ -100,7 +109,7 @@ def test_a_run_never_replaces_what_no_run_wrote(holder, tmp_path):
     (folder / "figures").mkdir(parents=True)
     (folder / "figures" / "mine.png").write_bytes(b"not a run's")
     out = folder
-    if holder != "a user's figures":
+    if holder not in ("a user's figures", "another run's figures folder"):
         (folder / "runs" / "abc").mkdir(parents=True)
         (folder / "runs" / "abc" / "metrics.json").write_text("{}")
         (folder / "results.csv").write_text("id,status\nabc,completed\n")
@@ -108,6 +117,13 @@ def test_a_run_never_replaces_what_no_run_wrote(holder, tmp_path):
             (folder / "study_identity.json").write_text('{"identity": "x", "points": 1}\n')
         if holder == "a study's point folder":
             out = folder / "runs" / "abc"
+        if holder == "a link to a study's point folder":   # (it replaced the point's files)
+            out = tmp_path / "link"
+            out.symlink_to(folder / "runs" / "abc")
+    if holder == "another run's figures folder":           # (two runs mixed in one)
+        (folder / "metrics.json").write_text("{}")
+        (folder / "scenario.yaml").write_text("{}")
+        out = folder / "figures"
     before = sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
     done = subprocess.run([sys.executable, str(MAIN), "--out", str(out),
                            "--scenario_text", "{simulation_duration: 0.1}"],
@@ -115,7 +131,9 @@ def test_a_run_never_replaces_what_no_run_wrote(holder, tmp_path):
     errors = [l for l in done.stderr.splitlines() if l.startswith("error:")]
     assert done.returncode == 2 and len(errors) == 1, done.stderr
     assert "--out" in errors[0] and str(out) in errors[0]
-    assert ("study" if holder != "a user's figures" else "figures/mine.png") in errors[0]
+    assert "--out" in errors[0]
+    assert {"a user's figures": "figures/mine.png", "another run's figures folder":
+            "the run folder"}.get(holder, "study") in errors[0]
     assert sorted(str(p.relative_to(folder)) for p in folder.rglob("*")) == before
     assert (folder / "figures" / "mine.png").read_bytes() == b"not a run's"
 

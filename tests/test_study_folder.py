@@ -14,13 +14,13 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "scripts" / "study.py"
-def study(tmp_path, forces, name) -> Path:
+def study(tmp_path, forces, name, duration: float = 3.0) -> Path:
     path = tmp_path / name
     path.write_text(f"""\
 base:
   scenario_file: {ROOT / "diagrams" / "experiment_surface_cleaning.scenario.yaml"}
   scenario_name: experiment_surface_cleaning
-  overrides: {{simulation_duration: 3.0, visualization: {{enabled: false}}}}
+  overrides: {{simulation_duration: {duration}, visualization: {{enabled: false}}}}
 grid:
   desired_force: {forces}
 metrics: [contact_time_s]
@@ -138,7 +138,9 @@ def test_a_parquet_left_behind_is_caught_and_the_csv_read(tmp_path, caplog):
     assert "reading the CSV" in caplog.text
 
 
-@pytest.mark.parametrize("damage", ["truncated", "rows deleted", "not a table"])
+@pytest.mark.parametrize("damage", ["truncated", "rows deleted", "not a table",
+                                    "status column deleted", "a row twice",
+                                    "a status no run gives"])
 def test_a_damaged_csv_is_refused_not_believed(damage, tmp_path):
     """The CSV is written first, so it never holds fewer rows than the parquet: when it
     does (cut mid-file, rows deleted by hand) or is no table at all, load_results, the
@@ -153,8 +155,14 @@ def test_a_damaged_csv_is_refused_not_believed(damage, tmp_path):
         table.add({"id": f"p{i}", "status": "completed", "x": float(i)})
     csv = tmp_path / "results.csv"
     text = csv.read_text()
-    csv.write_text({"truncated": text[:12], "rows deleted": "\n".join(
-        text.splitlines()[:2]) + "\n", "not a table": "\x00\x01 binary"}[damage])
+    lines = text.splitlines()
+    csv.write_text({"truncated": text[:12], "rows deleted": "\n".join(lines[:2]) + "\n",
+                    "not a table": "\x00\x01 binary",
+                    # (a KeyError: 'status', exit 2; the others were counted as points)
+                    "status column deleted": pd.read_csv(csv).drop(
+                        columns="status").to_csv(index=False),
+                    "a row twice": text + lines[1] + "\n",
+                    "a status no run gives": text.replace("completed", "bogus", 1)}[damage])
     with pytest.raises(ResultsTableError, match="results.csv"):
         load_results(tmp_path)
     with pytest.raises(ResultsTableError, match="results.csv"):
@@ -224,7 +232,8 @@ def test_a_csv_deleted_beside_its_parquet_is_refused(tmp_path):
 @pytest.mark.parametrize("doc,words", [
     ("FOLDER", "is a folder"), ("/nonexistent/dir/x.md", "its folder"),
     ("/proc/x.md", "its folder"), ("END_FIRST", "begin before end"),
-    ("BEGIN_ONLY", "1 time(s) and"), ("", "is empty")])
+    ("BEGIN_ONLY", "1 time(s) and"), ("", "is empty"),
+    ("STUDIES_A_FILE", "is a file, not a folder")])
 def test_a_doc_that_cannot_be_written_is_refused_before_the_study_runs(doc, words,
                                                                         tmp_path):
     """--doc was checked only after the run: a folder, a missing folder (silently made),
@@ -238,6 +247,9 @@ def test_a_doc_that_cannot_be_written_is_refused_before_the_study_runs(doc, word
         path.write_text("<!-- a: end -->\n<!-- a: begin -->\n" if doc == "END_FIRST"
                         else "<!-- a: begin -->\n")
         doc = str(path)
+    elif doc == "STUDIES_A_FILE":     # where the figures go (a NotADirectoryError after)
+        (tmp_path / "studies").write_text("")
+        doc = str(tmp_path / "doc.md")
     done = run(a, "--out", tmp_path / "out", "--doc", doc)
     assert words in one_error(done)
     assert not (tmp_path / "out" / "runs").exists()
@@ -313,3 +325,56 @@ def test_a_scheduler_that_never_answers_is_one_line_within_the_timeout(monkeypat
     with pytest.raises(ConfigurationError, match="no Dask scheduler answered within 0.5 s"):
         study._connect(hangs, "tcp://127.0.0.1:1")
     never.set()
+
+
+def test_rows_of_points_the_study_does_not_have_are_refused_on_resume(tmp_path):
+    """A row added by hand (an id of no point) was counted as a point, and the parquet
+    "repaired" to hold it: the resume now refuses the table, one line, exit 1."""
+    a = study(tmp_path, [-10.0], "a.study.yaml", duration=0.3)
+    out = tmp_path / "out"
+    assert run(a, "--out", out).returncode == 0
+    csv = out / "results.csv"
+    lines = csv.read_text().splitlines()
+    csv.write_text("\n".join(lines + ["aaaaaaaaaaaa" + lines[1][12:]]) + "\n")
+    again = run(a, "--out", out)
+    errors = [l for l in again.stderr.splitlines() if l.startswith("error:")]
+    assert again.returncode == 1 and len(errors) == 1, again.stderr
+    assert "aaaaaaaaaaaa" in errors[0] and "results.csv" in errors[0]
+
+
+def test_a_list_valued_column_is_not_taken_for_an_edit(tmp_path, caplog):
+    """A grid over a list field (K_p) wrote cells that the parquet gives back as arrays:
+    every read warned that one of the files was edited."""
+    import logging
+
+    from tjhic_drake.studies.results_table import ResultsTable, load_results
+
+    table = ResultsTable(tmp_path)
+    table.add({"id": "p0", "status": "completed", "controller.atjcm.K_p": []})
+    table.add({"id": "p1", "status": "completed", "controller.atjcm.K_p": [1000, 50]})
+    with caplog.at_level(logging.WARNING):
+        frame = load_results(tmp_path)
+    assert not caplog.records and list(frame["id"]) == ["p0", "p1"]
+
+
+def test_a_study_inside_another_study_or_a_busy_point_is_refused_and_overwrite_spares_it(
+        tmp_path):
+    """A study's --out inside another study's runs/ (itself, or through a link) was
+    accepted, and --overwrite of the outer study then removed the inner one, even while
+    it ran: a study there is refused, and --overwrite refuses a runs/ holding anything
+    but points (nothing is removed)."""
+    a = study(tmp_path, [-10.0], "a.study.yaml", duration=0.3)
+    b = study(tmp_path, [-20.0], "b.study.yaml", duration=0.3)
+    out = tmp_path / "out"
+    assert run(a, "--out", out).returncode == 0
+    (tmp_path / "link").symlink_to(out / "runs")
+    for inner in (out / "runs" / "nested", tmp_path / "link" / "nested"):
+        assert "inside the study folder" in one_error(run(b, "--out", inner))
+    assert not (out / "runs" / "nested").exists()
+    nested = out / "runs" / "nested"                # put there by hand, or by an old run
+    nested.mkdir()
+    (nested / "study_identity.json").write_text('{"identity": "x", "points": 1}\n')
+    before = sorted(str(p.relative_to(out)) for p in out.rglob("*"))
+    line = one_error(run(b, "--out", out, "--overwrite"))
+    assert "runs/nested" in line and "study" in line
+    assert sorted(str(p.relative_to(out)) for p in out.rglob("*")) == before

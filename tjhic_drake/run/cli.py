@@ -123,24 +123,28 @@ def nonempty_path(text: str) -> Path:
     folder), e.g. a study's --out, --summary and --doc."""
     if not text.strip():
         raise argparse.ArgumentTypeError("is empty: give a path, e.g. out/my_study")
-    return Path(text)
+    return Path(text).expanduser()         # (a quoted ~ is the home folder, as unquoted)
 
 
 def output_folder_argument(text: str) -> Path:
     """An argparse type for --out: a folder path, not empty (``--out ""`` would write into
-    the working folder and clear its figures), and not inside a study's folder (the
-    study's own points are run through tjhic_drake.studies, not this argument)."""
+    the working folder and clear its figures), and not inside a study's folder, another
+    run's folder or a folder another process writes in, through links too
+    (output_folder.enclosing_output; the study's own points are run through
+    tjhic_drake.studies, not this argument)."""
     if not text.strip():
         raise argparse.ArgumentTypeError("is empty: give a folder, e.g. --out out/my_run")
-    from tjhic_drake.run.output_folder import enclosing_study
+    from tjhic_drake.run.output_folder import enclosing_output, enclosing_study
 
-    study = enclosing_study(text)
-    if study is not None:                # a run into runs/<id> overwrote a study's point
-        raise argparse.ArgumentTypeError(
-            f"'{text}' is inside the study folder {study[0]} (its {study[1]}): a run there "
-            "would replace or mix with the study's points; give a run its own folder, "
-            "e.g. --out out/my_run")
-    return Path(text)
+    path = Path(text).expanduser()        # (a quoted ~ is the home folder, as unquoted)
+    study = enclosing_study(path)         # a study's folder itself, or one inside it
+    inside = (study[0], f"the study folder {study[0]} (its {study[1]})") if study \
+        else enclosing_output(path)
+    if inside is not None:   # a run into runs/<id> overwrote a study's point, one into a
+        raise argparse.ArgumentTypeError(            # run's figures/ mixed two runs
+            f"'{text}' is inside {inside[1]}: a run there would replace or mix with its "
+            "files; give a run its own folder, e.g. --out out/my_run")
+    return path
 
 
 def floats(text: str) -> list:

@@ -33,6 +33,8 @@ from tjhic_drake.validation import path_problem
 RUN_OUTPUTS = ("metrics.json", "log.npz", "recording.html", "scenario.yaml", "gains.yaml",
                "diagram.dot", "diagram.svg", "controller.dot", "controller.svg")
 FIGURES_DIR = "figures"
+#: what shows a folder to be a finished run's (a user's own scenario.yaml alone does not)
+RUN_FOLDER_MARK = ("metrics.json", "scenario.yaml")
 class FolderClaim:
     """The exclusive lock on a folder (claim_output_dir): held until :meth:`release`, the
     end of a ``with`` block, or the process's end."""
@@ -174,15 +176,63 @@ def study_mark(folder: Path) -> "str | None":
     return None
 
 
+def _spellings(path: "str | Path") -> list:
+    """``path`` as given (made absolute) and with its links followed: a link into a
+    study's or a run's folder is inside it."""
+    given = Path(os.path.abspath(path))
+    try:
+        resolved = Path(path).resolve()
+    except (OSError, RuntimeError):          # a loop of links: told by check_output_dir
+        return [given]
+    return [given] if resolved == given else [given, resolved]
+
+
 def enclosing_study(path: "str | Path") -> "tuple[Path, str] | None":
     """(the study folder, its mark) of ``path`` or of the nearest of its parents that is a
-    study's folder (study_mark), or None: a user's run there would mix with the study's
-    points (the study's own point runs are not asked)."""
-    folder = Path(os.path.abspath(path))
-    for candidate in (folder, *folder.parents):
-        mark = study_mark(candidate)
-        if mark:
-            return candidate, mark
+    study's folder (study_mark), through links too, or None: a user's run there would
+    mix with the study's points (the study's own point runs are not asked)."""
+    for folder in _spellings(path):
+        for candidate in (folder, *folder.parents):
+            mark = study_mark(candidate)
+            if mark:
+                return candidate, mark
+    return None
+
+
+def writer_of(folder: "str | Path") -> "str | None":
+    """The PID of another process writing in ``folder`` (holding its lock:
+    claim_output_dir), or None (also when it is not a folder)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
+    except OSError:
+        return None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return None
+    except BlockingIOError:
+        return _lock_holder(Path(folder))
+    finally:
+        os.close(fd)
+
+
+def enclosing_output(path: "str | Path") -> "tuple[Path, str] | None":
+    """(folder, what it is) of the nearest parent of ``path`` (through links too) that is
+    a study's folder, a run's folder (it holds RUN_FOLDER_MARK), or a folder
+    another process is writing in; None when there is none. A run or a study inside one
+    would mix with it, or be removed with it. (``path`` itself is not asked.)"""
+    for folder in _spellings(path):
+        for parent in folder.parents:
+            mark = study_mark(parent)
+            if mark:
+                return parent, f"the study folder {parent} (its {mark})"
+            holder = writer_of(parent)
+            if holder is not None:
+                return parent, (f"{parent}, where another run or study (PID {holder}) is "
+                                "writing")
+            if all((parent / name).is_file() for name in RUN_FOLDER_MARK):
+                marks = " and ".join(RUN_FOLDER_MARK)
+                return parent, f"the run folder {parent} (its {marks})"
     return None
 
 

@@ -99,9 +99,14 @@ def claim_study_dir(study: Study, out_dir: Path, overwrite: bool = False):
     import shutil
 
     from tjhic_drake.errors import ConfigurationError
-    from tjhic_drake.run.output_folder import claim_output_dir
+    from tjhic_drake.run.output_folder import claim_output_dir, enclosing_output
 
     out_dir = Path(out_dir)
+    inside = enclosing_output(out_dir)
+    if inside is not None:       # inside another study's runs/, or a run's folder: its
+        raise ConfigurationError("--out", (                  # --overwrite would remove it
+            f"--out = '{out_dir}': is inside {inside[1]}: a study there would mix with "
+            "it, or be removed with it; give a folder of its own, e.g. --out out/my_study"))
     claim = claim_output_dir(out_dir)
     identity = study_identity(study)
     present = sorted(p.name for p in out_dir.iterdir())
@@ -122,6 +127,7 @@ def claim_study_dir(study: Study, out_dir: Path, overwrite: bool = False):
                 raise ConfigurationError("--out", (
                     f"--out = '{out_dir}': holds {what}; give another --out, or "
                     "--overwrite to replace them"))
+            _require_only_points(out_dir / RUNS_DIR)
             for name in present:                     # every one a study's own
                 target = out_dir / name
                 shutil.rmtree(target) if target.is_dir() else target.unlink()
@@ -132,6 +138,29 @@ def claim_study_dir(study: Study, out_dir: Path, overwrite: bool = False):
         write_atomically(marker, lambda f: f.write_text(json.dumps(
             {"identity": identity, "points": len(study.points)}) + "\n"))
     return claim
+
+
+def _require_only_points(runs: Path) -> None:
+    """Before --overwrite removes ``runs``: ConfigurationError (--out) when it holds
+    anything but a study's point folders (a file, a study of its own, a folder another
+    process is writing in), which removing it would destroy."""
+    from tjhic_drake.errors import ConfigurationError
+    from tjhic_drake.run.output_folder import study_mark, writer_of
+
+    if not runs.is_dir():
+        return
+    for entry in sorted(runs.iterdir()):
+        what = None
+        if not entry.is_dir() or entry.is_symlink():
+            what = "is not a point's folder"
+        elif study_mark(entry):
+            what = "is a study's folder of its own"
+        elif writer_of(entry) is not None:
+            what = f"is being written by another process (PID {writer_of(entry)})"
+        if what:
+            raise ConfigurationError("--out", (
+                f"--out = '{runs.parent}': its {RUNS_DIR}/{entry.name} {what}; --overwrite "
+                "removes only a study's own points: move it, or give another --out"))
 
 
 def _recorded_identity(marker: Path, overwrite: bool) -> "str | None":
@@ -305,6 +334,13 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
     (out_dir / RUNS_DIR).mkdir(parents=True, exist_ok=True)
     write_atomically(out_dir / "study.yaml", lambda f: f.write_text(study.text))
     table = ResultsTable(out_dir)
+    foreign = sorted(table.finished_ids - {p.id for p in study.points})
+    if foreign:              # the folder is this study's (claim_study_dir): rows edited in
+        raise ResultsTableError(
+            f"{out_dir / RESULTS_CSV}: holds {len(foreign)} rows of points this study does "
+            f"not have (ids {', '.join(foreign[:3])}{', ...' if len(foreign) > 3 else ''}):"
+            " it was edited or mixed; restore it, or delete both results files to run "
+            "the study's points again")
     table.repair()
     todo = pending_points(study, out_dir, retry_failed, table)
     if not todo:           # nothing to run: no worker is asked, the stats stay the run's
@@ -394,10 +430,9 @@ def run_study(study: Study, out_dir: Path, client: "Client | None",
                 if row["wall_s"] > 0:     # not a point whose worker died
                     totals.append(time.perf_counter() - submitted_at)
                     overheads.append(totals[-1] - row["wall_s"])
-                ok, failed = passes(row, point.pass_if)
-                row = {"id": point.id, "label": point.label, **point.fields,
-                       **row, "passed": ok if point.pass_if else None,
-                       "failed": failed}
+                row = {"id": point.id, "label": point.label, **point.fields, **row}
+                ok, failed = passes(row, point.pass_if)   # (a criterion may name a field)
+                row.update(passed=ok if point.pass_if else None, failed=failed)
                 try:
                     table.add(row)
                 except ResultsTableError as e:   # a full disk: stop, keep what is written
