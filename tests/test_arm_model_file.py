@@ -242,3 +242,16 @@ def test_a_cache_that_cannot_be_written(monkeypatch, tmp_path, caplog):
         folder = cache_dir()
     assert folder.name.startswith("tjhic_drake_cache_") and folder != Path("/.cache")
     assert "cannot be written" in caplog.text
+
+
+def test_a_relative_or_home_cache_is_made_absolute(monkeypatch, tmp_path):
+    """TJHIC_DRAKE_CACHE=relcache named its converted meshes by file://relcache/...,
+    which Drake resolved against the model's folder, and blamed the user's model file;
+    '~/cache' made a folder named '~'. The cache is an absolute folder now."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("TJHIC_DRAKE_CACHE", "relcache")
+    assert cache_dir() == tmp_path / "relcache" and cache_dir().is_absolute()
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    monkeypatch.setenv("TJHIC_DRAKE_CACHE", "~/cache")
+    assert cache_dir() == tmp_path / "home" / "cache"
+    assert not (tmp_path / "~").exists()

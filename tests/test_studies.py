@@ -140,6 +140,15 @@ def test_a_grid_is_the_product_of_its_fields(tmp_path):
      ["grid.visualization.enabled.scale", "number"]),
     (BASE + "points: [{name: a, pass_if: strict}]\n", ["points[0].pass_if", "strict"]),
     ("grid: {desired_force: [-10.0]}\n", ["base", "scenario_file"]),
+    # (the adversarial pass's: each ran every point first, or named the wrong thing)
+    (BASE + "metrics: [status]\n", ["metrics[0]", "is text, not a number"]),
+    (BASE + "random: {samples: 2, fields: {desired_force: {choice: []}}}\n",
+     ["random.fields.desired_force.choice", "non-empty"]),
+    (BASE.replace('"scenario_file"', '"scenario_flie"'), ["base.scenario_flie",
+                                                        "not a field of base"]),
+    (BASE + "grid: {controller.kind: [tjhic, osc]}\n"
+     "pass_if: {controller.kindd: {equals: osc}}\n",
+     ["pass_if.controller.kindd", "no metric nor column"]),
 ])
 def test_a_bad_study_is_one_line_naming_the_field(tmp_path, text, words):
     with pytest.raises(ConfigurationError) as error:
@@ -148,6 +157,22 @@ def test_a_bad_study_is_one_line_naming_the_field(tmp_path, text, words):
     assert "\n" not in message
     for word in words:
         assert word in message, (word, message)
+
+
+def test_a_criterion_may_compare_a_point_s_own_columns_and_text_ones(tmp_path):
+    """pass_if on a grid field (controller.kind equals osc) was refused as "no metric nor
+    column", and one on the row's reason as a number; both are checked now, and a
+    criterion on a grid field is judged with the point's fields in the row."""
+    from tjhic_drake.studies.study_config import passes
+
+    study = load_study(study_file(tmp_path, BASE + (
+        "grid: {controller.kind: [tjhic, osc]}\n"
+        "pass_if: {controller.kind: {equals: osc}, reason: {equals: ''}}\n")))
+    for point in study.points:
+        row = {**point.fields, "reason": ""}
+        assert passes(row, point.pass_if) == (
+            (True, []) if point.fields["controller.kind"] == "osc"
+            else (False, ["controller.kind"]))
 
 
 def test_the_script_refuses_a_bad_field_before_anything_runs(tmp_path):

@@ -63,7 +63,10 @@ def cache_dir() -> Path:
     default place (``$XDG_CACHE_HOME``, else ``~/.cache``; an empty or unset ``HOME``
     has none) that cannot be, a temporary folder with one warning."""
     if os.environ.get("TJHIC_DRAKE_CACHE"):
-        folder = Path(os.environ["TJHIC_DRAKE_CACHE"])
+        # absolute: the converted models are named by file:// URLs ("relcache/..."
+        # resolved against the model's own folder, not the working one); "~" as a shell
+        # would expand it
+        folder = Path(os.environ["TJHIC_DRAKE_CACHE"]).expanduser().absolute()
         if not can_write_in(folder, make=True):
             raise ConfigurationError("TJHIC_DRAKE_CACHE", (
                 f"TJHIC_DRAKE_CACHE = '{folder}': the model cache cannot be written there; "

@@ -311,17 +311,18 @@ def read_scenario_file(filename: "str | Path", field: str = "--scenario_file",
                                   "diagrams/hold_home.scenario.yaml") -> str:
     """The text of a scenario file; ConfigurationError (``field``, ending with ``fix``)
     if it is missing, a folder, unreadable, not UTF-8 text, or larger than
-    MAX_SCENARIO_BYTES."""
-    path = Path(filename)
+    MAX_SCENARIO_BYTES. A leading "~" is the home folder, as a shell reads it."""
+    path = Path(filename).expanduser()
     problem = path_problem(path)
     if problem:
         raise ConfigurationError(field, f"{field} = '{path}': {problem}; {fix}")
     try:
         size = path.stat().st_size
         if size > MAX_SCENARIO_BYTES:
+            what = field.lstrip("-").split(".")[-1].replace("_", " ")   # scenario file, ...
             raise ConfigurationError(
-                field, f"{field} = '{path}': is {size:,} bytes; a scenario file may be at "
-                f"most {MAX_SCENARIO_BYTES:,} bytes (is it the right file?)")
+                field, f"{field} = '{path}': is {size:,} bytes; a {what} may be at most "
+                f"{MAX_SCENARIO_BYTES:,} bytes (is it the right file?)")
         with open(path, "rb") as f:
             raw = f.read(MAX_SCENARIO_BYTES + 1)
         return raw.decode("utf-8")

@@ -31,6 +31,10 @@ RESULTS_CSV = "results.csv"
 RESULTS_PARQUET = "results.parquet"
 
 
+#: the statuses a row may have
+STATUSES = ("completed", "aborted", "failed")
+
+
 class ResultsTableError(TjhicDrakeError):
     """The table could not be written (the study stops, with every row written so far),
     or what is on disk was damaged since: a fault, exit status 1, not bad input."""
@@ -165,6 +169,11 @@ def _same_rows(frame: pd.DataFrame, truth: pd.DataFrame) -> bool:
     are the CSV's (so types that the CSV does not keep, 1 and 1.0, compare equal)."""
     import io
 
+    import numpy as np
+
+    # a list-valued cell (a grid over K_p) comes back from the parquet as an array,
+    # which to_csv prints without commas: back to the list the CSV was written from
+    frame = frame.map(lambda v: v.tolist() if isinstance(v, np.ndarray) else v)
     again = pd.read_csv(io.StringIO(frame.to_csv(index=False)), dtype={"id": str})
     if list(again.columns) != list(truth.columns):
         return False
@@ -184,9 +193,24 @@ def _read_csv(csv: Path) -> pd.DataFrame:
             f"{csv}: cannot be read as a results table ({type(e).__name__}: "
             f"{str(e).splitlines()[0] if str(e) else ''}); restore it, or delete both "
             "results files to run the study's points again") from None
-    if "id" not in truth or truth["id"].isna().any():
+    fix = "restore it, or delete both results files to run the study's points again"
+    missing = [name for name in ("id", "status") if name not in truth]
+    if missing:
+        raise ResultsTableError(f"{csv}: has no {' and no '.join(missing)} column (it was "
+                                f"edited, or is not a study's table); {fix}")
+    if truth["id"].isna().any():
         raise ResultsTableError(
             f"{csv}: is not a whole results table (a row without an id: truncated or "
-            "edited); restore it, or delete both results files to run the study's points "
-            "again")
+            f"edited); {fix}")
+    twice = sorted(set(truth["id"][truth["id"].duplicated()]))
+    if twice:
+        raise ResultsTableError(
+            f"{csv}: holds {len(twice)} points twice (ids {', '.join(twice[:3])}"
+            f"{', ...' if len(twice) > 3 else ''}): it was edited or mixed; {fix}")
+    statuses = set(truth["status"].dropna()) - set(STATUSES)
+    if statuses or truth["status"].isna().any():
+        shown = ", ".join(repr(s) for s in sorted(map(str, statuses))) or "an empty one"
+        raise ResultsTableError(
+            f"{csv}: holds the status {shown}, which no run gives (only "
+            f"{', '.join(STATUSES)}): it was edited; {fix}")
     return truth

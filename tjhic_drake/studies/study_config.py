@@ -66,6 +66,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from tjhic_drake.errors import ConfigurationError, config_error
+from tjhic_drake.studies.results_table import STATUSES
 from tjhic_drake.run.scenario import (
     Scenario,
     apply_overrides,
@@ -141,11 +142,17 @@ def load_study(path: "str | Path") -> Study:
                            "of a run's metrics.json, e.g. force_error_steady_max_N)")
     for i, metric in enumerate(metrics):      # a misspelled one drew no figure, exit 0
         _check_criterion_name(metric, f"metrics[{i}]")
-    pass_if = _criteria(data.get("pass_if", {}) or {}, "pass_if")
+        if metric in TEXT_COLUMNS:            # (drawn after every point had run)
+            raise config_error(f"metrics[{i}]", metric, "is text, not a number: a study's "
+                               "metrics are drawn over its swept fields; give numeric "
+                               "ones, e.g. force_error_steady_max_N")
+    columns = _point_columns(data)
+    pass_if = _criteria(data.get("pass_if", {}) or {}, "pass_if", columns)
     sets = data.get("criteria", {}) or {}
     if not isinstance(sets, dict):
         raise config_error("criteria", sets, "must map names to sets of criteria")
-    sets = {name: _criteria(rules, f"criteria.{name}") for name, rules in sets.items()}
+    sets = {name: _criteria(rules, f"criteria.{name}", columns)
+            for name, rules in sets.items()}
     by = data.get("pass_if_by", []) or []
     if not isinstance(by, list) or not all(isinstance(c, str) for c in by):
         raise config_error("pass_if_by", by, "must be a list of column names (grid "
@@ -276,13 +283,14 @@ def _set_by(columns: list, values: dict, sets: dict) -> dict:
 
 
 def _base_scenario(base, path: Path, record: bool):
+    unknown = sorted(set(base) - {"scenario_file", "scenario_name", "overrides"}) \
+        if isinstance(base, dict) else []
+    if unknown:                 # (first: a misspelled scenario_file is named as such)
+        raise config_error(f"base.{unknown[0]}", base[unknown[0]], "is not a field of "
+                           "base (scenario_file, scenario_name, overrides)")
     if not isinstance(base, dict) or "scenario_file" not in base:
         raise config_error("base", base, "must give the base scenario: {scenario_file: "
                            "FILE, scenario_name: NAME, overrides: {...}}")
-    unknown = sorted(set(base) - {"scenario_file", "scenario_name", "overrides"})
-    if unknown:
-        raise config_error(f"base.{unknown[0]}", base[unknown[0]], "is not a field of "
-                           "base (scenario_file, scenario_name, overrides)")
     file = Path(str(base["scenario_file"]))
     if not file.is_absolute() and (path.parent / file).exists():
         file = path.parent / file
@@ -325,9 +333,16 @@ def _check_size(data: dict) -> None:
     total += samples if isinstance(samples, int) and not isinstance(samples, bool) else 0
     if total > MAX_STUDY_POINTS:
         crossed = isinstance(cases, list) and len(cases) > 1 and grid
+        parts = {"grid": total - len(points) - samples if grid or cases else 0,
+                 "points": len(points) if isinstance(points, list) else 0,
+                 "random.samples": samples if isinstance(samples, int) else 0}
+        asked = [name for name, count in parts.items() if count]
         field = ("random.samples" if isinstance(samples, int) and samples > MAX_STUDY_POINTS
-                 else "cases x grid" if crossed else "grid" if grid else "points")
-        sizes = (f" ({len(cases)} cases x {size:,} grid points)" if crossed else "")
+                 else "cases x grid" if crossed else asked[0] if len(asked) == 1
+                 else " + ".join(asked))
+        sizes = (f" ({len(cases)} cases x {size:,} grid points)" if crossed else
+                 f" ({', '.join(f'{name} {parts[name]:,}' for name in asked)})"
+                 if len(asked) > 1 else "")
         raise ConfigurationError(field, (
             f"{field}: the study asks for {total:,} points{sizes}, more than "
             f"{MAX_STUDY_POINTS:,}"
@@ -448,7 +463,7 @@ def _random(spec, base) -> list:
                 count is not None and (len(parameters) != count
                                        or not _is_number_list(parameters))):
             raise config_error(f"{field}.{kind}", parameters,
-                               "must be a list of values" if count is None else
+                               "must be a non-empty list of values" if count is None else
                                f"must be {count} numbers")
         if kind == "log_uniform" and min(parameters) <= 0:
             raise config_error(f"{field}.{kind}", parameters, "must be positive")
@@ -480,8 +495,27 @@ def _random(spec, base) -> list:
     return points
 
 
-def _criteria(criteria, field: str) -> dict:
-    """{metric: {max|min|equals: value}} (or ``status: completed``), checked."""
+def _point_columns(data: dict) -> tuple:
+    """The columns a study's points add to the table, as its file names them: the grid's
+    fields, the random draw's, the cases' tags and ``case`` (a criterion may compare
+    them, with text too: controller.kind equals osc)."""
+    columns = []
+    if isinstance(data.get("grid"), dict):
+        columns += [str(k) for k in data["grid"]]
+    if isinstance(data.get("random"), dict) and isinstance(data["random"].get("fields"),
+                                                             dict):
+        columns += [str(k) for k in data["random"]["fields"]]
+    if isinstance(data.get("cases"), list):
+        columns.append("case")
+        for case in data["cases"]:
+            if isinstance(case, dict) and isinstance(case.get("tags"), dict):
+                columns += [str(k) for k in case["tags"]]
+    return tuple(columns)
+
+
+def _criteria(criteria, field: str, columns: tuple = ()) -> dict:
+    """{metric: {max|min|equals: value}} (or ``status: completed``), checked; ``columns``:
+    the points' own columns (_point_columns), which may be named too, with any value."""
     if not isinstance(criteria, dict):
         raise config_error(field, criteria, "must map metric names to {max: value}, "
                            "{min: value} or {equals: value}")
@@ -493,7 +527,8 @@ def _criteria(criteria, field: str) -> dict:
                 next(iter(rule)) not in COMPARISONS:
             raise config_error(f"{field}.{metric}", rule, "must be {max: value}, {min: "
                                "value} or {equals: value}")
-        _check_criterion_name(metric, f"{field}.{metric}")
+        if metric not in columns:
+            _check_criterion_name(metric, f"{field}.{metric}")
         (comparison, value), = rule.items()
         if metric == "status" and (comparison != "equals" or value not in STATUSES):
             raise config_error(f"{field}.status", rule, "must be one of "
@@ -503,7 +538,7 @@ def _criteria(criteria, field: str) -> dict:
         if comparison in ("max", "min") and not number:
             raise config_error(f"{field}.{metric}.{comparison}", value, "must be a finite "
                                "number" + _yaml_hint(value))
-        if comparison == "equals" and metric not in TEXT_COLUMNS and not number:
+        if comparison == "equals" and metric not in TEXT_COLUMNS + columns and not number:
             raise config_error(f"{field}.{metric}.equals", value, f"must be a finite number "
                                f"({metric} is a number)" + _yaml_hint(value))
         checked[metric] = rule
@@ -511,9 +546,8 @@ def _criteria(criteria, field: str) -> dict:
 
 
 #: a point's status in the table
-STATUSES = ("completed", "aborted", "failed")
 #: the columns a criterion may compare with text (every other is a number)
-TEXT_COLUMNS = ("status", "verdict", "files_not_written")
+TEXT_COLUMNS = ("status", "verdict", "files_not_written", "reason")
 
 
 def _yaml_hint(value) -> str:
@@ -529,7 +563,7 @@ def _yaml_hint(value) -> str:
 
 #: the columns a criterion may name besides the metrics registry's: the runner's own and
 #: what a run's metrics.json adds to the registry's (its verdict)
-ROW_COLUMNS = ("status", "wall_s", "cpu_s", "verdict", "torque_peak_fraction",
+ROW_COLUMNS = ("status", "reason", "wall_s", "cpu_s", "verdict", "torque_peak_fraction",
                "files_not_written")
 
 

@@ -123,6 +123,14 @@ def check_doc(doc: Path, marker: str) -> None:
     if path_problem(parent, "folder") or not can_write_in(parent):
         raise ConfigurationError("--doc", f"--doc = '{doc}': its folder '{parent}' is not "
                                  f"there or cannot be written; {fix}")
+    figures = parent / "studies" / marker        # where the figures are copied
+    for folder in (parent / "studies", figures):
+        problem = path_problem(folder, "folder")
+        if problem and (folder.exists() or folder.is_symlink()
+                        or "no such folder" not in problem):
+            raise ConfigurationError("--doc", (
+                f"--doc = '{doc}': the study's figures go to '{figures}', but '{folder}' "
+                f"{problem}; move it, or give --doc in another folder"))
     if not doc.exists():
         return
     try:
