@@ -329,7 +329,64 @@ def third_pass_cases(folder: Path):
             f"{{arm: {{model: '{folder / 'loop_a.urdf'}'}}}}"])),
         ("inputs", "a symbolic-link loop as --out", lambda: _run([
             MAIN, "--out", folder / "loop_a.urdf", "--scenario_text", QUICK])),
+        # the adversarial pass after the table above (68 cases, 24 found bad)
+        ("one writer", "a main run through a link to a study's runs/<id>", lambda: (
+            (folder / "link_to_point").symlink_to(next((folder / "kinds" / "runs").iterdir())),
+            _run([MAIN, "--out", folder / "link_to_point", "--scenario_text", QUICK]))[1]),
+        ("one writer", "a main run into another run's figures/", lambda: (
+            _run([MAIN, "--out", folder / "r0", "--scenario_text", QUICK]),
+            _run([MAIN, "--out", folder / "r0" / "figures", "--scenario_text", QUICK]))[1]),
+        ("one writer", "a study inside another study's runs/", lambda: _run(
+            [STUDY, b, "--out", folder / "kinds" / "runs" / "nested", *quiet])),
+        ("one writer", "--overwrite of a study whose runs/ holds a study", lambda: (
+            (folder / "kinds" / "runs" / "nested").mkdir(),
+            (folder / "kinds" / "runs" / "nested" / "study_identity.json").write_text(
+                '{"identity": "x", "points": 1}'),
+            _run([STUDY, b, "--out", folder / "kinds", "--overwrite", *quiet]))[2]),
+        ("results table", "results.csv with a row twice (a resume)", lambda: (
+            _duplicate_first_row(folder / "kinds"),
+            _run([STUDY, _study_file(folder, "kinds", "{controller.kind: [tjhic, osc]}"),
+                  "--out", folder / "kinds", *quiet]))[1]),
+        ("results table", "results.csv without its status column (--summary)", lambda: (
+            _drop_column(folder / "doc", "status"),
+            _run([STUDY, "--summary", folder / "doc"]))[1]),
+        ("cache", "TJHIC_DRAKE_CACHE relative (relcache)", lambda: (
+            lambda done: (done[0], done[1] + f"\nconverted into {folder / 'relcache'}: "
+                          f"{any((folder / 'relcache').rglob('*.obj'))}"))(_run(
+                [MAIN, "--out", folder / "ur5_e", *ur5],
+                env=cache_env(TJHIC_DRAKE_CACHE="relcache"), cwd=folder))),
+        ("study fields", "metrics: [status] (text)", lambda: _run([STUDY, _study_file(
+            folder, "text_metric", "{desired_force: [-10.0]}", "metrics: [status]\n"),
+            "--out", folder / "text_metric", *quiet])),
+        ("study fields", "pass_if on a grid column (controller.kind equals osc)", lambda: (
+            lambda done: (done[0], done[1] + "\n" + _passed_line(folder / "by_kind")))(
+                _run([STUDY, _study_file(folder, "by_kind", "{controller.kind: [tjhic, osc]}",
+                                         "pass_if: {controller.kind: {equals: osc}}\n"),
+                      "--out", folder / "by_kind", *quiet]))),
+        ("study fields", "--doc whose studies/ is a file", lambda: (
+            (folder / "docs_here").mkdir(), (folder / "docs_here" / "studies").write_text(""),
+            _run([STUDY, b, "--out", folder / "doc_studies", "--doc",
+                  folder / "docs_here" / "d.md", *quiet]))[2]),
+        ("inputs", "--out '~/run' (a quoted ~)", lambda: (
+            lambda done: (done[0], done[1] + f"\nwritten in HOME: "
+                          f"{(folder / 'home' / 'run' / 'metrics.json').exists()}, a '~' "
+                          f"folder made: {(folder / '~').exists()}"))(_run(
+                [MAIN, "--out", "~/run", "--scenario_text", QUICK],
+                env=cache_env(HOME=str(folder / "home")), cwd=folder))),
     ]
+
+
+def _duplicate_first_row(study_out: Path) -> None:
+    csv = study_out / "results.csv"
+    lines = csv.read_text().splitlines()
+    csv.write_text("\n".join(lines + [lines[1]]) + "\n")
+
+
+def _drop_column(study_out: Path, column: str) -> None:
+    import pandas as pd
+
+    csv = study_out / "results.csv"
+    pd.read_csv(csv).drop(columns=column).to_csv(csv, index=False)
 
 
 def _cut(path: Path, size: int) -> None:
@@ -349,6 +406,14 @@ def _summary_line(out: Path) -> str:
     table = pd.read_csv(out / "results.csv")
     return "doc rows: " + ", ".join(f"{kind} {status}" for kind, status in
                                     zip(table["controller.kind"], table["status"]))
+
+
+def _passed_line(out: Path) -> str:
+    import pandas as pd
+
+    table = pd.read_csv(out / "results.csv")
+    return "passed: " + ", ".join(f"{kind} {passed}" for kind, passed in
+                                  zip(table["controller.kind"], table["passed"]))
 
 
 def _doc_file(path: Path) -> Path:
