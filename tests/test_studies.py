@@ -638,3 +638,19 @@ def test_a_hard_stop_resubmits_the_other_points_on_the_worker_it_restarts():
     assert "past its hard limit of 10 s" in stops[0].row["reason"]
     assert bystanders == ["other"] and restarted == ["w1"]
     assert cancelled == ["future of stuck", ["future of other"]]
+
+
+def test_a_grid_of_per_joint_lists_is_checked_against_the_arm_before_anything_runs(
+        tmp_path):
+    """A grid over controller.atjcm.K_p lists of the wrong length ran every point to a
+    failed row, exit 1 (a main run refuses it at load, exit 2): each point's per-joint
+    lists are checked against its arm's model as the study loads, one model per arm."""
+    text = BASE + ("grid: {controller.atjcm.K_p: [[1000, 1000, 1000, 50, 50, 50, 10], "
+                   "[1000, 1000, 1000, 50, 50, 50]]}\n")
+    with pytest.raises(ConfigurationError) as error:
+        load_study(study_file(tmp_path, text))
+    assert error.value.field == "controller.atjcm.K_p"
+    assert "must have 7 entries" in str(error.value) and "point" in str(error.value)
+    good = BASE + ("grid: {controller.atjcm.K_p: [[1000, 1000, 1000, 50, 50, 50, 10], "
+                   "[2000, 2000, 2000, 50, 50, 50, 10]]}\n")
+    assert len(load_study(study_file(tmp_path, good, "good.yaml")).points) == 2

@@ -51,6 +51,13 @@ def check_scenario_against_arm(scenario: "Scenario", arm: ArmModel,
     _check_start(scenario, arm, q0, R_WC)
 
 
+def check_joint_lists(scenario: "Scenario", arm: ArmModel) -> None:
+    """The per-joint lists alone (K_p, sigma, K_v, the task damping, the additional
+    tasks' joints and frames) against ``arm``'s joints: what a study checks of each
+    point before any runs (tjhic_drake.studies.study_config), with one model per arm."""
+    _check_per_joint_lists(scenario, arm, arm.num_joints)
+
+
 def check_surface_carries_the_task(scenario: "Scenario") -> None:
     """The pad on the scenario's surface carries the task's largest |F_d| (the force
     profile's, or F_d) within the range of its force law

@@ -180,10 +180,11 @@ def load_study(path: "str | Path") -> Study:
         points += [point + (base,) for point in drawn]
     if not any(data.get(key) for key in ("grid", "cases", "points", "random")):
         points.append(("base", {}, {}, {}, base))
-    resolved, seen = [], {}
+    resolved, seen, arms = [], {}, {}
     for label, fields, overrides, criteria, point_base in points:
         where = _where(label, fields)
         scenario = _apply(point_base, overrides, where)
+        _check_joint_lists(scenario, where, arms)
         scenario_yaml = yaml_dump_typed(scenario)
         point_id = hashlib.sha256(scenario_yaml.encode()).hexdigest()[:12]
         if point_id in seen:
@@ -197,6 +198,24 @@ def load_study(path: "str | Path") -> Study:
             f"{k}={v}" for k, v in fields.items()), fields, scenario_yaml,
             {**pass_if, **criteria}))
     return Study(path, resolved, swept, metrics, float(time_limit), text)
+
+
+def _check_joint_lists(scenario, where: str, arms: dict) -> None:
+    """A point's per-joint lists against its arm (run.checks.check_joint_lists), as a
+    run checks them at load: a grid over K_p lists of the wrong length ran every point
+    to a failed row. The arm's model (0.1 s) is built once per distinct arm, in
+    ``arms``."""
+    from tjhic_drake.run.checks import check_joint_lists
+
+    key = repr((scenario.directives, scenario.station.end_effector_frame,
+                scenario.controller.controller_model, scenario.arm,
+                scenario.station.robot_model))
+    try:
+        if key not in arms:
+            arms[key] = scenario.arm_model()
+        check_joint_lists(scenario, arms[key])
+    except ConfigurationError as e:
+        raise ConfigurationError(e.field, f"{where}: {e}") from None
 
 
 def study_base(path: "str | Path") -> dict:
