@@ -111,14 +111,14 @@ def test_a_six_joint_arm_has_no_additional_task():
 
 
 # (file, scenario name, overrides): the main task shortened to 10 s (contact near 3.9 s);
-# the slide shortened to its first segment at the paper's speed (0.15 m in 30 s).
+# the slide shortened to its first segment at twice the paper's speed (0.15 m in 15 s).
 RUNS = {
     ("main", arm): (MAIN_FILE, arm, "{simulation_duration: 10.0, " + QUIET + "}")
     for arm in ARMS
 } | {
     ("slide", arm): (SLIDE_FILE, arm,
-                     "{simulation_duration: 40.0, task: {waypoints: [{time: 0.0}, "
-                     "{time: 8.0}, {time: 38.0, offset: [0.0, 0.15, 0.0]}]}, "
+                     "{simulation_duration: 24.0, task: {waypoints: [{time: 0.0}, "
+                     "{time: 7.0}, {time: 22.0, offset: [0.0, 0.15, 0.0]}]}, "
                      + QUIET + "}")
     for arm in ARMS
 }

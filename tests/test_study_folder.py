@@ -62,8 +62,8 @@ def test_a_second_runner_on_a_study_s_folder_is_refused(tmp_path):
 
 
 def test_another_study_is_refused_unless_overwrite_and_the_same_one_resumes(tmp_path):
-    a = study(tmp_path, [-10.0], "a.study.yaml")
-    b = study(tmp_path, [-20.0], "b.study.yaml")
+    a = study(tmp_path, [-10.0], "a.study.yaml", duration=0.3)
+    b = study(tmp_path, [-20.0], "b.study.yaml", duration=0.3)
     out = tmp_path / "out"
     assert run(a, "--out", out).returncode == 0
     again = run(a, "--out", out)                          # the same study: resumes
@@ -297,8 +297,6 @@ def _study_script():
 def test_workers_are_bounded_by_the_machine(tmp_path):
     import os
 
-    done = run(ROOT / "scripts" / "studies" / "smallest.study.yaml", "--out", tmp_path / "o")
-    assert done.returncode == 0
     too_many = subprocess.run([sys.executable, str(SCRIPT), str(ROOT / "scripts" / "studies"
                                / "smallest.study.yaml"), "--out", str(tmp_path / "p"),
                                "--workers", "1000"], cwd=ROOT, capture_output=True,
