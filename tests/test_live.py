@@ -293,7 +293,15 @@ def test_a_live_session_steered_from_chromium_is_repeated_by_its_scenario(tmp_pa
     assert np.all(np.abs(log["X"][held, 0] - x_d[held]) < 0.020)
 
     again = load_scenario(tmp_path / "live" / "scenario.yaml")
-    assert len(again.task.force_changes) == 6 and len(again.task.target_changes) == 1
+    # F_d's three ramps as knots: each at most live.force_rate steep, ending on the
+    # values set (a ramp that starts on the tick the one before ends shares its knot:
+    # 5 knots or 6, as the page's changes fell in simulated time)
+    knots = np.array(again.task.force_changes)
+    assert 5 <= len(knots) <= 6 and np.all(np.diff(knots[:, 0]) > 0)
+    rate = np.abs(np.diff(knots[:, 1]) / np.diff(knots[:, 0]))
+    assert np.all(rate <= again.live.force_rate * (1 + 1e-9)), knots
+    assert {-30.0, -15.0} <= set(knots[:, 1]) and knots[-1, 1] == -25.0
+    assert len(again.task.target_changes) == 1
     assert len(again.task.selection_changes) == 2
     assert again.simulation_duration == live["sim_time_s"]
     replay = execute_run(again, tmp_path / "replay", progress=False, stream=io.StringIO())
