@@ -95,7 +95,8 @@ def main() -> int:
         "first_point_overhead_s": long["first_point_overhead_s"],
         "first_point_total_s": long["first_point_total_s"],
         "later_point_total_median_s": long["later_point_total_median_s"],
-        "first_to_later": long["first_point_total_s"] / long["later_point_total_median_s"],
+        "first_to_later": long["first_point_total_s"] / long["later_point_total_median_s"]
+        if long["later_point_total_median_s"] else float("nan"),
         "runner_cpu_s": long["runner_cpu_s"],
     }
     if short:

@@ -310,7 +310,6 @@ def robust_mode_damping(omega_T: float, delay_T: float, step_T: float,
 
 
 @functools.lru_cache(maxsize=256)
-@functools.lru_cache(maxsize=64)
 def fastest_dampable_mode(delay_T: float, step_T: float, zeta_min: float,
                           mass_uncertainty: float) -> float:
     """ω_max T: the fastest mode (in rad per period) whose robust sampled damping

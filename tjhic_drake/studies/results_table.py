@@ -20,6 +20,7 @@ import json
 import logging
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from tjhic_drake.atomic_files import OutputWriteError, write_atomically
@@ -168,8 +169,6 @@ def _same_rows(frame: pd.DataFrame, truth: pd.DataFrame) -> bool:
     """Whether the parquet's rows, written as the runner writes the CSV and read back,
     are the CSV's (so types that the CSV does not keep, 1 and 1.0, compare equal)."""
     import io
-
-    import numpy as np
 
     # a list-valued cell (a grid over K_p) comes back from the parquet as an array,
     # which to_csv prints without commas: back to the list the CSV was written from

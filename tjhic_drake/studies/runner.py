@@ -155,8 +155,8 @@ def _require_only_points(runs: Path) -> None:
             what = "is not a point's folder"
         elif study_mark(entry):
             what = "is a study's folder of its own"
-        elif writer_of(entry) is not None:
-            what = f"is being written by another process (PID {writer_of(entry)})"
+        elif (holder := writer_of(entry)) is not None:
+            what = f"is being written by another process (PID {holder})"
         if what:
             raise ConfigurationError("--out", (
                 f"--out = '{runs.parent}': its {RUNS_DIR}/{entry.name} {what}; --overwrite "

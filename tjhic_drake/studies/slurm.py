@@ -8,15 +8,18 @@ settings, its scheduler in the calling process.
   ``distributed.scheduler.allowed-failures: 0`` (as make_local_cluster's), so a point
   that crashes its worker, or whose job is cancelled (``scancel``) or ends at its
   walltime, is a ``failed`` row at once, and runs again on a resume with
-  ``--retry-failed``. A remote ``--scheduler`` started otherwise is warned about by the
-  runner (runner.check_scheduler).
-* **Warm workers**: the runner registers its warm-up as a worker plugin
-  (runner.WarmWorkers), so a job's workers import pydrake and load the compiled kernels
-  when they join, not in their first point.
+  ``--retry_failed``. scripts/study.py warns about a remote ``--scheduler`` started
+  otherwise (runner.scheduler_retries).
+* **Warm workers**: on a ``--scheduler``, the runner warms each worker as it joins (its
+  study's first point, briefly) before giving it points (runner._WarmWorkers), so a
+  job's first point does not pay its worker's start-up.
+* **Slurm's own check first** (``sbatch --test-only``) of the job script, before any
+  job is submitted.
 
 The options (SlurmOptions) are the recipe's: partition, account, cores per job, jobs,
 walltime, memory per job, the job script's prologue lines (activating the venv on the
-compute nodes, say), the scheduler's host and port.
+compute nodes, say), the workers' Python, the jobs' log folder, the scheduler's host
+and port.
 """
 
 import dataclasses as dc

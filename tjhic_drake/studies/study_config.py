@@ -66,7 +66,6 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
 from tjhic_drake.errors import ConfigurationError, config_error
-from tjhic_drake.studies.results_table import STATUSES
 from tjhic_drake.run.scenario import (
     Scenario,
     apply_overrides,
@@ -74,6 +73,7 @@ from tjhic_drake.run.scenario import (
     parse_scenario_yaml,
     read_scenario_file,
 )
+from tjhic_drake.studies.results_table import STATUSES
 
 if typing.TYPE_CHECKING:
     from tjhic_drake.run.scenario import Scenario
@@ -81,9 +81,9 @@ if typing.TYPE_CHECKING:
 #: The study file's top-level keys.
 STUDY_KEYS = ("base", "cases", "grid", "points", "random", "metrics", "pass_if",
               "pass_if_by", "criteria", "time_limit", "record")
-#: Distributions a random field may be drawn from, and how many parameters each takes.
 #: what a bad study file's line asks for
 STUDY_FILE_FIX = "give the path of a study file, e.g. scripts/studies/smallest.study.yaml"
+#: Distributions a random field may be drawn from, and how many parameters each takes.
 DISTRIBUTIONS = {"uniform": 2, "log_uniform": 2, "normal": 2, "choice": None}
 #: Criteria a metric may be held to.
 COMPARISONS = ("max", "min", "equals")
@@ -343,20 +343,19 @@ def _check_size(data: dict) -> None:
                 values = values.get("scale", values.get("times", []))
             size *= len(values) if isinstance(values, list) else 1
     cases = data.get("cases") or []
-    total = size * (len(cases) if isinstance(cases, list) and cases else 1) \
-        if grid or cases else 0
     points = data.get("points") or []
-    total += len(points) if isinstance(points, list) else 0
     random = data.get("random") or {}
     samples = random.get("samples", 0) if isinstance(random, dict) else 0
-    total += samples if isinstance(samples, int) and not isinstance(samples, bool) else 0
+    parts = {"grid": size * (len(cases) if isinstance(cases, list) and cases else 1)
+             if grid or cases else 0,
+             "points": len(points) if isinstance(points, list) else 0,
+             "random.samples": samples if isinstance(samples, int)
+             and not isinstance(samples, bool) else 0}
+    total = sum(parts.values())
     if total > MAX_STUDY_POINTS:
         crossed = isinstance(cases, list) and len(cases) > 1 and grid
-        parts = {"grid": total - len(points) - samples if grid or cases else 0,
-                 "points": len(points) if isinstance(points, list) else 0,
-                 "random.samples": samples if isinstance(samples, int) else 0}
         asked = [name for name, count in parts.items() if count]
-        field = ("random.samples" if isinstance(samples, int) and samples > MAX_STUDY_POINTS
+        field = ("random.samples" if parts["random.samples"] > MAX_STUDY_POINTS
                  else "cases x grid" if crossed else asked[0] if len(asked) == 1
                  else " + ".join(asked))
         sizes = (f" ({len(cases)} cases x {size:,} grid points)" if crossed else
@@ -564,7 +563,6 @@ def _criteria(criteria, field: str, columns: tuple = ()) -> dict:
     return checked
 
 
-#: a point's status in the table
 #: the columns a criterion may compare with text (every other is a number)
 TEXT_COLUMNS = ("status", "verdict", "files_not_written", "reason")
 
