@@ -80,6 +80,54 @@ def test_the_slider_ramps_F_d_from_two_ticks_ahead_at_the_set_rate(meshcat):
     assert again[-1] == (0.75 + 2 * T + abs(-10.0 - again[-2][1]) / 20.0, -10.0)
 
 
+def test_a_slider_dragged_through_its_ramps_is_replayed_bit_for_bit(meshcat):
+    """A drag: the slider read at 40 polls 20 ms apart, back and forth (−12 to −28 N),
+    so that nearly every change cuts the ramp before it short. F_d as the live CTGM evaluates
+    it (at each tick t_k, the sample for t_k + T from the changes before t_k's poll)
+    against F_d of the replay's task (the final changes, with live.force_rate as
+    task.force_changes_rate, as a live run writes them): equal sample for sample (a
+    hold linear through the knots differed by an ulp); and both within 1e-12 N of the
+    line through the final knots (numpy's interpolation)."""
+    config = LiveConfig()
+    task = TaskConfig(force_changes_rate=config.force_rate)
+    dut = LiveForceControl(meshcat, task, -20.0, config, T)
+    rng = np.random.default_rng(7)
+    polls = {round(0.3 + 0.02 * i, 9): float(np.clip(
+        -20.0 - 8.0 * np.sin(i / 5) + rng.uniform(-0.5, 0.5), *config.force_limits))
+        for i in range(40)}
+    changes, last, live = (), -20.0, []
+    ticks = np.arange(0, 2500) * T
+    for t in ticks:
+        live.append(ForceProfile(task, -20.0, changes).value(t + T))
+        value = polls.get(round(t, 9))
+        if value is not None and value != last:
+            changes, _ = dut.changed(changes, last, t, value)
+            last = value
+    replayed = TaskConfig(force_changes=[list(c) for c in changes],
+                          force_changes_rate=config.force_rate)
+    replayed.validate("task", -20.0)
+    replay = [ForceProfile(replayed, -20.0).value(t + T) for t in ticks]
+    cut = sum(1 for a, b in zip(changes, changes[1:]) if b[1] != a[1])
+    assert len(changes) > 30 and cut > 30
+    np.testing.assert_array_equal(replay, live)
+    knots = np.array(changes)
+    expected = np.interp(ticks + T, [0.0, *knots[:, 0]], [-20.0, *knots[:, 1]])
+    np.testing.assert_allclose(live, expected, rtol=0, atol=1e-12)
+
+
+def test_a_force_change_rate_the_knots_do_not_follow_is_refused():
+    """force_changes_rate with knots 10 N/s apart while the rate says 20: one
+    ConfigurationError naming task.force_changes_rate."""
+    from tjhic_drake.errors import ConfigurationError
+
+    with pytest.raises(ConfigurationError) as raised:
+        TaskConfig(force_changes=[[1.0, -20.0], [2.0, -30.0]],
+                   force_changes_rate=20.0).validate("task", -20.0)
+    assert raised.value.field == "task.force_changes_rate"
+    TaskConfig(force_changes=[[1.0, -20.0], [1.5, -30.0], [3.0, -30.0]],
+               force_changes_rate=20.0).validate("task", -20.0)
+
+
 def test_the_slider_cannot_leave_the_scenario_s_limits(meshcat):
     """Meshcat's slider holds live.force_limits: a value below the range is truncated to
     its end, and F_d ramps to that end, not to the value asked for."""

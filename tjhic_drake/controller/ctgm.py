@@ -108,6 +108,13 @@ class TaskConfig:
             (a live session's F_d slider writes them: tjhic_drake.run.live): from the
             first one's time on, F_d(t) is piecewise linear through these instead of
             the profile above (which desired_force, and so the gains, still describe).
+        force_changes_rate: N/s; 0 (default): F_d linear between the force changes'
+            knots. > 0 (a live session writes its live.force_rate here): each segment
+            between two different values is a ramp at this rate from its first knot,
+            held at its second, which is the same line when the knots lie on such
+            ramps, as a live session's do (checked), but evaluated from the ramp's start
+            alone: a change made during a ramp cuts the ramp's end knot away, and the
+            replay then evaluates bit for bit the ramp the live run evaluated.
         target_changes: [[t_start, t_end, dx, dy, dyaw], ...] (s, s, m, m, degrees),
             changes made to the target while the run ran (a live session's target
             sliders): from t_start the desired pose moves, by a minimum-jerk segment
@@ -134,6 +141,7 @@ class TaskConfig:
     # tests/test_scenario_input.py).
     force_breakpoints: list[list[float]] = dc.field(default_factory=list)
     force_changes: list[list[float]] = dc.field(default_factory=list)
+    force_changes_rate: float = 0.0
     target_changes: list[list[float]] = dc.field(default_factory=list)
     selection_changes: list[list[float]] = dc.field(default_factory=list)
     selection: typing.List[SelectionSegment] = dc.field(
@@ -162,7 +170,19 @@ class TaskConfig:
             if points[-1][1] != desired_force:
                 raise config_error(name, self.force_breakpoints,
                                    f"must end at desired_force = {desired_force} N")
-        _require_changes(f"{field}.force_changes", self.force_changes, 2, "[t, F]")
+        changes = _require_changes(f"{field}.force_changes", self.force_changes, 2,
+                                   "[t, F]")
+        require_nonnegative(f"{field}.force_changes_rate", self.force_changes_rate, "N/s")
+        for i in range(len(changes) - 1) if self.force_changes_rate > 0 else ():
+            (t0, f0), (t1, f1) = changes[i], changes[i + 1]
+            slope = abs(f1 - f0) / (t1 - t0)
+            if f1 != f0 and abs(slope - self.force_changes_rate) > \
+                    1e-6 * self.force_changes_rate:
+                raise config_error(
+                    f"{field}.force_changes_rate", self.force_changes_rate,
+                    f"is not the slope of force_changes[{i}] to [{i + 1}] ({slope:g} "
+                    "N/s): with a rate, every ramp between two knots must be at that "
+                    "rate; set it to 0 for F_d linear between the knots")
         for i, point in enumerate(_require_changes(
                 f"{field}.target_changes", self.target_changes, 5,
                 "[t_start, t_end, dx, dy, dyaw]")):
@@ -264,6 +284,12 @@ class ForceProfile:
         self._changes = (PiecewisePolynomial.FirstOrderHold(changes[:, 0],
                                                             changes[:, 1][None, :])
                          if len(changes) > 1 else None)
+        self._rate = task.force_changes_rate
+        self._knot_times, self._knot_values = changes[:, 0].tolist(), changes[:, 1].tolist()
+        if self._base is not None:
+            self._base_end = self._base.end_time()
+            self._base_last = float(self._base.value(self._base_end)[0, 0])
+        self._changes_end = changes[-1, 0] if len(changes) else math.inf
         ends = [0.0]
         if self._base is not None:
             ends.append(self._base.end_time())
@@ -273,14 +299,26 @@ class ForceProfile:
         self.end_time = max(ends)
 
     def value(self, t: float) -> float:
-        """F_d(t), N."""
+        """F_d(t), N. From a hold's last knot on, that knot's value itself: not the
+        hold's last segment evaluated at its end (a + (b − a)/Δt·Δt, which may miss b by
+        an ulp), for a live run holds its changes so far, whose last segment its replay
+        then holds flat from that same value (a CI run differed by 1.8e-15 N there)."""
         if t >= self._from:
-            if self._changes is None:
+            if self._changes is None or t >= self._changes_end:
                 return self._last_change
-            return self._changes.value(min(t, self._changes.end_time()))[0, 0]
+            if self._rate > 0:
+                i = bisect.bisect_right(self._knot_times, t) - 1
+                f0, f1 = self._knot_values[i], self._knot_values[i + 1]
+                if f1 == f0:
+                    return f0
+                f = f0 + math.copysign(self._rate, f1 - f0) * (t - self._knot_times[i])
+                return min(f, f1) if f1 > f0 else max(f, f1)
+            return self._changes.value(t)[0, 0]
         if self._base is None:
             return self._constant
-        return self._base.value(min(t, self._base.end_time()))[0, 0]
+        if t >= self._base_end:
+            return self._base_last
+        return self._base.value(t)[0, 0]
 
 
 def facing_orientation(R_WE: RotationMatrix, n_W: np.ndarray) -> RotationMatrix:

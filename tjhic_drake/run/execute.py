@@ -337,7 +337,12 @@ def execute_run(scenario: "Scenario", out_dir: Path, progress: bool = True, stre
     out_dir = Path(out_dir)
     existed = out_dir.exists()
     if live:
-        scenario = dc.replace(scenario, visualization=dc.replace(
+        # F_d's live changes are ramps at live.force_rate, evaluated from each ramp's
+        # start (TaskConfig.force_changes_rate), so that the replay repeats them bit for
+        # bit; not over force changes the scenario lists already (they keep their lines)
+        task = scenario.task if scenario.task.force_changes else dc.replace(
+            scenario.task, force_changes_rate=scenario.live.force_rate)
+        scenario = dc.replace(scenario, task=task, visualization=dc.replace(
             scenario.visualization, enabled=True))
     with contextlib.nullcontext(stop) if stop is not None else StopSignals() as stop, \
             claim_output_dir(out_dir):
