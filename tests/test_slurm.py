@@ -67,6 +67,9 @@ def slurm_cluster(tmp_path_factory):
             PARTITION, jobs=2, port=0, host="127.0.0.1", walltime="00:30:00",
             log_directory=str(slurm.folder / "jobs")))
         with Client(cluster) as client:
+            # both jobs' workers in, before any study: on a loaded machine the second
+            # job's worker joined after a short study had run on the first alone (CI)
+            client.wait_for_workers(2, timeout=180)
             yield slurm, cluster, client
         cluster.close()
     finally:
