@@ -115,6 +115,30 @@ def test_a_slider_dragged_through_its_ramps_is_replayed_bit_for_bit(meshcat):
     np.testing.assert_allclose(live, expected, rtol=0, atol=1e-12)
 
 
+def test_a_change_on_the_tick_a_ramp_ends_starts_from_its_end_value(meshcat):
+    """Two polls one ramp's length apart (−20 → −30 N at 20 N/s: 0.5 s), at ticks
+    where the first ramp's end and the second change's start, each a sum of floats,
+    miss each other by an ulp (found by search): the second ramp starts from −30 N
+    exactly, the first's end knot gives way to it, and F_d of the replay's task equals
+    the live one at every tick."""
+    config = LiveConfig()
+    task = TaskConfig(force_changes_rate=config.force_rate)
+    dut = LiveForceControl(meshcat, task, -20.0, config, T)
+    k = next(k for k in range(100, 3000)
+             if (k * T + 2 * T) + 0.5 != (k + 500) * T + 2 * T)
+    first, _ = dut.changed((), -20.0, k * T, -30.0)
+    second, _ = dut.changed(first, -30.0, (k + 500) * T, -10.0)
+    assert second[-2] == ((k + 500) * T + 2 * T, -30.0) and len(second) == 3
+    replayed = TaskConfig(force_changes=[list(c) for c in second],
+                          force_changes_rate=config.force_rate)
+    replayed.validate("task", -20.0)
+    ticks = np.arange(0, k + 1600) * T
+    live = [ForceProfile(task, -20.0, first if t + T < second[-2][0] else second).value(
+        t + T) for t in ticks]
+    np.testing.assert_array_equal([ForceProfile(replayed, -20.0).value(t + T)
+                                   for t in ticks], live)
+
+
 def test_a_force_change_rate_the_knots_do_not_follow_is_refused():
     """force_changes_rate with knots 10 N/s apart while the rate says 20: one
     ConfigurationError naming task.force_changes_rate."""

@@ -13,6 +13,10 @@ FORCE_SLIDER = "F_d (N)"
 FORCE_STEP = 0.5
 
 
+#: s: knot times closer than this are one time (far below a control period)
+KNOT_TIME_TOLERANCE = 1e-9
+
+
 class LiveForceControl(LiveControl):
     """F_d from Meshcat's slider, as force changes the CTGM follows (TaskConfig's
     ``force_changes``: [(t, F), ...], replaced whole at each change).
@@ -56,8 +60,14 @@ class LiveForceControl(LiveControl):
         """The force changes after the slider is read at ``t`` as ``value`` (class
         docstring), and the user's change (t, value)."""
         t_a = t + 2 * self._T
-        f_a = float(ForceProfile(self._task, self._desired_force, changes).value(t_a))
-        kept = tuple(point for point in changes if point[0] < t_a)
+        # A ramp that ends on t_a (its end, t_a' + |ΔF|/rate, and t_a, both sums of
+        # floats, may miss each other by an ulp: a CI session cut a ramp 1e-15 s short
+        # of its end and recorded −15 N as −14.99999999999986) has ended: F_a is its
+        # end value, and its end knot gives way to t_a's.
+        ended = [point for point in changes if abs(point[0] - t_a) <= KNOT_TIME_TOLERANCE]
+        f_a = float(ended[-1][1] if ended else ForceProfile(
+            self._task, self._desired_force, changes).value(t_a))
+        kept = tuple(point for point in changes if point[0] < t_a - KNOT_TIME_TOLERANCE)
         ramp = abs(value - f_a) / self._rate
         return (kept + ((t_a, f_a),) + (((t_a + ramp, value),) if ramp > 0 else ()),
                 (t, value))
