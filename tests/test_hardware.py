@@ -428,12 +428,18 @@ TWO = {"simulation_duration": 8.0, "initial_position": START,
        "controller": {"control_period": T_TWO, "hicm": {"force_travel_limit": 0.1}},
        "station": {"actuation_delay": T_TWO}, "logging": {"period": T_TWO},
        "visualization": {"enabled": False}}
+#: the controller's link timeout in the tests that do not test it: 10 periods (40 ms),
+#: not the default 3 (12 ms), which a stall of this shared machine's scheduler crossed
+#: once in CI before the SIGTERM the test sends (the timeout's own test keeps 3)
+LINK_TIMEOUT_PERIODS = 10
 
 
-def two_process_run(tmp_path, action: str, at: float = 2.0) -> dict:
+def two_process_run(tmp_path, action: str, at: float = 2.0,
+                    timeout_periods: int = LINK_TIMEOUT_PERIODS) -> dict:
+    text = {**TWO, "hardware": {"safety": {"message_timeout_periods": timeout_periods}}}
     result = run_in_namespace({
         "scenario_file": str(MAIN), "scenario_name": "hardware",
-        "scenario_text": json.dumps(TWO), "out": str(tmp_path), "action": action,
+        "scenario_text": json.dumps(text), "out": str(tmp_path), "action": action,
         "at": at, "timeout": 120})
     for side in ("station", "controller"):
         path = Path(result[side]["out"]) / "metrics.json"
@@ -443,7 +449,7 @@ def two_process_run(tmp_path, action: str, at: float = 2.0) -> dict:
 
 @two_processes
 def test_killing_the_station_stops_the_controller_within_3_periods(tmp_path):
-    result = two_process_run(tmp_path, "kill_station")
+    result = two_process_run(tmp_path, "kill_station", timeout_periods=3)
     controller = result["controller"]
     assert controller["returncode"] == 1, controller["stderr"]
     m = controller["metrics"]
