@@ -14,15 +14,14 @@ from tjhic_drake.models import MODELS_DIR
 SCENE_FILE = MODELS_DIR / "surface_cleaning.dmd.yaml"
 
 #: The modules whose tests time real processes against the wall clock (real-time loops,
-#: deadlines, watchdogs, time limits, signals sent after a delay, worker clusters of
-#: their own): marked ``serial``. The README's test command runs the rest on two
-#: processes (pytest-xdist), then these alone, so that no other test competes with them
-#: for the machine's two cores.
+#: deadlines, watchdogs, signals sent after a delay, worker clusters of their own):
+#: marked ``serial`` here, as are such tests in other modules, one by one (the
+#: two-process hardware tests, the studies on a Dask cluster). The README's test
+#: command runs the rest on two processes (pytest-xdist), then these alone, so that no
+#: other test competes with them for the machine's two cores.
 SERIAL_MODULES = {
     "test_live": "a session at real time, steered from Chromium within 0.5 s",
-    "test_hardware": "the station and the controller at 1 kHz over LCM",
     "test_slurm": "a Slurm cluster of two one-core jobs",
-    "test_studies": "Dask clusters of two workers, time limits",
     "test_watchdog": "the simulation's wall-clock watchdog",
     "test_endings": "signals sent while a run writes",
     "test_one_writer": "two writers at once",

@@ -420,7 +420,15 @@ def test_a_delay_shorter_than_the_link_s_is_one_line_and_exit_2(tmp_path):
 # --- two processes ------------------------------------------------------------------
 
 NAMESPACE = namespace_unavailable()
-two_processes = pytest.mark.skipif(bool(NAMESPACE), reason=NAMESPACE)
+
+
+def two_processes(test):
+    """A test of the station and the controller in two processes, over UDP multicast in
+    a network namespace of its own: skipped where none can be made; serial (a real-time
+    loop on each side, tests/conftest.py)."""
+    return pytest.mark.serial(pytest.mark.skipif(bool(NAMESPACE), reason=NAMESPACE)(test))
+
+
 # 250 Hz: the behaviours tested are the rate's; a 4 ms period keeps them clear of a
 # loaded machine's scheduling (the 1 kHz and 500 Hz loop: scripts/benchmark.py).
 T_TWO = 0.004

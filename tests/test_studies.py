@@ -194,6 +194,7 @@ def client():
     cluster.close()
 
 
+@pytest.mark.serial          # a Dask cluster of its own; time limits
 def test_four_points_on_two_processes(tmp_path, client, capsys):
     """Every point has its folder and its row; the row's metrics are its metrics.json's,
     its verdict the criteria's on them; the figures are drawn; the runner's figures
@@ -248,6 +249,7 @@ def test_four_points_on_two_processes(tmp_path, client, capsys):
     assert pd.read_parquet(tmp_path / "out" / "results.parquet").equals(frame)
 
 
+@pytest.mark.serial          # a Dask cluster of its own; time limits
 def test_a_point_that_kills_its_worker_is_a_failed_row(tmp_path, client):
     """A worker process killed (SIGKILL, as the OS does on out-of-memory) while it runs a
     point: that point's row is failed with the reason, the others complete, and the
@@ -297,6 +299,7 @@ points:
     assert "beyond its reach" in rows["unreachable"]["reason"]
 
 
+@pytest.mark.serial          # a Dask cluster of its own; time limits
 def test_a_point_past_its_time_limit_stops_cleanly_and_keeps_its_outputs(tmp_path,
                                                                           client, capsys):
     """time_limit: the run stops at its next check, its folder written (the run itself
@@ -346,6 +349,7 @@ def _unhang() -> None:
     execute.build_run = getattr(execute, "_unpatched_build_run", execute.build_run)
 
 
+@pytest.mark.serial          # a Dask cluster of its own; time limits
 def test_a_point_stuck_where_no_check_comes_has_its_worker_stopped(tmp_path, client,
                                                                   monkeypatch):
     """time_limit is a hard limit over build and run: a point stuck in its build cannot
@@ -388,6 +392,7 @@ points:
     client.wait_for_workers(2, timeout=60)          # the module's other tests use both
 
 
+@pytest.mark.serial          # a Dask cluster of its own; time limits
 def test_the_same_point_in_two_studies_of_one_session_runs_in_each(tmp_path, client):
     """Each submission has a key of its own: with the point's id as the key, a second
     study holding the same point, in the same client session while the first one's
@@ -412,6 +417,7 @@ def test_the_same_point_in_two_studies_of_one_session_runs_in_each(tmp_path, cli
         assert row["sim_time_s"] == json.loads(metrics.read_text())["sim_time_s"]
 
 
+@pytest.mark.serial          # a Dask cluster of its own; time limits
 def test_a_stopped_study_resumes_where_it_stopped(tmp_path):
     """SIGINT while the study runs: exit 130, every finished point has its row (and only
     those); the same command again runs only the rest and leaves the finished runs as
