@@ -259,11 +259,13 @@ FACING_TOLERANCE = 1e-6
 
 class ForceProfile:
     """F_d(t) along the force direction, N: the task's profile (desired_force, a ramp
-    or force_breakpoints: Drake's first-order hold, evaluated at min(t, its end)), and
+    or force_breakpoints: Drake's first-order hold, its last value after its end), and
     from the first of the force changes on (``changes``, default the task's
-    force_changes: a live session's F_d slider, tjhic_drake.run.live) a first-order
-    hold through the changes alone. A live run and the replay of the scenario.yaml it
-    writes evaluate the same two holds at the same times, so they agree bit for bit."""
+    force_changes: a live session's F_d slider, tjhic_drake.run.live) the changes alone:
+    a first-order hold through them, or with task.force_changes_rate ramps at that rate
+    from each knot, clamped at the next. A live run and the replay of the scenario.yaml
+    it writes evaluate the same arithmetic at the same times, so they agree bit for
+    bit."""
 
     def __init__(self, task: TaskConfig, desired_force: float,
                  changes: "typing.Sequence | None" = None):
@@ -277,26 +279,22 @@ class ForceProfile:
                 [0.0, task.force_ramp_time], [[0.0, desired_force]])
         else:
             self._base = None
-        changes = np.asarray(task.force_changes if changes is None else changes,
-                             dtype=float).reshape(-1, 2)
-        self._from = changes[0, 0] if len(changes) else math.inf
-        self._last_change = changes[-1, 1] if len(changes) else None
-        self._changes = (PiecewisePolynomial.FirstOrderHold(changes[:, 0],
-                                                            changes[:, 1][None, :])
-                         if len(changes) > 1 else None)
-        self._rate = task.force_changes_rate
-        self._knot_times, self._knot_values = changes[:, 0].tolist(), changes[:, 1].tolist()
         if self._base is not None:
             self._base_end = self._base.end_time()
             self._base_last = float(self._base.value(self._base_end)[0, 0])
+        changes = np.asarray(task.force_changes if changes is None else changes,
+                             dtype=float).reshape(-1, 2)
+        self._from = changes[0, 0] if len(changes) else math.inf
         self._changes_end = changes[-1, 0] if len(changes) else math.inf
-        ends = [0.0]
-        if self._base is not None:
-            ends.append(self._base.end_time())
-        if len(changes):
-            ends.append(changes[-1, 0])
+        self._last_change = changes[-1, 1] if len(changes) else None
+        self._rate = task.force_changes_rate
+        self._knot_times, self._knot_values = changes[:, 0].tolist(), changes[:, 1].tolist()
+        self._changes = (PiecewisePolynomial.FirstOrderHold(changes[:, 0],
+                                                            changes[:, 1][None, :])
+                         if len(changes) > 1 and self._rate == 0 else None)
         #: s, after which F_d no longer changes (0: never changes)
-        self.end_time = max(ends)
+        self.end_time = max([0.0] + ([self._base_end] if self._base is not None else [])
+                            + ([self._changes_end] if len(changes) else []))
 
     def value(self, t: float) -> float:
         """F_d(t), N. From a hold's last knot on, that knot's value itself: not the
@@ -304,9 +302,9 @@ class ForceProfile:
         an ulp), for a live run holds its changes so far, whose last segment its replay
         then holds flat from that same value (a CI run differed by 1.8e-15 N there)."""
         if t >= self._from:
-            if self._changes is None or t >= self._changes_end:
+            if t >= self._changes_end:          # (one change: its time is both)
                 return self._last_change
-            if self._rate > 0:
+            if self._changes is None:           # ramps at task.force_changes_rate
                 i = bisect.bisect_right(self._knot_times, t) - 1
                 f0, f1 = self._knot_values[i], self._knot_values[i + 1]
                 if f1 == f0:
