@@ -4,7 +4,10 @@ Presses the eraser pad at 2-40 N on the table (the press rig of tjhic_drake.stat
 with a scenario's surface settings), and prints the penetration, the secant stiffness
 F/δ at each force and the least-squares slope over all of them.
 
-    python3 scripts/measure_pad_stiffness.py [--stiffness 10000] [--box]
+    python3 scripts/measure_pad_stiffness.py [--stiffness 10000] [--box] [--soft_surface]
+
+--soft_surface presses a rigid pad into a compliant surface layer instead
+(surface.compliant: surface, docs/surfaces.md), whose spring is linear.
 """
 
 import argparse
@@ -21,11 +24,16 @@ def main() -> int:
                         help="surface.stiffness to configure, N/m (default 10000)")
     parser.add_argument("--box", action="store_true",
                         help="press on the finite box table instead of the plane")
+    parser.add_argument("--soft_surface", action="store_true",
+                        help="a rigid pad on a compliant surface layer "
+                        "(surface.compliant: surface)")
     args = parser.parse_args()
-    surface = SurfaceConfig(stiffness=args.stiffness)
+    surface = SurfaceConfig(stiffness=args.stiffness,
+                            compliant="surface" if args.soft_surface else "pad")
+    surface.validate("surface")
     rig = PressRig(surface, Scenario().plant_config,
                    table_url=BOX_TABLE_URL if args.box else TABLE_URL)
-    print(f"configured stiffness {args.stiffness:g} N/m; pad modulus "
+    print(f"configured stiffness {args.stiffness:g} N/m; {surface.compliant} modulus "
           f"{rig.modulus:.1f} Pa; table {'box' if args.box else 'plane'}")
     print("  force (N) | penetration (mm) | secant F/δ (N/m) | off by")
     results = []

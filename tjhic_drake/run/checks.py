@@ -26,7 +26,7 @@ from tjhic_drake.controller.fkm import ForwardKinematicsModule
 from tjhic_drake.arms.arm_config import MOUNT_TOLERANCE_DEG
 from tjhic_drake.errors import ConfigurationError, config_error
 from tjhic_drake.models import find_body, find_frame, find_model_instance, find_weld_joint
-from tjhic_drake.station.contact_model import pad_hydroelastic_modulus
+from tjhic_drake.station.contact_model import check_surface_carries
 from tjhic_drake.task_space import TASK_DIM, pose_parts, rotation_log
 
 if typing.TYPE_CHECKING:
@@ -61,13 +61,12 @@ def check_joint_lists(scenario: "Scenario", arm: ArmModel) -> None:
 def check_surface_carries_the_task(scenario: "Scenario") -> None:
     """The pad on the scenario's surface carries the task's largest |F_d| (the force
     profile's, or F_d) within the range of its force law
-    (station.contact_model.pad_hydroelastic_modulus: no deeper than 80 % of its half
-    thickness); a ConfigurationError on surface.stiffness otherwise. A rule between the
-    station's surface and the run's task, so it is checked here, not by make_station."""
-    surface = scenario.surface
+    (station.contact_model.check_surface_carries: the compliant side, pad or surface
+    layer, no deeper than 80 % of its half thickness); a ConfigurationError on the
+    stiffness field otherwise. A rule between the station's surface and the run's task,
+    so it is checked here, not by make_station."""
     largest = scenario.task.max_force_between(0.0, np.inf, scenario.desired_force)
-    pad_hydroelastic_modulus(surface.stiffness, pad_box_size(), surface.reference_force,
-                             largest)
+    check_surface_carries(scenario.surface, pad_box_size(), largest)
 
 
 def _check_arm(scenario: "Scenario", arm: ArmModel) -> int:

@@ -24,6 +24,28 @@ to 4.4 mm; a continuous plant integrates the edge band too and gives
 over 2-40 N. :func:`pad_hydroelastic_modulus` picks E so that F/δ = K exactly at a
 reference force (default 20 N, the paper's |F_d|): E = H F_ref / (δ (w − 2δ)(l − 2δ)),
 δ = F_ref / K.
+
+The compliant surface (``surface.compliant: surface``, not the paper's model). A surface of
+unknown, low or uneven stiffness is soft itself: a foam, a rubber mat, two materials side
+by side. Then the surface is a compliant-hydroelastic layer of thickness h_s = 2 H_s
+(``surface.layer_thickness``) over ``surface.layer_size``, in strips of their own stiffness
+(``surface.materials``), and the pad is much stiffer (``surface.pad_stiffness``, 1 MN/m)
+but compliant too. Where the two fields meet at equal pressure p, the layer is pressed
+d_s = p H_s / E_s and the pad d_p; the layer's field (distance to its top face) is exactly
+linear in its mesh, so over the pad's face
+
+    F = (E_s / H_s) w l d_s = K_s d_s,   F ≈ K_pad d_p,   1 / K = 1 / K_s + 1 / K_pad
+
+two springs in series, the pad's nearly linear at its small depth (its edge band, above,
+is 2 d_p / w of its face). The layer's K_s is derived so that the pair has K:
+K_s = K K_pad / (K_pad − K), E_s = K_s H_s / (w l). The too-soft rule is the layer's: the
+task's largest force must not press it deeper than 80 % of H_s.
+
+Why not a rigid pad: a rigid box pressed into a soft layer has its side walls inside the
+layer at the full pressure of their depth, E_s z / H_s, and their friction (μ times
+K δ² P / (2 w l) of normal force, P the pad's perimeter: 9 N at 40 N on 1 kN/m) made
+the force chatter at 47 Hz, 0.07 N RMS at 20 N on 1 kN/m (0.0005 N with the compliant
+pad). A compliant pad's own field is zero at its side faces, so its sides carry nothing.
 """
 
 
@@ -31,8 +53,39 @@ import dataclasses as dc
 
 import numpy as np
 
+import typing
+
 from tjhic_drake.errors import config_error
-from tjhic_drake.validation import require_nonnegative, require_positive, require_range
+from tjhic_drake.validation import (
+    require_nonnegative,
+    require_one_of,
+    require_positive,
+    require_range,
+    require_vector,
+)
+
+#: What SurfaceConfig.compliant may name: the pad (the paper's model) or the surface.
+COMPLIANT_SIDES = ("pad", "surface")
+#: With a compliant surface, the pad is at least this many times stiffer than it.
+PAD_STIFFNESS_RATIO = 10.0
+#: m, thickness of the coloured skin that draws each material strip over the table top.
+MATERIAL_SKIN = 0.001
+
+
+@dc.dataclass
+class SurfaceMaterial:
+    """A strip of a compliant surface with its own stiffness (SurfaceConfig.materials):
+    from y = ``start`` (m, along the surface's own y axis, from the centre of the layer)
+    to the next material's start, or to the layer's edge.
+
+    Attributes:
+        start: m, where the strip begins along the surface's y axis.
+        stiffness: N/m, the strip's effective normal stiffness under the pad, as
+            SurfaceConfig.stiffness.
+    """
+
+    start: float = 0.0
+    stiffness: float = 30000.0
 
 
 @dc.dataclass
@@ -59,6 +112,26 @@ class SurfaceConfig:
             and "lagged" discrete contact approximations.
         relaxation_time: s, contact dissipation used by the "sap" approximation
             (linear damping = relaxation_time x stiffness).
+        compliant: which side of the contact is soft: "pad" (default, the paper's model:
+            the pad's modulus carries ``stiffness``, the table is rigid) or "surface"
+            (the table's top is a compliant layer, the pad rigid; module docstring,
+            "The compliant surface"). The surface's own stiffness then sets how deep
+            the pad may press (a soft foam a few centimetres), and ``materials`` may
+            give it strips of other stiffnesses.
+        pad_stiffness: N/m, with compliant "surface": the pad's own stiffness, in
+            series with each strip's (which is derived so that the pair has
+            ``stiffness``); the pad must be PAD_STIFFNESS_RATIO times stiffer than the
+            stiffest strip. A compliant pad, not a rigid one: a rigid pad's side walls
+            would enter a soft layer with the full pressure of its depth, and their
+            friction made the force chatter (docs/surfaces.md).
+        layer_thickness: m, with compliant "surface": the layer's thickness (its
+            pressure field scale is half of it; the pad may press 80 % of that).
+        layer_size: m, with compliant "surface": the layer's extent [x, y] along the
+            surface's own axes, centred on the table frame (the centre of its top):
+            the shipped table's top, 0.6 x 0.8.
+        materials: with compliant "surface": strips of their own stiffness along the
+            surface's y axis (SurfaceMaterial), in increasing ``start``; the layer from
+            its edge to the first start has ``stiffness``.
     """
 
     stiffness: float = 10000.0
@@ -69,6 +142,11 @@ class SurfaceConfig:
     mu_dynamic: float = 0.4
     hunt_crossley_dissipation: float = 10.0
     relaxation_time: float = 0.02
+    compliant: str = "pad"
+    pad_stiffness: float = 1.0e6
+    layer_thickness: float = 0.2
+    layer_size: typing.List[float] = dc.field(default_factory=lambda: [0.6, 0.8])
+    materials: typing.List[SurfaceMaterial] = dc.field(default_factory=list)
 
     def validate(self, field: str) -> None:
         """Checks every field (called once, when the scenario loads); whether the
@@ -84,6 +162,39 @@ class SurfaceConfig:
         if self.mu_dynamic > self.mu_static:
             raise config_error(f"{field}.mu_dynamic", self.mu_dynamic,
                                f"must not exceed {field}.mu_static = {self.mu_static}")
+        require_one_of(f"{field}.compliant", self.compliant, COMPLIANT_SIDES)
+        require_positive(f"{field}.layer_thickness", self.layer_thickness, "m", 0.2)
+        require_positive(f"{field}.pad_stiffness", self.pad_stiffness, "N/m", 1.0e6)
+        require_vector(f"{field}.layer_size", self.layer_size, 2, positive=True,
+                       what="numbers [x, y] (m)")
+        if self.materials and self.compliant != "surface":
+            raise config_error(f"{field}.materials", "[...]", "needs "
+                               f"{field}.compliant: surface (strips of their own "
+                               "stiffness are a compliant surface's; with a compliant "
+                               "pad the pad carries the one stiffness)")
+        half_y = self.layer_size[1] / 2
+        for i, material in enumerate(self.materials):
+            require_positive(f"{field}.materials[{i}].stiffness", material.stiffness,
+                             "N/m", 30000)
+            require_range(f"{field}.materials[{i}].start", material.start, -half_y,
+                          half_y, f"m (inside the layer, whose y spans ±{half_y:g})")
+        starts = [m.start for m in self.materials]
+        if np.any(np.diff(starts) <= 0):
+            raise config_error(f"{field}.materials[*].start", starts,
+                               "must increase strictly (strips from −y to +y)")
+
+    def strips(self) -> list[tuple[float, float, float]]:
+        """(y_from, y_to, stiffness) of each strip of the compliant layer, along the
+        surface's y axis from its −y edge (one strip without materials)."""
+        half_y = self.layer_size[1] / 2
+        starts = [-half_y] + [m.start for m in self.materials]
+        ends = starts[1:] + [half_y]
+        stiffnesses = [self.stiffness] + [m.stiffness for m in self.materials]
+        return [(a, b, k) for a, b, k in zip(starts, ends, stiffnesses) if b > a]
+
+    def softest(self) -> float:
+        """N/m, the smallest stiffness of the surface (of its strips)."""
+        return min([self.stiffness] + [m.stiffness for m in self.materials])
 
 
 def pressed_face_area_moment(delta: float, width: float, length: float) -> float:
@@ -123,15 +234,70 @@ def pad_hydroelastic_modulus(stiffness: float, size: np.ndarray,
             f"is too soft for this pad: {force:g} N ({what}) would press it "
             f"{1000 * depth:.1f} mm deep, more than 80 % of half its thickness "
             f"({1000 * half:.1f} mm). Use a stiffness of at least "
-            f"{force / (0.8 * half):.0f} N/m, a smaller force or a thicker pad")
+            f"{force / (0.8 * half):.0f} N/m, a smaller force, a thicker pad, or "
+            "surface.compliant: surface (a soft surface, docs/surfaces.md)")
     delta = reference_force / stiffness
     return half * reference_force / pressed_face_area_moment(delta, width, length)
 
 
+def layer_hydroelastic_modulus(stiffness: float, pad_size: np.ndarray,
+                               layer_thickness: float, largest_force: float,
+                               field: str = "surface.stiffness",
+                               pad_stiffness: float = np.inf) -> float:
+    """Hydroelastic modulus E (Pa) of a compliant layer of ``layer_thickness`` (m) on
+    which a pad of ``pad_size`` (w, l, h) and of stiffness ``pad_stiffness`` (N/m; inf:
+    rigid), pressed on its w x l face, meets the spring ``stiffness`` (N/m), the two in
+    series: K_s = K K_pad / (K_pad − K), E = K_s H_s / (w l), H_s half the thickness
+    (module docstring, "The compliant surface").
+
+    The too-soft rule: ``largest_force`` (N, the task's largest |F_d|) must not press
+    the layer deeper than 80 % of H_s."""
+    width, length, _ = _check_pad_size(np.asarray(pad_size))
+    if not stiffness * PAD_STIFFNESS_RATIO <= pad_stiffness:
+        raise config_error(
+            field, stiffness, f"is too stiff for surface.pad_stiffness = "
+            f"{pad_stiffness:g} N/m: the pad must be at least {PAD_STIFFNESS_RATIO:g} "
+            "times stiffer than the surface it presses (raise surface.pad_stiffness)")
+    layer = (stiffness if np.isinf(pad_stiffness)
+             else stiffness * pad_stiffness / (pad_stiffness - stiffness))
+    half = layer_thickness / 2
+    depth = largest_force / layer
+    if depth >= 0.8 * half:
+        raise config_error(
+            field, stiffness,
+            f"is too soft for this layer: {largest_force:g} N (the task's largest |F_d|) "
+            f"would press it {1000 * depth:.1f} mm deep, more than 80 % of half its "
+            f"thickness ({1000 * half:.1f} mm). Use a surface.layer_thickness of at "
+            f"least {2 * largest_force / (0.8 * stiffness):.3g} m, a stiffness of at "
+            f"least {largest_force / (0.8 * half):.0f} N/m, or a smaller force")
+    return layer * half / (width * length)
+
+
+def check_surface_carries(surface: SurfaceConfig, pad_size: np.ndarray,
+                          largest_force: float) -> None:
+    """The too-soft rule of either model (pad_hydroelastic_modulus,
+    layer_hydroelastic_modulus) for a task whose largest |F_d| is ``largest_force``:
+    a ConfigurationError naming the field otherwise."""
+    if surface.compliant == "pad":
+        pad_hydroelastic_modulus(surface.stiffness, pad_size, surface.reference_force,
+                                 largest_force)
+        return
+    for i, (_, _, stiffness) in enumerate(surface.strips()):
+        field = "surface.stiffness" if i == 0 else f"surface.materials[{i - 1}].stiffness"
+        layer_hydroelastic_modulus(stiffness, pad_size, surface.layer_thickness,
+                                   largest_force, field, surface.pad_stiffness)
+
+
 def apply_surface_config(plant, scene_graph, pad_body, table_body,
                          surface: SurfaceConfig, largest_force: float = 0.0) -> float:
-    """Sets the pad's hydroelastic modulus from ``surface.stiffness`` and the pair's
-    friction and dissipation on both geometries; returns the modulus (Pa).
+    """Sets the contact's compliance from ``surface`` and the pair's friction and
+    dissipation on both sides; returns the modulus (Pa) of the compliant side (with a
+    compliant surface, of its first strip).
+
+    With ``surface.compliant`` "pad": the pad's hydroelastic modulus from
+    ``surface.stiffness``. With "surface": the pad made rigid, the table's own collision
+    geometry filtered out of contact with it, and the compliant layer's strips
+    registered on the table body (collision and a coloured skin: add_compliant_layer).
 
     Call after the scene is parsed and before any Context is made (SceneGraph's model is
     edited in place with RoleAssign.kReplace).
@@ -149,9 +315,12 @@ def apply_surface_config(plant, scene_graph, pad_body, table_body,
     if not table_ids:
         raise config_error("station.table_body", table_body.scoped_name().get_full(),
                            "has no collision geometry")
+    pad_size = inspector.GetShape(pad_ids[0]).size()
+    if surface.compliant == "surface":
+        return add_compliant_layer(plant, scene_graph, pad_ids[0], table_body,
+                                   table_ids, surface, pad_size, largest_force)
     modulus = pad_hydroelastic_modulus(
-        surface.stiffness, inspector.GetShape(pad_ids[0]).size(),
-        surface.reference_force, largest_force)
+        surface.stiffness, pad_size, surface.reference_force, largest_force)
     for geometry_id in list(pad_ids) + list(table_ids):
         props = inspector.GetProximityProperties(geometry_id)
         if props is None:
@@ -168,3 +337,65 @@ def apply_surface_config(plant, scene_graph, pad_body, table_body,
         scene_graph.AssignRole(plant.get_source_id(), geometry_id, props,
                                RoleAssign.kReplace)
     return modulus
+
+
+def _strip_colour(stiffness: float) -> np.ndarray:
+    """RGBA of a strip: light and warm at 1 kN/m, dark and cool at 100 kN/m (log)."""
+    level = float(np.clip(np.log10(stiffness / 1000.0) / 2.0, 0.0, 1.0))
+    soft, stiff = np.array([0.93, 0.78, 0.45]), np.array([0.30, 0.36, 0.45])
+    return np.append(soft + level * (stiff - soft), 1.0)
+
+
+def add_compliant_layer(plant, scene_graph, pad_id, table_body, table_ids,
+                        surface: SurfaceConfig, pad_size: np.ndarray,
+                        largest_force: float = 0.0) -> float:
+    """The compliant surface (module docstring): the pad ``pad_id`` made rigid, the
+    table's geometries ``table_ids`` kept out of contact with it (Drake's collision
+    filter), and one compliant box per strip of ``surface.strips()`` registered on
+    ``table_body``, its top on the table frame's z = 0, with a coloured skin drawn over
+    it (MATERIAL_SKIN). Returns the first strip's modulus (Pa)."""
+    from pydrake.geometry import (
+        AddCompliantHydroelasticProperties,
+        AddContactMaterial,
+        Box,
+        CollisionFilterDeclaration,
+        GeometrySet,
+        ProximityProperties,
+        RoleAssign,
+    )
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import CoulombFriction
+
+    friction = CoulombFriction(surface.mu_static, surface.mu_dynamic)
+
+    def material(props: ProximityProperties) -> ProximityProperties:
+        AddContactMaterial(dissipation=surface.hunt_crossley_dissipation,
+                           friction=friction, properties=props)
+        props.AddProperty("material", "relaxation_time", surface.relaxation_time)
+        return props
+
+    pad = material(ProximityProperties())
+    AddCompliantHydroelasticProperties(float(min(pad_size)), pad_hydroelastic_modulus(
+        surface.pad_stiffness, pad_size, surface.reference_force), pad)
+    scene_graph.AssignRole(plant.get_source_id(), pad_id, pad, RoleAssign.kReplace)
+    scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration()
+                                                 .ExcludeBetween(GeometrySet([pad_id]),
+                                                                 GeometrySet(table_ids)))
+    size_x, thickness = surface.layer_size[0], surface.layer_thickness
+    moduli = []
+    for i, (y_from, y_to, stiffness) in enumerate(surface.strips()):
+        field = "surface.stiffness" if i == 0 else f"surface.materials[{i - 1}].stiffness"
+        modulus = layer_hydroelastic_modulus(stiffness, pad_size, thickness,
+                                             largest_force, field, surface.pad_stiffness)
+        props = material(ProximityProperties())
+        AddCompliantHydroelasticProperties(thickness, modulus, props)
+        y_mid = (y_from + y_to) / 2
+        plant.RegisterCollisionGeometry(
+            table_body, RigidTransform([0.0, y_mid, -thickness / 2]),
+            Box(size_x, y_to - y_from, thickness), f"compliant_layer_{i}", props)
+        plant.RegisterVisualGeometry(
+            table_body, RigidTransform([0.0, y_mid, -MATERIAL_SKIN / 2 + 1e-4]),
+            Box(size_x, y_to - y_from, MATERIAL_SKIN), f"compliant_layer_{i}",
+            _strip_colour(stiffness))
+        moduli.append(modulus)
+    return moduli[0]

@@ -1,0 +1,134 @@
+"""The compliant surface (surface.compliant: surface): a soft layer in strips of their own
+stiffness under a stiff compliant pad, checked against Hooke's law by static presses."""
+
+import numpy as np
+import pytest
+from pydrake.geometry import Role
+
+from tjhic_drake.errors import ConfigurationError
+from tjhic_drake.run.checks import check_surface_carries_the_task
+from tjhic_drake.run.cli import DIAGRAMS_DIR
+from tjhic_drake.run.scenario import Scenario, load_scenario
+from tjhic_drake.station.contact_model import (
+    PAD_STIFFNESS_RATIO,
+    SurfaceConfig,
+    SurfaceMaterial,
+    layer_hydroelastic_modulus,
+)
+from tjhic_drake.station.make_station import make_station
+from tjhic_drake.station.press_rig import PressRig
+
+PAD_SIZE = np.array([0.20, 0.15, 0.05])
+#: the pad's half length along the press rig's y axis (its 0.15 m side), m
+PAD_HALF_Y = 0.075
+MAIN = DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml"
+
+
+def _main(text: str):
+    """The paper's main scenario with the fields of ``text`` (YAML) over it."""
+    return load_scenario(MAIN, "simulation_surface_cleaning", text)
+
+
+def _frictionless(**fields) -> SurfaceConfig:
+    """A compliant surface without friction: the rig's ram is vertical, and with
+    friction the soft layer's grip on the pad's sides carries part of the load (the
+    pad creeps down for seconds; docs/surfaces.md)."""
+    surface = SurfaceConfig(compliant="surface", mu_static=0.0, mu_dynamic=0.0, **fields)
+    surface.validate("surface")
+    return surface
+
+
+@pytest.mark.parametrize("stiffness", [1000.0, 10000.0, 100000.0])
+def test_a_compliant_surface_is_a_linear_spring_of_its_stiffness(stiffness):
+    """Presses at 10, 20 and 40 N (40 mm deep on 1 kN/m): F/δ is the configured
+    stiffness within 0.5 % at every force, the layer and the pad in series (Hooke's law:
+    the stiffness is the surface's, not only at a reference force)."""
+    rig = PressRig(_frictionless(stiffness=stiffness), Scenario().plant_config)
+    for force in (10.0, 20.0, 40.0):
+        result, _ = rig.press(force - rig.moving_weight, duration=3.0)
+        assert result.settled_speed < 1e-4
+        np.testing.assert_allclose(result.contact_force_W[2], force, rtol=1e-3)
+        secant = result.contact_force_W[2] / result.penetration
+        assert secant == pytest.approx(stiffness, rel=0.005), (force, secant)
+
+
+@pytest.mark.parametrize("fraction", [0.25, 0.5])
+def test_a_pad_across_a_seam_meets_the_two_strips_in_parallel(fraction):
+    """The pad pressed across the seam of 10 and 30 kN/m with ``fraction`` of its face
+    on the stiff strip: F/δ = (1 − a) K_1 + a K_2 (two springs side by side) within 2 %
+    (the strips' own field dips within δ, 1 mm here, of the seam's faces)."""
+    soft, stiff = 10000.0, 30000.0
+    seam = PAD_HALF_Y - 2 * PAD_HALF_Y * fraction
+    surface = _frictionless(stiffness=soft,
+                            materials=[SurfaceMaterial(start=seam, stiffness=stiff)])
+    rig = PressRig(surface, Scenario().plant_config)
+    result, _ = rig.press(20.0 - rig.moving_weight, duration=2.0)
+    secant = result.contact_force_W[2] / result.penetration
+    expected = (1 - fraction) * soft + fraction * stiff
+    assert secant == pytest.approx(expected, rel=0.02), (secant, expected)
+
+
+def test_the_layer_s_modulus_puts_the_pad_in_series():
+    """E_s H_s⁻¹ w l = K_s with 1 / K = 1 / K_s + 1 / K_pad (module docstring)."""
+    K, K_pad, thickness = 10000.0, 1.0e6, 0.2
+    E = layer_hydroelastic_modulus(K, PAD_SIZE, thickness, 20.0, pad_stiffness=K_pad)
+    K_s = E * PAD_SIZE[0] * PAD_SIZE[1] / (thickness / 2)
+    assert 1 / (1 / K_s + 1 / K_pad) == pytest.approx(K, rel=1e-12)
+
+
+def test_the_station_draws_and_collides_one_box_per_strip_and_not_the_table():
+    """A two-strip surface: the table body gets two compliant collision boxes and two
+    coloured skins, and the pad is filtered out of contact with the table's own plane."""
+    scenario = _main("{surface: {compliant: surface, materials: "
+                     "[{start: 0.1, stiffness: 30000.0}]}}")
+    station = make_station(scenario.station_scenario())
+    plant = station.GetSubsystemByName("plant")
+    scene_graph = station.GetSubsystemByName("scene_graph")
+    inspector = scene_graph.model_inspector()
+    table = plant.GetBodyByName("table_top")
+    names = {inspector.GetName(g) for g in plant.GetCollisionGeometriesForBody(table)}
+    assert {"table::compliant_layer_0", "table::compliant_layer_1"} <= names
+    frame = plant.GetBodyFrameIdOrThrow(table.index())
+    visual = {inspector.GetName(g) for g in inspector.GetGeometries(frame, Role.kIllustration)}
+    assert {"table::compliant_layer_0", "table::compliant_layer_1"} <= visual
+    (pad,) = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("pad"))
+    plane = [g for g in plant.GetCollisionGeometriesForBody(table)
+             if "compliant_layer" not in inspector.GetName(g)]
+    assert plane and all(inspector.CollisionFiltered(pad, g) for g in plane)
+    assert not any(inspector.CollisionFiltered(pad, g)
+                   for g in plant.GetCollisionGeometriesForBody(table) if g not in plane)
+
+
+@pytest.mark.parametrize("override,field,says", [
+    ("{materials: [{start: 0.1, stiffness: 30000.0}]}", "surface.materials",
+     "compliant: surface"),
+    ("{compliant: surface, materials: [{start: 0.5, stiffness: 30000.0}]}",
+     "surface.materials[0].start", "inside the layer"),
+    ("{compliant: surface, materials: [{start: 0.1, stiffness: 3e4}, "
+     "{start: 0.0, stiffness: 3e3}]}", "surface.materials[*].start", "increase"),
+    ("{compliant: surface, materials: [{start: 0.1, stiffness: -1.0}]}",
+     "surface.materials[0].stiffness", "positive"),
+    ("{compliant: foam}", "surface.compliant", "pad"),
+    ("{compliant: surface, layer_size: [0.6]}", "surface.layer_size", "2"),
+    ("{compliant: surface, pad_stiffness: 0.0}", "surface.pad_stiffness", "positive"),
+])
+def test_a_bad_compliant_surface_is_refused_naming_its_field(override, field, says):
+    with pytest.raises(ConfigurationError) as raised:
+        _main("{surface: " + override + "}")
+    message = str(raised.value)
+    assert message.startswith(field) and says in message, message
+
+
+def test_a_layer_too_soft_or_too_stiff_for_the_task_names_the_strip():
+    """40 N would press a 1 kN/m strip 40 mm into a 0.05 m layer (more than 80 % of its
+    half thickness): refused naming the strip and the thickness that would carry it;
+    a strip stiffer than surface.pad_stiffness / PAD_STIFFNESS_RATIO is refused too."""
+    scenario = _main("{desired_force: -40.0, surface: {compliant: surface, "
+                     "layer_thickness: 0.05, materials: [{start: 0.1, stiffness: 1000.0}]}}")
+    with pytest.raises(ConfigurationError, match=r"^surface\.materials\[0\]\.stiffness"
+                                                 r".*layer_thickness of at least 0\.1"):
+        check_surface_carries_the_task(scenario)
+    stiff = 1.0e6 / PAD_STIFFNESS_RATIO * 2
+    scenario = _main(f"{{surface: {{compliant: surface, stiffness: {stiff}}}}}")
+    with pytest.raises(ConfigurationError, match=r"^surface\.stiffness.*pad_stiffness"):
+        check_surface_carries_the_task(scenario)
