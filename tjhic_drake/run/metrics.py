@@ -286,6 +286,18 @@ def _moving_rms(run):
     return float(np.sqrt(np.mean((run.f - run.F_d)[in_motion] ** 2)))
 
 
+@metric("force_error_moving_max_N", "N", signals=("f_contact", "F_d", "Xdot_d"),
+        window="sliding in contact")
+def _moving_max(run):
+    """max |f − F_d| while in contact and while the desired pose moves (the window of
+    force_error_moving_rms_N): the peak of a slide, e.g. where it crosses a seam
+    between two materials (docs/surfaces.md); None if it never moves in contact."""
+    if run.F_d is None:
+        return None
+    in_motion = (np.abs(run.f) > CONTACT_THRESHOLD_N) & run.moving
+    return _max_abs((run.f - run.F_d)[in_motion]) if in_motion.any() else None
+
+
 @metric("force_error_after_contact_max_N", "N", signals=("f_contact", "F_d"),
         window="fixed")
 def _fixed_window_max(run):
