@@ -103,7 +103,7 @@ def test_the_station_draws_and_collides_one_box_per_strip_and_not_the_table():
     ("{materials: [{start: 0.1, stiffness: 30000.0}]}", "surface.materials",
      "compliant: surface"),
     ("{compliant: surface, materials: [{start: 0.5, stiffness: 30000.0}]}",
-     "surface.materials[0].start", "inside the layer"),
+     "surface.materials[0].start", "layer"),
     ("{compliant: surface, materials: [{start: 0.1, stiffness: 3e4}, "
      "{start: 0.0, stiffness: 3e3}]}", "surface.materials[*].start", "increase"),
     ("{compliant: surface, materials: [{start: 0.1, stiffness: -1.0}]}",
@@ -131,4 +131,23 @@ def test_a_layer_too_soft_or_too_stiff_for_the_task_names_the_strip():
     stiff = 1.0e6 / PAD_STIFFNESS_RATIO * 2
     scenario = _main(f"{{surface: {{compliant: surface, stiffness: {stiff}}}}}")
     with pytest.raises(ConfigurationError, match=r"^surface\.stiffness.*pad_stiffness"):
+        check_surface_carries_the_task(scenario)
+
+
+@pytest.mark.parametrize("name", ["surfaces_plane", "surfaces_plane_variants",
+                                  "surfaces_seam"])
+def test_every_point_of_the_surface_studies_carries_its_task(name):
+    """docs/surfaces.md's studies: every point resolves to a scenario on the compliant
+    surface whose layer carries the point's largest |F_d| (the too-soft rule), the
+    seam's with two strips."""
+    from pydrake.common.yaml import yaml_load_typed
+
+    from tjhic_drake.studies.study_config import load_study
+
+    study = load_study(MAIN.parent.parent / "scripts" / "studies" / f"{name}.study.yaml")
+    assert len(study.points) >= 12
+    for point in study.points:
+        scenario = yaml_load_typed(schema=Scenario, data=point.scenario_yaml)
+        assert scenario.surface.compliant == "surface"
+        assert len(scenario.surface.strips()) == (2 if name == "surfaces_seam" else 1)
         check_surface_carries_the_task(scenario)

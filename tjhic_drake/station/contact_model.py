@@ -95,7 +95,8 @@ class SurfaceConfig:
     Attributes:
         stiffness: effective normal contact stiffness K_c of pad against table, N/m (the
             paper's "surface K", Table 1: 10000). The hydroelastic modulus of the pad is
-            derived from it; see :func:`pad_hydroelastic_modulus`.
+            derived from it (:func:`pad_hydroelastic_modulus`), or with ``compliant``
+            "surface" the layer's, of its first strip (:func:`layer_hydroelastic_modulus`).
         reference_force: contact force magnitude, N, at which the secant stiffness F/δ
             equals ``stiffness`` exactly (the spring is slightly softening at the pad's
             edges; the module docstring gives the closed form).
@@ -177,7 +178,7 @@ class SurfaceConfig:
             require_positive(f"{field}.materials[{i}].stiffness", material.stiffness,
                              "N/m", 30000)
             require_range(f"{field}.materials[{i}].start", material.start, -half_y,
-                          half_y, f"m (inside the layer, whose y spans ±{half_y:g})")
+                          half_y, "m, along the layer's y axis from its centre")
         starts = [m.start for m in self.materials]
         if np.any(np.diff(starts) <= 0):
             raise config_error(f"{field}.materials[*].start", starts,

@@ -1,0 +1,117 @@
+"""Figures of docs/surfaces.md, from the outputs of its two studies:
+
+    python3 scripts/study.py scripts/studies/surfaces_plane.study.yaml --out out/plane
+    python3 scripts/study.py scripts/studies/surfaces_seam.study.yaml --out out/seam
+    python3 scripts/make_surface_figures.py out/plane out/seam [--out docs/surfaces]
+
+plane_force.png: f − F_d over time on REDIESTRO, one curve per stiffness, at each force
+(the hold, then the slide at 8-12 s, shaded). seam_force.png: f − F_d against the pad's
+position across the seam (y along the surface), soft to stiff and stiff to soft, one
+curve per force, with the target's ±2 N peak band.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from tjhic_drake.atomic_files import write_atomically
+
+#: m, the seam's y in the table frame (surfaces_seam.study.yaml) and the pad's start y
+SEAM_Y, START_Y = 0.1, 0.0
+#: m, half the pad's length along the slide (its 0.15 m side)
+PAD_HALF = 0.075
+
+
+def _runs(study: Path) -> pd.DataFrame:
+    frame = pd.read_csv(study / "results.csv")
+    return frame[frame["status"] == "completed"]
+
+
+def _log(study: Path, run_id: str):
+    return np.load(study / "runs" / run_id / "log.npz")
+
+
+def _save(fig: Figure, target: Path) -> None:
+    write_atomically(target, lambda path: fig.savefig(path, dpi=110, format="png"))
+    print(f"wrote {target}")
+
+
+def plane_figure(study: Path, out: Path, arm: str = "rediestro") -> None:
+    runs = _runs(study)
+    runs = runs[runs["case"] == arm]
+    forces = sorted(runs["desired_force"].unique(), reverse=True)
+    fig = Figure(figsize=(11, 3.6 * len(forces)))
+    axes = fig.subplots(len(forces), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, force in zip(axes, forces):
+        for _, run in runs[runs["desired_force"] == force].sort_values(
+                "surface.stiffness").iterrows():
+            log = _log(study, run["id"])
+            t, error = log["t"], log["f_contact"][:, 2] - log["F_d"][:, 2]
+            ax.plot(t, error, lw=0.9, label=f"{run['surface.stiffness'] / 1000:g} kN/m")
+        ax.axvspan(8.0, 12.0, color="0.9", zorder=0, label="slide (≤ 47 mm/s)")
+        for bound in (-0.05, 0.05):
+            ax.axhline(bound, color="k", lw=0.6, ls="--")
+        ax.set_ylim(-0.6, 0.6)
+        ax.set_ylabel("f − F_d (N)")
+        ax.set_title(f"{arm}, F_d = {force:g} N: default settings, five stiffnesses "
+                     "(dashed: ±0.05 N)")
+        ax.legend(loc="upper right", fontsize=8, ncol=3)
+    axes[-1].set_xlabel("t (s)")
+    fig.tight_layout()
+    _save(fig, out / "plane_force.png")
+
+
+def seam_figure(study: Path, out: Path, arm: str = "rediestro") -> None:
+    runs = _runs(study)
+    runs = runs[runs["arm"] == arm] if "arm" in runs else runs
+    fig = Figure(figsize=(11, 7))
+    axes = fig.subplots(2, 1, sharex=True)
+    for ax, crossing in zip(axes, ("soft_to_stiff", "stiff_to_soft")):
+        for _, run in runs[runs["crossing"] == crossing].sort_values(
+                "desired_force", ascending=False).iterrows():
+            log = _log(study, run["id"])
+            moving = np.linalg.norm(log["Xdot_d"][:, :3], axis=1) > 1e-6
+            y = log["X"][:, 1] - log["X"][0, 1] + START_Y
+            error = log["f_contact"][:, 2] - log["F_d"][:, 2]
+            ax.plot(y[moving], error[moving], lw=1.0,
+                    label=f"F_d = {run['desired_force']:g} N: peak "
+                          f"{run['force_error_moving_max_N']:.2f} N, RMS "
+                          f"{run['force_error_moving_rms_N']:.2f} N")
+        ax.axvspan(SEAM_Y - PAD_HALF, SEAM_Y + PAD_HALF, color="0.92", zorder=0,
+                   label="the pad across the seam")
+        ax.axvline(SEAM_Y, color="k", lw=0.8)
+        for bound in (-2.0, 2.0):
+            ax.axhline(bound, color="r", lw=0.6, ls="--")
+        ax.set_ylabel("f − F_d (N)")
+        first, second = crossing.split("_to_")
+        ax.set_title(f"{arm}: the slide from the {first} strip onto the {second} one "
+                     "(3 and 30 kN/m; red: the ±2 N peak target)")
+        ax.legend(loc="lower left" if first == "soft" else "upper left", fontsize=8)
+    axes[-1].set_xlabel("y of the pad's centre on the surface (m); the seam at 0.1")
+    fig.tight_layout()
+    _save(fig, out / "seam_force.png")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("plane", type=Path, help="surfaces_plane.study.yaml's output")
+    parser.add_argument("seam", type=Path, help="surfaces_seam.study.yaml's output")
+    parser.add_argument("--out", type=Path, default=Path("docs/surfaces"))
+    args = parser.parse_args()
+    for study in (args.plane, args.seam):
+        if not (study / "results.csv").is_file():
+            print(f"error: {study}: no results.csv; run the study first "
+                  "(see this script's --help)", file=sys.stderr)
+            return 2
+    args.out.mkdir(parents=True, exist_ok=True)
+    plane_figure(args.plane, args.out)
+    seam_figure(args.seam, args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
