@@ -159,3 +159,23 @@ def test_a_bad_meshcat_port_is_refused():
     with pytest.raises(ConfigurationError, match="visualization.port"):
         load_scenario(DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml",
                       "simulation_surface_cleaning", "{visualization: {port: 80}}")
+
+
+def test_a_surface_s_material_strips_are_drawn_in_the_recording(tmp_path):
+    """A compliant surface of two strips: the recording, loaded in Chromium, draws every
+    visual geometry the plant has on the table body (its top and the two strips'
+    coloured skins), one mesh each."""
+    scenario = load_scenario(
+        DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml",
+        "simulation_surface_cleaning", "{simulation_duration: 0.2, surface: {compliant: "
+        "surface, materials: [{start: 0.1, stiffness: 30000.0}]}}")
+    metrics = execute_run(scenario, tmp_path, progress=False, stream=io.StringIO())
+    assert metrics["status"] == "completed"
+    plant = make_station(scenario.station_scenario()).GetSubsystemByName("plant")
+    visuals = plant.GetVisualGeometriesForBody(plant.GetBodyByName("table_top"))
+    assert len(visuals) == 3
+    path = "/drake/visualizer/table/table_top"
+    report = inspect_meshcat_recording(tmp_path / "recording.html", [path], timeout_s=60)
+    assert report["scene_loaded"], report
+    assert report["console_errors"] == [], report["console_errors"]
+    assert report["path_meshes"][path] == len(visuals), report["path_meshes"]
