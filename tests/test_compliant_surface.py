@@ -111,6 +111,16 @@ def test_the_station_draws_and_collides_one_box_per_strip_and_not_the_table():
     ("{compliant: foam}", "surface.compliant", "pad"),
     ("{compliant: surface, layer_size: [0.6]}", "surface.layer_size", "2"),
     ("{compliant: surface, pad_stiffness: 0.0}", "surface.pad_stiffness", "positive"),
+    ("{shape: sphere}", "surface.shape", "compliant: surface"),
+    ("{compliant: surface, shape: cone}", "surface.shape", "sphere"),
+    ("{compliant: surface, shape: sphere, materials: [{start: 0.1, stiffness: 3e4}]}",
+     "surface.materials", "strips of a plane"),
+    ("{compliant: surface, shape: cylinder, cylinder_axis: z}", "surface.cylinder_axis",
+     "y"),
+    ("{compliant: surface, shape: sphere, radius: 0.0}", "surface.radius", "positive"),
+    ("{compliant: surface, shape: cylinder, cylinder_length: -1.0}",
+     "surface.cylinder_length", "positive"),
+    ("{compliant: surface, shape: sphere, crown: [0.1]}", "surface.crown", "2"),
 ])
 def test_a_bad_compliant_surface_is_refused_naming_its_field(override, field, says):
     with pytest.raises(ConfigurationError) as raised:
@@ -150,4 +160,69 @@ def test_every_point_of_the_surface_studies_carries_its_task(name):
         scenario = yaml_load_typed(schema=Scenario, data=point.scenario_yaml)
         assert scenario.surface.compliant == "surface"
         assert len(scenario.surface.strips()) == (2 if name == "surfaces_seam" else 1)
+        check_surface_carries_the_task(scenario)
+
+
+# --- curved shapes (station/surface_shapes.py) ---------------------------------------
+
+
+@pytest.mark.parametrize("shape,axis,tolerance", [
+    ("cylinder", "x", 0.015), ("cylinder", "y", 0.015), ("sphere", "y", 0.035)])
+def test_a_shape_s_crown_pressed_meets_its_closed_form(shape, axis, tolerance):
+    """The pad's face on a 10 kN/m cylinder's or sphere's crown (R 0.3 m), at 5, 20 and
+    40 N: the depth is the one at which κ V(δ) = F (surface_shapes' overlap volume of a
+    cap or a segment) within ``tolerance`` (Drake's tessellated crown lies a sagitta
+    lower), and F / δ is the configured secant stiffness at the reference force."""
+    from tjhic_drake.station.surface_shapes import depth_at, shape_foundation
+
+    surface = _frictionless(shape=shape, cylinder_axis=axis, stiffness=10000.0)
+    rig = PressRig(surface, Scenario().plant_config)
+    kappa = shape_foundation(surface, PAD_SIZE)
+    for force in (5.0, 20.0, 40.0):
+        result, _ = rig.press(force - rig.moving_weight, duration=1.0)
+        assert result.settled_speed < 1e-4
+        expected = depth_at(surface, PAD_SIZE, result.contact_force_W[2], kappa)
+        assert result.penetration == pytest.approx(expected, rel=tolerance), force
+        if force == surface.reference_force:
+            secant = result.contact_force_W[2] / result.penetration
+            assert secant == pytest.approx(surface.stiffness, rel=tolerance)
+
+
+@pytest.mark.parametrize("shape", ["sphere", "cylinder"])
+def test_the_overlap_volume_is_the_integral_of_the_depth_under_the_face(shape):
+    """surface_shapes.overlap_volume against a numerical integral of the depth of the
+    shape below the plane of the pad's face, over a fine grid of the face."""
+    from tjhic_drake.station.surface_shapes import overlap_volume
+
+    surface = SurfaceConfig(compliant="surface", shape=shape, cylinder_axis="y")
+    R, depth = surface.radius, 0.004
+    x = np.linspace(-0.1, 0.1, 2001)          # the pad's 0.20 side (across the axis)
+    y = np.linspace(-0.075, 0.075, 1501)      # its 0.15 side (along the axis)
+    X, Y = np.meshgrid(x, y)
+    rho2 = X ** 2 + Y ** 2 if shape == "sphere" else X ** 2
+    top = np.sqrt(np.maximum(R ** 2 - rho2, 0.0)) - (R - depth)   # height above the face
+    integral = np.trapezoid(np.trapezoid(np.maximum(top, 0.0), x, axis=1), y)
+    assert overlap_volume(surface, PAD_SIZE, depth) == pytest.approx(integral, rel=1e-3)
+
+
+def test_the_station_draws_and_collides_the_shape_on_the_table():
+    scenario = _main("{surface: {compliant: surface, shape: cylinder, crown: [-0.15, 0.0]}}")
+    station = make_station(scenario.station_scenario())
+    plant = station.GetSubsystemByName("plant")
+    inspector = station.GetSubsystemByName("scene_graph").model_inspector()
+    table = plant.GetBodyByName("table_top")
+    (cylinder,) = [g for g in plant.GetCollisionGeometriesForBody(table)
+                   if inspector.GetName(g) == "table::cylinder"]
+    # its axis along the surface's y, its crown at (−0.15, 0, 0) of the table frame
+    X_TG = inspector.GetPoseInFrame(cylinder)
+    np.testing.assert_allclose(X_TG.rotation().col(2), [0.0, -1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(X_TG.translation(), [-0.15, 0.0, -0.3], atol=1e-12)
+    assert len(plant.GetVisualGeometriesForBody(table)) == 2
+
+
+def test_a_shape_too_soft_for_the_pad_s_face_names_the_stiffness():
+    """3 kN/m on a sphere of R 0.3 m at 20 N: a patch 126 mm wide, beyond 80 % of the
+    pad's 150 mm, is refused naming surface.stiffness before anything runs."""
+    scenario = _main("{surface: {compliant: surface, shape: sphere, stiffness: 3000.0}}")
+    with pytest.raises(ConfigurationError, match=r"^surface\.stiffness = 3000.*126 mm"):
         check_surface_carries_the_task(scenario)

@@ -128,7 +128,10 @@ class Scenario:
         initial_position: rad, the arm's joint positions at t = 0, in joint order (empty:
             the model's defaults, all zero).
         surface: the surface's effective contact stiffness (N/m), friction, dissipation,
-            and an optional height offset.
+            an optional height offset and tilt, and which side is soft: the pad (the
+            paper's) or the surface, a layer in strips of their own stiffness or a
+            sphere or a cylinder (station.contact_model.SurfaceConfig,
+            docs/surfaces.md).
         task: the desired path, the force profile and the selection S(t) (the CTGM's).
         controller: the TJ-HIC modules' configuration.
         visualization: Meshcat options.

@@ -41,6 +41,9 @@ is 2 d_p / w of its face). The layer's K_s is derived so that the pair has K:
 K_s = K K_pad / (K_pad − K), E_s = K_s H_s / (w l). The too-soft rule is the layer's: the
 task's largest force must not press it deeper than 80 % of H_s.
 
+Curved surfaces (``surface.shape``: sphere, cylinder) are compliant shapes under a rigid
+pad: station.surface_shapes has their force law.
+
 Why not a rigid pad: a rigid box pressed into a soft layer has its side walls inside the
 layer at the full pressure of their depth, E_s z / H_s, and their friction (μ times
 K δ² P / (2 w l) of normal force, P the pad's perimeter: 9 N at 40 N on 1 kN/m) made
@@ -56,6 +59,11 @@ import numpy as np
 import typing
 
 from tjhic_drake.errors import config_error
+from tjhic_drake.station.surface_shapes import (
+    shape_geometry,
+    shape_hydroelastic_modulus,
+    validate_shape,
+)
 from tjhic_drake.validation import (
     require_nonnegative,
     require_one_of,
@@ -68,6 +76,13 @@ from tjhic_drake.validation import (
 COMPLIANT_SIDES = ("pad", "surface")
 #: With a compliant surface, the pad is at least this many times stiffer than it.
 PAD_STIFFNESS_RATIO = 10.0
+#: A curved shape's tetrahedral mesh's resolution hint, in radii (Drake's
+#: resolution_hint: about its edge length). The tessellated crown lies a sagitta below
+#: the true one: static presses of 5-40 N are within 1 % of the closed form on a
+#: cylinder at 0.01 (1 % at 5 N on 30 kN/m), within 3 % on a 10 kN/m sphere at 0.03
+#: and 9 % on a 30 kN/m one at 5 N; a sphere's mesh grows with the square of the
+#: resolution and costs 3 ms a plant step at 0.03 (12 ms at 0.02), a cylinder's 1.
+SHAPE_RESOLUTION = {"sphere": 0.03, "cylinder": 0.01}
 #: m, thickness of the coloured skin that draws each material strip over the table top.
 MATERIAL_SKIN = 0.001
 
@@ -133,6 +148,15 @@ class SurfaceConfig:
         materials: with compliant "surface": strips of their own stiffness along the
             surface's y axis (SurfaceMaterial), in increasing ``start``; the layer from
             its edge to the first start has ``stiffness``.
+        shape: "plane" (default: the table's top, or with compliant "surface" its
+            layer), or with compliant "surface" a curved compliant shape on the table:
+            "sphere" or "cylinder" (station.surface_shapes: its modulus from
+            ``stiffness``, the secant F / δ at ``reference_force``).
+        radius: m, the sphere's or the cylinder's radius.
+        crown: m, [x, y] of the shape's top in the surface frame; the top is on the
+            table frame's z = 0, where the plane would be.
+        cylinder_axis: the surface frame's axis the cylinder lies along, "x" or "y".
+        cylinder_length: m, the cylinder's length.
     """
 
     stiffness: float = 10000.0
@@ -148,6 +172,11 @@ class SurfaceConfig:
     layer_thickness: float = 0.2
     layer_size: typing.List[float] = dc.field(default_factory=lambda: [0.6, 0.8])
     materials: typing.List[SurfaceMaterial] = dc.field(default_factory=list)
+    shape: str = "plane"
+    radius: float = 0.3
+    crown: typing.List[float] = dc.field(default_factory=lambda: [0.0, 0.0])
+    cylinder_axis: str = "y"
+    cylinder_length: float = 0.6
 
     def validate(self, field: str) -> None:
         """Checks every field (called once, when the scenario loads); whether the
@@ -183,6 +212,7 @@ class SurfaceConfig:
         if np.any(np.diff(starts) <= 0):
             raise config_error(f"{field}.materials[*].start", starts,
                                "must increase strictly (strips from −y to +y)")
+        validate_shape(self, field)
 
     def strips(self) -> list[tuple[float, float, float]]:
         """(y_from, y_to, stiffness) of each strip of the compliant layer, along the
@@ -283,6 +313,9 @@ def check_surface_carries(surface: SurfaceConfig, pad_size: np.ndarray,
         pad_hydroelastic_modulus(surface.stiffness, pad_size, surface.reference_force,
                                  largest_force)
         return
+    if surface.shape != "plane":
+        shape_hydroelastic_modulus(surface, pad_size, largest_force)
+        return
     for i, (_, _, stiffness) in enumerate(surface.strips()):
         field = "surface.stiffness" if i == 0 else f"surface.materials[{i - 1}].stiffness"
         layer_hydroelastic_modulus(stiffness, pad_size, surface.layer_thickness,
@@ -350,14 +383,17 @@ def _strip_colour(stiffness: float) -> np.ndarray:
 def add_compliant_layer(plant, scene_graph, pad_id, table_body, table_ids,
                         surface: SurfaceConfig, pad_size: np.ndarray,
                         largest_force: float = 0.0) -> float:
-    """The compliant surface (module docstring): the pad ``pad_id`` made rigid, the
-    table's geometries ``table_ids`` kept out of contact with it (Drake's collision
-    filter), and one compliant box per strip of ``surface.strips()`` registered on
-    ``table_body``, its top on the table frame's z = 0, with a coloured skin drawn over
-    it (MATERIAL_SKIN). Returns the first strip's modulus (Pa)."""
+    """The compliant surface (module docstring): the pad ``pad_id`` given the modulus
+    of ``surface.pad_stiffness``, the table's geometries ``table_ids`` kept out of
+    contact with it (Drake's collision filter), and on ``table_body`` either one
+    compliant box per strip of ``surface.strips()``, its top on the table frame's
+    z = 0, with a coloured skin drawn over it (MATERIAL_SKIN), or the curved shape of
+    ``surface.shape`` (station.surface_shapes), drawn in its stiffness's colour.
+    Returns the (first strip's) modulus (Pa)."""
     from pydrake.geometry import (
         AddCompliantHydroelasticProperties,
         AddContactMaterial,
+        AddRigidHydroelasticProperties,
         Box,
         CollisionFilterDeclaration,
         GeometrySet,
@@ -376,12 +412,26 @@ def add_compliant_layer(plant, scene_graph, pad_id, table_body, table_ids,
         return props
 
     pad = material(ProximityProperties())
-    AddCompliantHydroelasticProperties(float(min(pad_size)), pad_hydroelastic_modulus(
-        surface.pad_stiffness, pad_size, surface.reference_force), pad)
+    if surface.shape == "plane":
+        AddCompliantHydroelasticProperties(float(min(pad_size)), pad_hydroelastic_modulus(
+            surface.pad_stiffness, pad_size, surface.reference_force), pad)
+    else:       # the patch lies inside the face: no side walls, so the pad is rigid
+        AddRigidHydroelasticProperties(float(min(pad_size)), pad)
     scene_graph.AssignRole(plant.get_source_id(), pad_id, pad, RoleAssign.kReplace)
     scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration()
                                                  .ExcludeBetween(GeometrySet([pad_id]),
                                                                  GeometrySet(table_ids)))
+    if surface.shape != "plane":
+        modulus = shape_hydroelastic_modulus(surface, pad_size, largest_force)
+        shape, X_TS = shape_geometry(surface)
+        props = material(ProximityProperties())
+        AddCompliantHydroelasticProperties(SHAPE_RESOLUTION[surface.shape] * surface.radius,
+                                           modulus,
+                                           props)
+        plant.RegisterCollisionGeometry(table_body, X_TS, shape, surface.shape, props)
+        plant.RegisterVisualGeometry(table_body, X_TS, shape, surface.shape,
+                                     _strip_colour(surface.stiffness))
+        return modulus
     size_x, thickness = surface.layer_size[0], surface.layer_thickness
     moduli = []
     for i, (y_from, y_to, stiffness) in enumerate(surface.strips()):

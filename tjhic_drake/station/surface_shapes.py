@@ -1,0 +1,140 @@
+"""Curved surfaces (``surface.shape``: sphere, cylinder): compliant shapes the pad presses
+with its flat face, from an effective stiffness in N/m to a hydroelastic modulus.
+
+A shape is a compliant-hydroelastic body on the table body, its top (the crown) at
+``surface.crown`` on the table frame's z = 0, under the pad, which is rigid here: the
+patch lies inside the pad's face, so no side wall of the pad enters the shape (what
+makes the compliant plane's pad compliant, contact_model, "Why not a rigid pad").
+Drake's field is linear in the depth d below the surface, p = E d / H, with H the
+shape's field depth: R for a sphere, min(R, L / 2) for a cylinder
+(drake/geometry/proximity/make_sphere_field.h, make_cylinder_field.h): an elastic
+foundation of κ = E / H, whose normal force is κ times the overlap volume V (Drake's
+"Estimation of Hydroelastic Parameters"). For the pad's flat face pressed a depth δ:
+
+    sphere:    V(δ) = π δ² (R − δ / 3)                         (a cap)
+    cylinder:  V(δ) = w (R² acos((R − δ) / R) − (R − δ) √(2 R δ − δ²))
+
+w being the pad's side along the cylinder's axis (its sides along the surface's x and y,
+as the shipped tasks hold it). The spring stiffens with depth (F ∝ δ² on a sphere, δ^1.5
+on a cylinder), so ``surface.stiffness`` is its secant F / δ at
+``surface.reference_force``, as for the paper's pad: κ = F_ref / V(F_ref / K),
+E = κ H. Drake tessellates the shape (contact_model.SHAPE_RESOLUTION): the measured
+depths are within 1.3 % of V's (tests/test_compliant_surface.py).
+
+The patch must stay on the pad's face: its half width √(2 R δ − δ²) at the task's largest
+force must be within 80 % of half the pad's side across it (the face's edges would
+otherwise dig in), and δ within 80 % of H.
+"""
+
+import math
+
+import numpy as np
+
+from tjhic_drake.errors import config_error
+
+#: What SurfaceConfig.shape may name.
+SHAPES = ("plane", "sphere", "cylinder")
+#: The surface frame's axis a cylinder lies along (horizontal).
+CYLINDER_AXES = ("x", "y")
+#: The fraction of its room (half the pad's side, H) a patch may take.
+ROOM = 0.8
+
+
+def field_depth(surface) -> float:
+    """H, m: the depth over which the shape's pressure field rises to E."""
+    if surface.shape == "sphere":
+        return surface.radius
+    return min(surface.radius, surface.cylinder_length / 2)
+
+
+def _along_and_across(surface, pad_size) -> tuple[float, float]:
+    """(the pad's side along the cylinder's axis, across it), m; for a sphere both
+    are the pad's smaller side (the patch is round)."""
+    width, length = float(pad_size[0]), float(pad_size[1])
+    if surface.shape == "sphere":
+        return min(width, length), min(width, length)
+    return (width, length) if surface.cylinder_axis == "x" else (length, width)
+
+
+def overlap_volume(surface, pad_size, depth: float) -> float:
+    """V(δ), m³, of the module docstring."""
+    R = surface.radius
+    if surface.shape == "sphere":
+        return math.pi * depth ** 2 * (R - depth / 3)
+    along, _ = _along_and_across(surface, pad_size)
+    return along * (R ** 2 * math.acos((R - depth) / R)
+                    - (R - depth) * math.sqrt(2 * R * depth - depth ** 2))
+
+
+def shape_foundation(surface, pad_size) -> float:
+    """κ, N/m³, of the shape under the rigid pad: F_ref / V(F_ref / K)."""
+    return surface.reference_force / overlap_volume(
+        surface, pad_size, surface.reference_force / surface.stiffness)
+
+
+def shape_hydroelastic_modulus(surface, pad_size, largest_force: float = 0.0) -> float:
+    """E_s = κ H, Pa, of the shape (module docstring), after the patch rule for
+    ``largest_force`` (N, the task's largest |F_d|)."""
+    kappa = shape_foundation(surface, pad_size)
+    _check_patch(surface, pad_size, max(largest_force, surface.reference_force), kappa)
+    return kappa * field_depth(surface)
+
+
+def depth_at(surface, pad_size, force: float, kappa: float) -> float:
+    """δ, m, at which κ V(δ) = ``force`` (bisection; V grows with δ)."""
+    low, high = 0.0, field_depth(surface)
+    for _ in range(100):
+        mid = (low + high) / 2
+        low, high = (mid, high) if kappa * overlap_volume(surface, pad_size, mid) < force \
+            else (low, mid)
+    return (low + high) / 2
+
+
+def _check_patch(surface, pad_size, force: float, kappa: float) -> None:
+    depth = depth_at(surface, pad_size, force, kappa)
+    R = surface.radius
+    half_width = math.sqrt(max(2 * R * depth - depth ** 2, 0.0))
+    _, across = _along_and_across(surface, pad_size)
+    if half_width > ROOM * across / 2 or depth > ROOM * field_depth(surface):
+        raise config_error(
+            "surface.stiffness", surface.stiffness,
+            f"is too soft for this {surface.shape}: {force:g} N would press it "
+            f"{1000 * depth:.1f} mm deep, a patch {2000 * half_width:.0f} mm wide, more "
+            f"than 80 % of the pad's {1000 * across:.0f} mm across it. Use a stiffer "
+            "surface, a smaller force or a larger surface.radius")
+
+
+def shape_geometry(surface):
+    """(Drake Shape, X_TS: its pose in the table frame) of the shape."""
+    from pydrake.geometry import Cylinder, Sphere
+    from pydrake.math import RigidTransform, RotationMatrix
+
+    R = surface.radius
+    centre = [surface.crown[0], surface.crown[1], -R]
+    if surface.shape == "sphere":
+        return Sphere(R), RigidTransform(centre)
+    # Drake's cylinder lies along its frame's z: turn z onto the surface's x or y.
+    turn = (RotationMatrix.MakeYRotation(np.pi / 2) if surface.cylinder_axis == "x"
+            else RotationMatrix.MakeXRotation(np.pi / 2))
+    return Cylinder(R, surface.cylinder_length), RigidTransform(turn, centre)
+
+
+def validate_shape(surface, field: str) -> None:
+    """The shape's own fields (SurfaceConfig.validate calls it)."""
+    from tjhic_drake.validation import require_one_of, require_positive, require_vector
+
+    require_one_of(f"{field}.shape", surface.shape, SHAPES)
+    if surface.shape == "plane":
+        return
+    if surface.compliant != "surface":
+        raise config_error(f"{field}.shape", surface.shape, "needs "
+                           f"{field}.compliant: surface (a curved surface is a compliant "
+                           "shape pressed by the stiffer pad)")
+    if surface.materials:
+        raise config_error(f"{field}.materials", "[...]", f"are strips of a plane; a "
+                           f"{surface.shape} has one stiffness ({field}.stiffness)")
+    require_positive(f"{field}.radius", surface.radius, "m", 0.3)
+    require_vector(f"{field}.crown", surface.crown, 2, what="numbers [x, y] (m)")
+    if surface.shape == "cylinder":
+        require_one_of(f"{field}.cylinder_axis", surface.cylinder_axis, CYLINDER_AXES)
+        require_positive(f"{field}.cylinder_length", surface.cylinder_length, "m", 0.6)
