@@ -226,3 +226,57 @@ def test_a_shape_too_soft_for_the_pad_s_face_names_the_stiffness():
     scenario = _main("{surface: {compliant: surface, shape: sphere, stiffness: 3000.0}}")
     with pytest.raises(ConfigurationError, match=r"^surface\.stiffness = 3000.*126 mm"):
         check_surface_carries_the_task(scenario)
+
+
+def _box_obj(path, size=(0.4, 0.4, 0.1), drop_face: bool = False):
+    """A closed box's OBJ (8 vertices, 12 triangles, outward), top at z = size[2];
+    with ``drop_face``, one triangle left out (an open surface)."""
+    x, y, z = size[0] / 2, size[1] / 2, size[2]
+    corners = [(sx * x, sy * y, sz) for sz in (0.0, z) for sy in (-1, 1) for sx in (-1, 1)]
+    quads = [(1, 3, 4, 2), (5, 6, 8, 7), (1, 2, 6, 5), (3, 7, 8, 4), (1, 5, 7, 3),
+             (2, 4, 8, 6)]
+    triangles = [t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))]
+    if drop_face:
+        triangles = triangles[:-1]
+    path.write_text("".join(f"v {cx} {cy} {cz}\n" for cx, cy, cz in corners)
+                    + "".join(f"f {a} {b} {c}\n" for a, b, c in triangles))
+    return path
+
+
+def test_a_closed_mesh_under_the_pad_is_the_table_s_spring(tmp_path):
+    """A box as an OBJ mesh surface (shape: mesh, the compliant pad), pressed on its
+    flat top at the reference force, 20 N: F/δ is what the pad gives on the shipped box
+    table (a Drake Box) within 0.3 %, and the configured 10 kN/m within 2 % (1.1 % on
+    that table, 0.8 % on the plane: the pad's force law, contact_model)."""
+    from tjhic_drake.station.press_rig import BOX_TABLE_URL
+
+    mesh = _box_obj(tmp_path / "box.obj")
+    secants = []
+    for surface, table in (
+            (SurfaceConfig(shape="mesh", mesh=str(mesh)), None),
+            (SurfaceConfig(), BOX_TABLE_URL)):
+        surface.stiffness, surface.mu_static, surface.mu_dynamic = 10000.0, 0.0, 0.0
+        surface.validate("surface")
+        rig = (PressRig(surface, Scenario().plant_config) if table is None else
+               PressRig(surface, Scenario().plant_config, table_url=table))
+        result, _ = rig.press(20.0 - rig.moving_weight, duration=2.0)
+        assert result.settled_speed < 1e-4
+        secants.append(result.contact_force_W[2] / result.penetration)
+    assert secants[0] == pytest.approx(secants[1], rel=0.003), secants
+    assert secants[0] == pytest.approx(10000.0, rel=0.02), secants
+
+
+def test_an_open_or_missing_mesh_is_refused_naming_surface_mesh(tmp_path):
+    """An OBJ with one triangle left out has 3 edges on one face only: refused before
+    anything runs, naming surface.mesh and an edge; a missing file and a mesh with a
+    compliant surface are refused too."""
+    open_mesh = _box_obj(tmp_path / "open.obj", drop_face=True)
+    scenario = _main(f"{{surface: {{shape: mesh, mesh: '{open_mesh}'}}}}")
+    with pytest.raises(ConfigurationError, match=r"^surface\.mesh.*not a closed surface: "
+                                                 r"3 of its 18 edges"):
+        check_surface_carries_the_task(scenario)
+    scenario = _main(f"{{surface: {{shape: mesh, mesh: '{tmp_path / 'none.obj'}'}}}}")
+    with pytest.raises(ConfigurationError, match=r"^surface\.mesh"):
+        check_surface_carries_the_task(scenario)
+    with pytest.raises(ConfigurationError, match=r"^surface\.shape.*compliant: pad"):
+        _main(f"{{surface: {{shape: mesh, compliant: surface, mesh: '{open_mesh}'}}}}")

@@ -60,6 +60,9 @@ import typing
 
 from tjhic_drake.errors import config_error
 from tjhic_drake.station.surface_shapes import (
+    mesh_file,
+    mesh_geometry,
+    read_closed_obj,
     shape_geometry,
     shape_hydroelastic_modulus,
     validate_shape,
@@ -157,6 +160,10 @@ class SurfaceConfig:
             table frame's z = 0, where the plane would be.
         cylinder_axis: the surface frame's axis the cylinder lies along, "x" or "y".
         cylinder_length: m, the cylinder's length.
+        mesh: with shape "mesh": the OBJ file of a closed rigid surface
+            (package://tjhic_drake/... or a path), under the compliant pad
+            (``compliant`` "pad"), put on the table with its top at ``crown``.
+        mesh_scale: the mesh's scale (its units to m).
     """
 
     stiffness: float = 10000.0
@@ -177,6 +184,8 @@ class SurfaceConfig:
     crown: typing.List[float] = dc.field(default_factory=lambda: [0.0, 0.0])
     cylinder_axis: str = "y"
     cylinder_length: float = 0.6
+    mesh: str = ""
+    mesh_scale: float = 1.0
 
     def validate(self, field: str) -> None:
         """Checks every field (called once, when the scenario loads); whether the
@@ -312,6 +321,8 @@ def check_surface_carries(surface: SurfaceConfig, pad_size: np.ndarray,
     if surface.compliant == "pad":
         pad_hydroelastic_modulus(surface.stiffness, pad_size, surface.reference_force,
                                  largest_force)
+        if surface.shape == "mesh":
+            read_closed_obj(mesh_file(surface))
         return
     if surface.shape != "plane":
         shape_hydroelastic_modulus(surface, pad_size, largest_force)
@@ -355,6 +366,9 @@ def apply_surface_config(plant, scene_graph, pad_body, table_body,
                                    table_ids, surface, pad_size, largest_force)
     modulus = pad_hydroelastic_modulus(
         surface.stiffness, pad_size, surface.reference_force, largest_force)
+    if surface.shape == "mesh":
+        table_ids = [_add_rigid_mesh(plant, scene_graph, pad_ids, table_body, table_ids,
+                                     surface)]
     for geometry_id in list(pad_ids) + list(table_ids):
         props = inspector.GetProximityProperties(geometry_id)
         if props is None:
@@ -371,6 +385,30 @@ def apply_surface_config(plant, scene_graph, pad_body, table_body,
         scene_graph.AssignRole(plant.get_source_id(), geometry_id, props,
                                RoleAssign.kReplace)
     return modulus
+
+
+def _add_rigid_mesh(plant, scene_graph, pad_ids, table_body, table_ids, surface):
+    """The closed OBJ surface of ``surface.mesh`` registered on ``table_body`` as a
+    rigid-hydroelastic collision geometry (drawn too), the table's own geometries kept
+    out of contact with the pad; its GeometryId (its friction is set with the table's,
+    by the caller)."""
+    from pydrake.geometry import (
+        AddRigidHydroelasticProperties,
+        CollisionFilterDeclaration,
+        GeometrySet,
+        ProximityProperties,
+    )
+
+    shape, X_TM = mesh_geometry(surface)
+    scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration()
+                                                 .ExcludeBetween(GeometrySet(pad_ids),
+                                                                 GeometrySet(table_ids)))
+    props = ProximityProperties()
+    AddRigidHydroelasticProperties(0.01, props)
+    geometry = plant.RegisterCollisionGeometry(table_body, X_TM, shape, "mesh", props)
+    plant.RegisterVisualGeometry(table_body, X_TM, shape, "mesh",
+                                 _strip_colour(surface.stiffness))
+    return geometry
 
 
 def _strip_colour(stiffness: float) -> np.ndarray:

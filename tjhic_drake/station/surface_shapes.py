@@ -1,5 +1,12 @@
-"""Curved surfaces (``surface.shape``: sphere, cylinder): compliant shapes the pad presses
+"""Curved surfaces (``surface.shape``: sphere, cylinder, mesh): shapes the pad presses
 with its flat face, from an effective stiffness in N/m to a hydroelastic modulus.
+
+A mesh (``surface.mesh``, an OBJ file) is a rigid surface of any shape, under the
+paper's compliant pad (``surface.compliant: pad``), whose modulus carries
+``surface.stiffness`` as on the table (contact_model: exact where the mesh is flat
+under the face). It must be closed, every edge shared by two faces (read_closed_obj);
+its top is put at ``surface.crown``. The rest of this docstring is the sphere's and the
+cylinder's.
 
 A shape is a compliant-hydroelastic body on the table body, its top (the crown) at
 ``surface.crown`` on the table frame's z = 0, under the pad, which is rigid here: the
@@ -27,13 +34,14 @@ otherwise dig in), and δ within 80 % of H.
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 
 from tjhic_drake.errors import config_error
 
 #: What SurfaceConfig.shape may name.
-SHAPES = ("plane", "sphere", "cylinder")
+SHAPES = ("plane", "sphere", "cylinder", "mesh")
 #: The surface frame's axis a cylinder lies along (horizontal).
 CYLINDER_AXES = ("x", "y")
 #: The fraction of its room (half the pad's side, H) a patch may take.
@@ -126,6 +134,16 @@ def validate_shape(surface, field: str) -> None:
     require_one_of(f"{field}.shape", surface.shape, SHAPES)
     if surface.shape == "plane":
         return
+    if surface.shape == "mesh":
+        if surface.compliant != "pad":
+            raise config_error(f"{field}.shape", surface.shape, f"is rigid: its stiffness "
+                               f"is the pad's; set {field}.compliant: pad")
+        if not surface.mesh.lower().endswith(".obj"):
+            raise config_error(f"{field}.mesh", surface.mesh, "must name an OBJ file "
+                               "(package://tjhic_drake/... or a path ending in .obj)")
+        require_positive(f"{field}.mesh_scale", surface.mesh_scale, "", 1.0)
+        require_vector(f"{field}.crown", surface.crown, 2, what="numbers [x, y] (m)")
+        return
     if surface.compliant != "surface":
         raise config_error(f"{field}.shape", surface.shape, "needs "
                            f"{field}.compliant: surface (a curved surface is a compliant "
@@ -138,3 +156,84 @@ def validate_shape(surface, field: str) -> None:
     if surface.shape == "cylinder":
         require_one_of(f"{field}.cylinder_axis", surface.cylinder_axis, CYLINDER_AXES)
         require_positive(f"{field}.cylinder_length", surface.cylinder_length, "m", 0.6)
+
+
+def read_closed_obj(path, field: str = "surface.mesh") -> np.ndarray:
+    """The vertices (n x 3, in the file's units) of the OBJ file at ``path``, once it is
+    known to be a closed surface: faces of at least 3 vertices, each edge shared by
+    exactly two faces. A ConfigurationError naming ``field`` otherwise (hydroelastic
+    contact with an open surface has no inside to press into)."""
+    vertices, edges = [], {}
+    try:
+        lines = open(path, encoding="utf-8", errors="replace").read().splitlines()
+    except OSError as e:
+        raise config_error(field, str(path), f"cannot be read ({e.strerror})") from None
+    faces = 0
+    for number, line in enumerate(lines, 1):
+        parts = line.split()
+        if not parts:
+            continue
+        try:
+            if parts[0] == "v":
+                vertices.append([float(x) for x in parts[1:4]])
+            elif parts[0] == "f":
+                index = [int(part.split("/")[0]) for part in parts[1:]]
+                index = [i - 1 if i > 0 else len(vertices) + i for i in index]
+                if len(index) < 3 or not all(0 <= i < len(vertices) for i in index):
+                    raise ValueError("a face needs 3 or more known vertices")
+                faces += 1
+                for a, b in zip(index, index[1:] + index[:1]):
+                    key = (min(a, b), max(a, b))
+                    edges[key] = edges.get(key, 0) + 1
+        except (ValueError, IndexError) as e:
+            raise config_error(field, str(path), f"line {number} is not a valid OBJ "
+                               f"vertex or face ({e})") from None
+    if not faces:
+        raise config_error(field, str(path), "has no faces")
+    open_edges = [edge for edge, count in edges.items() if count != 2]
+    if open_edges:
+        a, b = open_edges[0]
+        raise config_error(field, str(path), f"is not a closed surface: {len(open_edges)} "
+                           f"of its {len(edges)} edges are not shared by exactly two faces "
+                           f"(e.g. the edge between vertices {a + 1} and {b + 1}); close "
+                           "it (every edge between two faces) so the pad has an inside "
+                           "to press into")
+    vertices = np.asarray(vertices, dtype=float)
+    if not np.all(np.isfinite(vertices)):
+        raise config_error(field, str(path), "has a vertex that is not finite")
+    return vertices
+
+
+def mesh_file(surface) -> Path:
+    """The OBJ file ``surface.mesh`` names, resolved through the project's package
+    map (package://tjhic_drake/...) or as a path; ConfigurationError if missing."""
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from tjhic_drake.models import make_parser
+
+    name = surface.mesh
+    if name.startswith("package://"):
+        try:
+            path = Path(make_parser(MultibodyPlant(0.0)).package_map().ResolveUrl(name))
+        except RuntimeError as e:
+            raise config_error("surface.mesh", name, "does not resolve ("
+                               + str(e).removeprefix("error: ") + ")") from None
+    else:
+        path = Path(name.removeprefix("file://")).expanduser()
+    if not path.is_file():
+        raise config_error("surface.mesh", name, f"no such file ({path}); give the path "
+                           "of a closed OBJ surface, or package://tjhic_drake/... for one "
+                           "in models/")
+    return path.resolve()
+
+
+def mesh_geometry(surface):
+    """(Drake Mesh, X_TM: its pose in the table frame, its top at the crown on z = 0)
+    of a closed OBJ surface."""
+    from pydrake.geometry import Mesh
+    from pydrake.math import RigidTransform
+
+    path = mesh_file(surface)
+    top = float(read_closed_obj(path)[:, 2].max()) * surface.mesh_scale
+    return (Mesh(str(path), surface.mesh_scale),
+            RigidTransform([surface.crown[0], surface.crown[1], -top]))
