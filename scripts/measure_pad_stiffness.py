@@ -6,7 +6,7 @@ F/δ at each force and the least-squares slope over all of them.
 
     python3 scripts/measure_pad_stiffness.py [--stiffness 10000] [--box] [--soft_surface]
 
---soft_surface presses a rigid pad into a compliant surface layer instead
+--soft_surface presses the pad into a compliant surface layer instead
 (surface.compliant: surface, docs/surfaces.md), whose spring is linear.
 """
 
@@ -25,7 +25,7 @@ def main() -> int:
     parser.add_argument("--box", action="store_true",
                         help="press on the finite box table instead of the plane")
     parser.add_argument("--soft_surface", action="store_true",
-                        help="a rigid pad on a compliant surface layer "
+                        help="the pad (1 MN/m) on a compliant surface layer "
                         "(surface.compliant: surface)")
     args = parser.parse_args()
     surface = SurfaceConfig(stiffness=args.stiffness,

@@ -52,6 +52,17 @@ def test_a_compliant_surface_is_a_linear_spring_of_its_stiffness(stiffness):
         assert secant == pytest.approx(stiffness, rel=0.005), (force, secant)
 
 
+def test_a_layer_narrower_than_it_is_thick_keeps_its_stiffness():
+    """A 0.25 m wide, 0.4 m thick layer: Drake's box field depth is then half its width,
+    not of its thickness (SurfaceConfig.strip_field_depth); F/δ at 20 N is still the
+    configured 10 kN/m within 0.5 %."""
+    rig = PressRig(_frictionless(stiffness=10000.0, layer_size=[0.25, 0.8],
+                                 layer_thickness=0.4), Scenario().plant_config)
+    result, _ = rig.press(20.0 - rig.moving_weight, duration=2.0)
+    secant = result.contact_force_W[2] / result.penetration
+    assert secant == pytest.approx(10000.0, rel=0.005), secant
+
+
 @pytest.mark.parametrize("fraction", [0.25, 0.5])
 def test_a_pad_across_a_seam_meets_the_two_strips_in_parallel(fraction):
     """The pad pressed across the seam of 10 and 30 kN/m with ``fraction`` of its face
@@ -70,9 +81,9 @@ def test_a_pad_across_a_seam_meets_the_two_strips_in_parallel(fraction):
 
 def test_the_layer_s_modulus_puts_the_pad_in_series():
     """E_s H_s⁻¹ w l = K_s with 1 / K = 1 / K_s + 1 / K_pad (module docstring)."""
-    K, K_pad, thickness = 10000.0, 1.0e6, 0.2
-    E = layer_hydroelastic_modulus(K, PAD_SIZE, thickness, 20.0, pad_stiffness=K_pad)
-    K_s = E * PAD_SIZE[0] * PAD_SIZE[1] / (thickness / 2)
+    K, K_pad, H = 10000.0, 1.0e6, 0.1
+    E = layer_hydroelastic_modulus(K, PAD_SIZE, H, 20.0, pad_stiffness=K_pad)
+    K_s = E * PAD_SIZE[0] * PAD_SIZE[1] / H
     assert 1 / (1 / K_s + 1 / K_pad) == pytest.approx(K, rel=1e-12)
 
 
@@ -111,6 +122,8 @@ def test_the_station_draws_and_collides_one_box_per_strip_and_not_the_table():
     ("{compliant: foam}", "surface.compliant", "pad"),
     ("{compliant: surface, layer_size: [0.6]}", "surface.layer_size", "2"),
     ("{compliant: surface, pad_stiffness: 0.0}", "surface.pad_stiffness", "positive"),
+    ("{compliant: surface, materials: [{start: 0.4, stiffness: 3e4}]}",
+     "surface.materials[0].start", "edge"),
     ("{shape: sphere}", "surface.shape", "compliant: surface"),
     ("{compliant: surface, shape: cone}", "surface.shape", "sphere"),
     ("{compliant: surface, shape: sphere, materials: [{start: 0.1, stiffness: 3e4}]}",
@@ -137,6 +150,11 @@ def test_a_layer_too_soft_or_too_stiff_for_the_task_names_the_strip():
                      "layer_thickness: 0.05, materials: [{start: 0.1, stiffness: 1000.0}]}}")
     with pytest.raises(ConfigurationError, match=r"^surface\.materials\[0\]\.stiffness"
                                                  r".*layer_thickness of at least 0\.1"):
+        check_surface_carries_the_task(scenario)
+    # a pad too soft for the task's force, named as the pad's stiffness
+    scenario = _main("{desired_force: -40.0, surface: {compliant: surface, stiffness: "
+                     "100.0, pad_stiffness: 1500.0, layer_thickness: 1.2}}")
+    with pytest.raises(ConfigurationError, match=r"^surface\.pad_stiffness = 1500"):
         check_surface_carries_the_task(scenario)
     stiff = 1.0e6 / PAD_STIFFNESS_RATIO * 2
     scenario = _main(f"{{surface: {{compliant: surface, stiffness: {stiff}}}}}")
@@ -205,17 +223,21 @@ def test_the_overlap_volume_is_the_integral_of_the_depth_under_the_face(shape):
     assert overlap_volume(surface, PAD_SIZE, depth) == pytest.approx(integral, rel=1e-3)
 
 
-def test_the_station_draws_and_collides_the_shape_on_the_table():
-    scenario = _main("{surface: {compliant: surface, shape: cylinder, crown: [-0.15, 0.0]}}")
+@pytest.mark.parametrize("axis,direction", [("x", [1.0, 0.0, 0.0]),
+                                            ("y", [0.0, -1.0, 0.0])])
+def test_the_station_draws_and_collides_the_shape_on_the_table(axis, direction):
+    """The cylinder on the table body: Drake's cylinder axis (its frame's z) along the
+    surface's x or y, its centre R below the crown, drawn (the table's top and it)."""
+    scenario = _main("{surface: {compliant: surface, shape: cylinder, cylinder_axis: "
+                     f"{axis}, crown: [-0.15, 0.0]}}}}")
     station = make_station(scenario.station_scenario())
     plant = station.GetSubsystemByName("plant")
     inspector = station.GetSubsystemByName("scene_graph").model_inspector()
     table = plant.GetBodyByName("table_top")
     (cylinder,) = [g for g in plant.GetCollisionGeometriesForBody(table)
                    if inspector.GetName(g) == "table::cylinder"]
-    # its axis along the surface's y, its crown at (−0.15, 0, 0) of the table frame
     X_TG = inspector.GetPoseInFrame(cylinder)
-    np.testing.assert_allclose(X_TG.rotation().col(2), [0.0, -1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(X_TG.rotation().col(2), direction, atol=1e-12)
     np.testing.assert_allclose(X_TG.translation(), [-0.15, 0.0, -0.3], atol=1e-12)
     assert len(plant.GetVisualGeometriesForBody(table)) == 2
 
@@ -280,3 +302,71 @@ def test_an_open_or_missing_mesh_is_refused_naming_surface_mesh(tmp_path):
         check_surface_carries_the_task(scenario)
     with pytest.raises(ConfigurationError, match=r"^surface\.shape.*compliant: pad"):
         _main(f"{{surface: {{shape: mesh, compliant: surface, mesh: '{open_mesh}'}}}}")
+
+
+@pytest.mark.parametrize("name", ["surfaces_plane", "surfaces_seam"])
+def test_the_surface_studies_paths_stay_on_their_surfaces(name):
+    """Every point of docs/surfaces.md's studies passes the model checks: the pad's face
+    on the compliant layer at every waypoint (checks._check_surface_under_the_path), on
+    each arm's own model."""
+    from pydrake.common.yaml import yaml_load_typed
+
+    from tjhic_drake.run.checks import check_scenario_against_arm
+    from tjhic_drake.run.execute import task_frame
+    from tjhic_drake.studies.study_config import load_study
+
+    study = load_study(MAIN.parent.parent / "scripts" / "studies" / f"{name}.study.yaml")
+    arms = {}
+    for point in study.points:
+        scenario = yaml_load_typed(schema=Scenario, data=point.scenario_yaml)
+        key = point.fields.get("case")
+        if key not in arms:
+            arm = scenario.arm_model()
+            arms[key] = (arm, task_frame(scenario, arm))
+        check_scenario_against_arm(scenario, *arms[key])
+
+
+@pytest.mark.parametrize("override,field", [
+    ("{compliant: surface, layer_size: [0.05, 0.05]}", "surface.layer_size"),
+    ("{compliant: surface, shape: sphere, crown: [5.0, 5.0]}", "surface.crown"),
+    ("{compliant: surface, shape: cylinder, crown: [-0.15, 0.0], cylinder_length: 0.05}",
+     "surface.cylinder_length"),
+    ("{compliant: surface, shape: cylinder, cylinder_axis: x, crown: [-0.15, 0.3]}",
+     "surface.crown"),
+])
+def test_a_surface_the_pad_never_reaches_is_refused_naming_its_field(override, field):
+    """The table's own geometry is out of the pad's contact with a surface the station
+    builds, so a layer, a shape or a crown away from the path would leave the pad pressing
+    nothing: refused before anything runs, naming the field and the waypoint."""
+    from tjhic_drake.run.checks import check_scenario_against_arm
+    from tjhic_drake.run.execute import task_frame
+
+    scenario = _main("{surface: " + override + "}")
+    arm = scenario.arm_model()
+    with pytest.raises(ConfigurationError, match="^" + field.replace(".", r"\.")
+                       + r".*task\.waypoints\[0\]"):
+        check_scenario_against_arm(scenario, arm, task_frame(scenario, arm))
+
+
+@pytest.mark.parametrize("defect,says", [
+    ("flip_all", "wound inward"), ("flip_one", "wound inconsistently"),
+    ("short_vertex", "a vertex needs x, y and z")])
+def test_a_mesh_wound_wrong_or_malformed_is_refused(tmp_path, defect, says):
+    """Drake takes a rigid mesh's normals from its winding: an inward box (every face
+    reversed), one face reversed, and a vertex of two coordinates are refused in one
+    line naming surface.mesh (read_closed_obj)."""
+    from tjhic_drake.station.surface_shapes import read_closed_obj
+
+    lines = _box_obj(tmp_path / "box.obj").read_text().splitlines()
+    faces = [i for i, line in enumerate(lines) if line.startswith("f")]
+    flip = (lambda line: "f " + " ".join(reversed(line.split()[1:])))
+    if defect == "flip_all":
+        lines = [flip(line) if i in faces else line for i, line in enumerate(lines)]
+    elif defect == "flip_one":
+        lines[faces[0]] = flip(lines[faces[0]])
+    else:
+        lines[0] = "v 0.0 0.0"
+    (tmp_path / "bad.obj").write_text("\n".join(lines) + "\n")
+    with pytest.raises(ConfigurationError, match=r"^surface\.mesh") as raised:
+        read_closed_obj(tmp_path / "bad.obj")
+    assert says in str(raised.value)

@@ -52,6 +52,8 @@ def test_the_held_force_and_the_end_effector_s_extent():
     assert metrics["lateral_travel_max_m"] == pytest.approx(0.1 * (10.0 - 0.001 - T_SLIDE) / 4,
                                                             rel=1e-6)
     assert metrics["force_error_moving_rms_N"] == pytest.approx(0.3 / np.sqrt(2), rel=0.02)
+    # the slide's peak: the ripple's amplitude (a sine's RMS is it over √2)
+    assert metrics["force_error_moving_max_N"] == pytest.approx(0.3, rel=0.01)
     assert metrics["torque_peak_Nm"] == pytest.approx(3.5)
     # the fixed window, 2 s after contact to the end: the exponential's value there, or
     # the sliding ripple's 0.3 N peak, whichever is larger

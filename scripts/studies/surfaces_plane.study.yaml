@@ -4,7 +4,8 @@
 #   python3 scripts/study.py scripts/studies/surfaces_plane.study.yaml --out out/plane
 #
 # The surface is soft itself (surface.compliant: surface: a compliant layer 0.2 m thick,
-# the pad rigid), so that 40 N on 1 kN/m, 40 mm deep, is a surface the model carries.
+# under a much stiffer pad), so that 40 N on 1 kN/m, 40 mm deep, is a surface the model
+# carries.
 # The task: approach from 5 cm above at |F_d| / B_d (4.5 s at 5 N), hold to 8 s, slide
 # 0.1 m along y over 8-12 s (minimum jerk, peak 47 mm/s), hold to 14 s. The static
 # window is the hold after the force has settled (metrics: force_error_static_max_N),

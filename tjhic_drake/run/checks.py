@@ -6,8 +6,6 @@ what is left needs the model: names of models, frames and bodies, joint counts (
 per-joint or per-task list has one entry per joint or task coordinate), joint limits,
 the desired path against the arm's start and reach, and the rank of the augmented
 Jacobian at the start. They run on the controller's model of the arm, which is built
-import typing
-
 from the same model directives as the station. Each failure is a ConfigurationError
 naming the field.
 """
@@ -381,6 +379,7 @@ def _check_start(scenario: "Scenario", arm: ArmModel, q0: np.ndarray, R_WC: Rota
                     "waypoint later, shorten align_time, or set task.face_surface: false")
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q0)
+    _check_surface_under_the_path(scenario, plant, context, p_start, R_WC)
     sphere = reach_sphere(plant, context, arm.end_effector_frame)
     if sphere is None:
         return
@@ -395,6 +394,79 @@ def _check_start(scenario: "Scenario", arm: ArmModel, q0: np.ndarray, R_WC: Rota
                 f"puts the end-effector at {np.round(p, 3).tolist()} m, "
                 f"{distance:.3f} m from the arm's first joint: beyond its reach "
                 f"({radius:.3f} m at most)")
+
+
+def _check_surface_under_the_path(scenario: "Scenario", plant, context,
+                                  p_start: np.ndarray, R_WC: RotationMatrix) -> None:
+    """With a surface the station builds itself (a compliant layer, a sphere, a
+    cylinder, a mesh: the table's own geometry is then out of the pad's contact), the
+    pad must have it under its face at every waypoint (the path is straight between
+    them, so the waypoints bound it), its sides along the surface's x and y:
+
+    * a layer: the pad's face within ``surface.layer_size``;
+    * a sphere: its crown under the face (with the constant task frame the pad presses
+      the crown);
+    * a cylinder: its crown line under the face, and the face along the axis within
+      its length;
+    * a mesh: the face's centre within the mesh's extent in x and y.
+
+    The surface frame is the table body's, placed as the station places it
+    (surface.height_offset, tilt_deg)."""
+    surface = scenario.surface
+    if surface.compliant == "pad" and surface.shape == "plane":
+        return
+    X_WT = find_body(plant, scenario.station.table_body,
+                     "station.table_body").EvalPoseInWorld(context)
+    X_WT = RigidTransform(
+        RotationMatrix.MakeXRotation(np.radians(surface.tilt_deg)) @ X_WT.rotation(),
+        X_WT.translation() + [0.0, 0.0, surface.height_offset])
+    half = pad_box_size()[:2] / 2
+    for i, w in enumerate(scenario.task.waypoints):
+        p_W = (np.asarray(w.position, dtype=float) if w.position is not None
+               else p_start + R_WC @ np.asarray(w.offset, dtype=float))
+        x, y = (X_WT.inverse() @ p_W)[:2]
+        where = (f"task.waypoints[{i}] puts the pad's centre at ({x:.3f}, {y:.3f}) m of "
+                 "the surface frame")
+        problem = _off_the_surface(surface, x, y, half)
+        if problem:
+            field, what = problem
+            raise config_error(field, getattr(surface, field.split(".")[1]),
+                               f"{what}: {where}; the pad would press nothing there "
+                               "(move the surface, or the path)")
+
+
+def _off_the_surface(surface, x: float, y: float, half: np.ndarray):
+    """(field, what is wrong) when the pad's face at (x, y) of the surface frame does
+    not have the surface under it, or None (_check_surface_under_the_path)."""
+    if surface.shape == "plane":
+        size = np.asarray(surface.layer_size) / 2
+        if abs(x) + half[0] > size[0] or abs(y) + half[1] > size[1]:
+            return ("surface.layer_size", f"the pad's face (±{half[0]:g}, ±{half[1]:g} m) "
+                    f"leaves the compliant layer (±{size[0]:g}, ±{size[1]:g} m)")
+        return None
+    dx, dy = x - surface.crown[0], y - surface.crown[1]
+    if surface.shape == "sphere" and (abs(dx) > half[0] or abs(dy) > half[1]):
+        return ("surface.crown", "the sphere's crown is not under the pad's face (the "
+                "task frame is constant, so the pad presses the crown)")
+    if surface.shape == "cylinder":
+        across, along = (dy, dx) if surface.cylinder_axis == "x" else (dx, dy)
+        half_across, half_along = (half[1], half[0]) if surface.cylinder_axis == "x" \
+            else (half[0], half[1])
+        if abs(across) > half_across:
+            return ("surface.crown", "the cylinder's crown line is not under the pad's "
+                    "face")
+        if abs(along) + half_along > surface.cylinder_length / 2:
+            return ("surface.cylinder_length", "the pad's face runs past the cylinder's "
+                    "end")
+    if surface.shape == "mesh":
+        from tjhic_drake.station.surface_shapes import mesh_file, read_closed_obj
+
+        extent = read_closed_obj(mesh_file(surface))[:, :2] * surface.mesh_scale
+        low, high = extent.min(axis=0) + surface.crown, extent.max(axis=0) + surface.crown
+        if not (low[0] <= x <= high[0] and low[1] <= y <= high[1]):
+            return ("surface.crown", f"the mesh spans x {low[0]:.3f}..{high[0]:.3f}, y "
+                    f"{low[1]:.3f}..{high[1]:.3f} m, not the pad's centre")
+    return None
 
 
 def reach_sphere(plant, context, tool_frame) -> "tuple[np.ndarray, float] | None":

@@ -27,7 +27,7 @@ reference force (default 20 N, the paper's |F_d|): E = H F_ref / (δ (w − 2δ)
 
 The compliant surface (``surface.compliant: surface``, not the paper's model). A surface of
 unknown, low or uneven stiffness is soft itself: a foam, a rubber mat, two materials side
-by side. Then the surface is a compliant-hydroelastic layer of thickness h_s = 2 H_s
+by side. Then the surface is a compliant-hydroelastic layer of thickness h_s
 (``surface.layer_thickness``) over ``surface.layer_size``, in strips of their own stiffness
 (``surface.materials``), and the pad is much stiffer (``surface.pad_stiffness``, 1 MN/m)
 but compliant too. Where the two fields meet at equal pressure p, the layer is pressed
@@ -37,7 +37,9 @@ linear in its mesh, so over the pad's face
     F = (E_s / H_s) w l d_s = K_s d_s,   F ≈ K_pad d_p,   1 / K = 1 / K_s + 1 / K_pad
 
 two springs in series, the pad's nearly linear at its small depth (its edge band, above,
-is 2 d_p / w of its face). The layer's K_s is derived so that the pair has K:
+is 2 d_p / w of its face). H_s is the strip box's field depth, its smallest half size:
+h_s / 2 unless the strip is narrower than the layer is thick. The layer's K_s is
+derived so that the pair has K:
 K_s = K K_pad / (K_pad − K), E_s = K_s H_s / (w l). The too-soft rule is the layer's: the
 task's largest force must not press it deeper than 80 % of H_s.
 
@@ -133,7 +135,8 @@ class SurfaceConfig:
             (linear damping = relaxation_time x stiffness).
         compliant: which side of the contact is soft: "pad" (default, the paper's model:
             the pad's modulus carries ``stiffness``, the table is rigid) or "surface"
-            (the table's top is a compliant layer, the pad rigid; module docstring,
+            (the table's top is a compliant layer, under a much stiffer compliant
+            pad (``pad_stiffness``), or a compliant shape under a rigid pad; module docstring,
             "The compliant surface"). The surface's own stiffness then sets how deep
             the pad may press (a soft foam a few centimetres), and ``materials`` may
             give it strips of other stiffnesses.
@@ -154,7 +157,8 @@ class SurfaceConfig:
         shape: "plane" (default: the table's top, or with compliant "surface" its
             layer), or with compliant "surface" a curved compliant shape on the table:
             "sphere" or "cylinder" (station.surface_shapes: its modulus from
-            ``stiffness``, the secant F / δ at ``reference_force``).
+            ``stiffness``, the secant F / δ at ``reference_force``), or with compliant
+            "pad" a rigid closed OBJ "mesh" (``mesh``).
         radius: m, the sphere's or the cylinder's radius.
         crown: m, [x, y] of the shape's top in the surface frame; the top is on the
             table frame's z = 0, where the plane would be.
@@ -217,24 +221,32 @@ class SurfaceConfig:
                              "N/m", 30000)
             require_range(f"{field}.materials[{i}].start", material.start, -half_y,
                           half_y, "m, along the layer's y axis from its centre")
+            if abs(material.start) == half_y:
+                raise config_error(f"{field}.materials[{i}].start", material.start,
+                                   f"is the layer's edge: a strip from there would be "
+                                   f"empty; give a start strictly inside ±{half_y:g} m")
         starts = [m.start for m in self.materials]
         if np.any(np.diff(starts) <= 0):
             raise config_error(f"{field}.materials[*].start", starts,
                                "must increase strictly (strips from −y to +y)")
         validate_shape(self, field)
 
-    def strips(self) -> list[tuple[float, float, float]]:
-        """(y_from, y_to, stiffness) of each strip of the compliant layer, along the
-        surface's y axis from its −y edge (one strip without materials)."""
+    def strips(self) -> list[tuple[float, float, float, str]]:
+        """(y_from, y_to, stiffness, the stiffness's field) of each strip of the
+        compliant layer, along the surface's y axis from its −y edge (one strip without
+        materials; validate() keeps every start strictly inside the layer)."""
         half_y = self.layer_size[1] / 2
         starts = [-half_y] + [m.start for m in self.materials]
         ends = starts[1:] + [half_y]
         stiffnesses = [self.stiffness] + [m.stiffness for m in self.materials]
-        return [(a, b, k) for a, b, k in zip(starts, ends, stiffnesses) if b > a]
+        fields = ["surface.stiffness"] + [f"surface.materials[{i}].stiffness"
+                                          for i in range(len(self.materials))]
+        return list(zip(starts, ends, stiffnesses, fields))
 
-    def softest(self) -> float:
-        """N/m, the smallest stiffness of the surface (of its strips)."""
-        return min([self.stiffness] + [m.stiffness for m in self.materials])
+    def strip_field_depth(self, y_from: float, y_to: float) -> float:
+        """H, m, of a strip's box: its smallest half size (Drake's box field,
+        p = E d / H; half the layer's thickness unless the strip is narrower)."""
+        return min(self.layer_size[0], y_to - y_from, self.layer_thickness) / 2
 
 
 def pressed_face_area_moment(delta: float, width: float, length: float) -> float:
@@ -254,7 +266,8 @@ def _check_pad_size(size: np.ndarray) -> tuple[float, float, float]:
 
 def pad_hydroelastic_modulus(stiffness: float, size: np.ndarray,
                              reference_force: float = 20.0,
-                             largest_force: float = 0.0) -> float:
+                             largest_force: float = 0.0,
+                             field: str = "surface.stiffness") -> float:
     """Hydroelastic modulus E (Pa) giving secant stiffness F/δ = ``stiffness`` (N/m) at
     contact force ``reference_force`` (N), for a compliant box of ``size`` (w, l, h)
     pressed on its w x l face against a rigid plane (module docstring).
@@ -270,7 +283,7 @@ def pad_hydroelastic_modulus(stiffness: float, size: np.ndarray,
         what = ("surface.reference_force" if force == reference_force
                 else "the task's largest |F_d|")
         raise config_error(
-            "surface.stiffness", stiffness,
+            field, stiffness,
             f"is too soft for this pad: {force:g} N ({what}) would press it "
             f"{1000 * depth:.1f} mm deep, more than 80 % of half its thickness "
             f"({1000 * half:.1f} mm). Use a stiffness of at least "
@@ -281,14 +294,15 @@ def pad_hydroelastic_modulus(stiffness: float, size: np.ndarray,
 
 
 def layer_hydroelastic_modulus(stiffness: float, pad_size: np.ndarray,
-                               layer_thickness: float, largest_force: float,
+                               field_depth: float, largest_force: float,
                                field: str = "surface.stiffness",
                                pad_stiffness: float = np.inf) -> float:
-    """Hydroelastic modulus E (Pa) of a compliant layer of ``layer_thickness`` (m) on
-    which a pad of ``pad_size`` (w, l, h) and of stiffness ``pad_stiffness`` (N/m; inf:
-    rigid), pressed on its w x l face, meets the spring ``stiffness`` (N/m), the two in
-    series: K_s = K K_pad / (K_pad − K), E = K_s H_s / (w l), H_s half the thickness
-    (module docstring, "The compliant surface").
+    """Hydroelastic modulus E (Pa) of a compliant strip whose box field has depth
+    ``field_depth`` (m, H_s: SurfaceConfig.strip_field_depth) on which a pad of
+    ``pad_size`` (w, l, h) and of stiffness ``pad_stiffness`` (N/m; inf: rigid),
+    pressed on its w x l face, meets the spring ``stiffness`` (N/m), the two in series:
+    K_s = K K_pad / (K_pad − K), E = K_s H_s / (w l) (module docstring, "The compliant
+    surface").
 
     The too-soft rule: ``largest_force`` (N, the task's largest |F_d|) must not press
     the layer deeper than 80 % of H_s."""
@@ -300,16 +314,18 @@ def layer_hydroelastic_modulus(stiffness: float, pad_size: np.ndarray,
             "times stiffer than the surface it presses (raise surface.pad_stiffness)")
     layer = (stiffness if np.isinf(pad_stiffness)
              else stiffness * pad_stiffness / (pad_stiffness - stiffness))
-    half = layer_thickness / 2
+    half = field_depth
     depth = largest_force / layer
     if depth >= 0.8 * half:
         raise config_error(
             field, stiffness,
             f"is too soft for this layer: {largest_force:g} N (the task's largest |F_d|) "
             f"would press it {1000 * depth:.1f} mm deep, more than 80 % of half its "
-            f"thickness ({1000 * half:.1f} mm). Use a surface.layer_thickness of at "
-            f"least {2 * largest_force / (0.8 * stiffness):.3g} m, a stiffness of at "
-            f"least {largest_force / (0.8 * half):.0f} N/m, or a smaller force")
+            f"thickness ({1000 * half:.1f} mm; a strip narrower than the layer is thick "
+            f"has half its width). Use a surface.layer_thickness of at least "
+            f"{2 * largest_force / (0.8 * stiffness):.3g} m (no more than the strip's "
+            f"width and surface.layer_size[0]), a stiffness of at least "
+            f"{largest_force / (0.8 * half):.0f} N/m, or a smaller force")
     return layer * half / (width * length)
 
 
@@ -327,9 +343,11 @@ def check_surface_carries(surface: SurfaceConfig, pad_size: np.ndarray,
     if surface.shape != "plane":
         shape_hydroelastic_modulus(surface, pad_size, largest_force)
         return
-    for i, (_, _, stiffness) in enumerate(surface.strips()):
-        field = "surface.stiffness" if i == 0 else f"surface.materials[{i - 1}].stiffness"
-        layer_hydroelastic_modulus(stiffness, pad_size, surface.layer_thickness,
+    pad_hydroelastic_modulus(surface.pad_stiffness, pad_size, surface.reference_force,
+                             largest_force, "surface.pad_stiffness")
+    for y_from, y_to, stiffness, field in surface.strips():
+        layer_hydroelastic_modulus(stiffness, pad_size,
+                                   surface.strip_field_depth(y_from, y_to),
                                    largest_force, field, surface.pad_stiffness)
 
 
@@ -340,7 +358,9 @@ def apply_surface_config(plant, scene_graph, pad_body, table_body,
     compliant surface, of its first strip).
 
     With ``surface.compliant`` "pad": the pad's hydroelastic modulus from
-    ``surface.stiffness``. With "surface": the pad made rigid, the table's own collision
+    ``surface.stiffness`` (and with ``surface.shape`` "mesh" the rigid mesh in place of
+    the table's geometry). With "surface": the pad given ``surface.pad_stiffness`` (rigid
+    under a shape), the table's own collision
     geometry filtered out of contact with it, and the compliant layer's strips
     registered on the table body (collision and a coloured skin: add_compliant_layer).
 
@@ -452,8 +472,9 @@ def add_compliant_layer(plant, scene_graph, pad_id, table_body, table_ids,
     pad = material(ProximityProperties())
     if surface.shape == "plane":
         AddCompliantHydroelasticProperties(float(min(pad_size)), pad_hydroelastic_modulus(
-            surface.pad_stiffness, pad_size, surface.reference_force), pad)
-    else:       # the patch lies inside the face: no side walls, so the pad is rigid
+            surface.pad_stiffness, pad_size, surface.reference_force, largest_force,
+            "surface.pad_stiffness"), pad)
+    else:       # under a shape the pad is rigid (surface_shapes' docstring)
         AddRigidHydroelasticProperties(float(min(pad_size)), pad)
     scene_graph.AssignRole(plant.get_source_id(), pad_id, pad, RoleAssign.kReplace)
     scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration()
@@ -472,9 +493,9 @@ def add_compliant_layer(plant, scene_graph, pad_id, table_body, table_ids,
         return modulus
     size_x, thickness = surface.layer_size[0], surface.layer_thickness
     moduli = []
-    for i, (y_from, y_to, stiffness) in enumerate(surface.strips()):
-        field = "surface.stiffness" if i == 0 else f"surface.materials[{i - 1}].stiffness"
-        modulus = layer_hydroelastic_modulus(stiffness, pad_size, thickness,
+    for i, (y_from, y_to, stiffness, field) in enumerate(surface.strips()):
+        modulus = layer_hydroelastic_modulus(stiffness, pad_size,
+                                             surface.strip_field_depth(y_from, y_to),
                                              largest_force, field, surface.pad_stiffness)
         props = material(ProximityProperties())
         AddCompliantHydroelasticProperties(thickness, modulus, props)

@@ -4,14 +4,18 @@ with its flat face, from an effective stiffness in N/m to a hydroelastic modulus
 A mesh (``surface.mesh``, an OBJ file) is a rigid surface of any shape, under the
 paper's compliant pad (``surface.compliant: pad``), whose modulus carries
 ``surface.stiffness`` as on the table (contact_model: exact where the mesh is flat
-under the face). It must be closed, every edge shared by two faces (read_closed_obj);
-its top is put at ``surface.crown``. The rest of this docstring is the sphere's and the
+under the face). It must be closed and outward, every edge shared by two faces that
+run it in opposite directions, enclosing a positive volume (read_closed_obj). Its
+frame's origin goes to ``surface.crown`` (x, y), and its highest vertex to z = 0. The
+rest of this docstring is the sphere's and the
 cylinder's.
 
 A shape is a compliant-hydroelastic body on the table body, its top (the crown) at
-``surface.crown`` on the table frame's z = 0, under the pad, which is rigid here: the
-patch lies inside the pad's face, so no side wall of the pad enters the shape (what
-makes the compliant plane's pad compliant, contact_model, "Why not a rigid pad").
+``surface.crown`` on the table frame's z = 0, under the pad, which is rigid here: on a
+sphere the patch lies inside the pad's face, so no side wall of the pad enters it (what
+makes the compliant plane's pad compliant, contact_model, "Why not a rigid pad"); on a
+cylinder only the pad's two end walls do, over the segment's sliver, δ high (a 2 mm
+sliver at 20 N on 10 kN/m; the held force there is within 0.0014 N, docs/surfaces.md).
 Drake's field is linear in the depth d below the surface, p = E d / H, with H the
 shape's field depth: R for a sphere, min(R, L / 2) for a cylinder
 (drake/geometry/proximity/make_sphere_field.h, make_cylinder_field.h): an elastic
@@ -26,7 +30,8 @@ as the shipped tasks hold it). The spring stiffens with depth (F ∝ δ² on a s
 on a cylinder), so ``surface.stiffness`` is its secant F / δ at
 ``surface.reference_force``, as for the paper's pad: κ = F_ref / V(F_ref / K),
 E = κ H. Drake tessellates the shape (contact_model.SHAPE_RESOLUTION): the measured
-depths are within 1.3 % of V's (tests/test_compliant_surface.py).
+depths at 5-40 N on 10 kN/m are within 1.5 % of V's on a cylinder and 3.5 % on a
+sphere (tests/test_compliant_surface.py).
 
 The patch must stay on the pad's face: its half width √(2 R δ − δ²) at the task's largest
 force must be within 80 % of half the pad's side across it (the face's edges would
@@ -75,9 +80,18 @@ def overlap_volume(surface, pad_size, depth: float) -> float:
 
 
 def shape_foundation(surface, pad_size) -> float:
-    """κ, N/m³, of the shape under the rigid pad: F_ref / V(F_ref / K)."""
-    return surface.reference_force / overlap_volume(
-        surface, pad_size, surface.reference_force / surface.stiffness)
+    """κ, N/m³, of the shape under the rigid pad: F_ref / V(F_ref / K); a
+    ConfigurationError on surface.stiffness when F_ref / K is not within ROOM of H."""
+    depth = surface.reference_force / surface.stiffness
+    if not depth <= ROOM * field_depth(surface):
+        raise config_error(
+            "surface.stiffness", surface.stiffness,
+            f"is too soft for this {surface.shape}: surface.reference_force = "
+            f"{surface.reference_force:g} N would press it {1000 * depth:.0f} mm deep, "
+            f"more than 80 % of its field depth ({1000 * field_depth(surface):.0f} mm); "
+            f"use at least {surface.reference_force / (ROOM * field_depth(surface)):.0f} "
+            "N/m or a larger radius")
+    return surface.reference_force / overlap_volume(surface, pad_size, depth)
 
 
 def shape_hydroelastic_modulus(surface, pad_size, largest_force: float = 0.0) -> float:
@@ -103,7 +117,14 @@ def _check_patch(surface, pad_size, force: float, kappa: float) -> None:
     R = surface.radius
     half_width = math.sqrt(max(2 * R * depth - depth ** 2, 0.0))
     _, across = _along_and_across(surface, pad_size)
-    if half_width > ROOM * across / 2 or depth > ROOM * field_depth(surface):
+    if depth > ROOM * field_depth(surface):
+        raise config_error(
+            "surface.stiffness", surface.stiffness,
+            f"is too soft for this {surface.shape}: {force:g} N would press it "
+            f"{1000 * depth:.1f} mm deep, more than 80 % of its field depth "
+            f"({1000 * field_depth(surface):.0f} mm, min(R, L / 2)). Use a stiffer "
+            "surface, a smaller force, or a larger surface.radius or cylinder_length")
+    if half_width > ROOM * across / 2:
         raise config_error(
             "surface.stiffness", surface.stiffness,
             f"is too soft for this {surface.shape}: {force:g} N would press it "
@@ -163,7 +184,7 @@ def read_closed_obj(path, field: str = "surface.mesh") -> np.ndarray:
     known to be a closed surface: faces of at least 3 vertices, each edge shared by
     exactly two faces. A ConfigurationError naming ``field`` otherwise (hydroelastic
     contact with an open surface has no inside to press into)."""
-    vertices, edges = [], {}
+    vertices, edges, directed, polygons = [], {}, {}, []
     try:
         lines = open(path, encoding="utf-8", errors="replace").read().splitlines()
     except OSError as e:
@@ -175,6 +196,8 @@ def read_closed_obj(path, field: str = "surface.mesh") -> np.ndarray:
             continue
         try:
             if parts[0] == "v":
+                if len(parts) < 4:
+                    raise ValueError("a vertex needs x, y and z")
                 vertices.append([float(x) for x in parts[1:4]])
             elif parts[0] == "f":
                 index = [int(part.split("/")[0]) for part in parts[1:]]
@@ -182,9 +205,11 @@ def read_closed_obj(path, field: str = "surface.mesh") -> np.ndarray:
                 if len(index) < 3 or not all(0 <= i < len(vertices) for i in index):
                     raise ValueError("a face needs 3 or more known vertices")
                 faces += 1
+                polygons.append(index)
                 for a, b in zip(index, index[1:] + index[:1]):
                     key = (min(a, b), max(a, b))
                     edges[key] = edges.get(key, 0) + 1
+                    directed[(a, b)] = directed.get((a, b), 0) + 1
         except (ValueError, IndexError) as e:
             raise config_error(field, str(path), f"line {number} is not a valid OBJ "
                                f"vertex or face ({e})") from None
@@ -198,9 +223,21 @@ def read_closed_obj(path, field: str = "surface.mesh") -> np.ndarray:
                            f"(e.g. the edge between vertices {a + 1} and {b + 1}); close "
                            "it (every edge between two faces) so the pad has an inside "
                            "to press into")
+    twice = [edge for edge, count in directed.items() if count != 1]
+    if twice:
+        a, b = twice[0]
+        raise config_error(field, str(path), f"has faces wound inconsistently: the edge "
+                           f"from vertex {a + 1} to {b + 1} is run the same way by two "
+                           "faces; wind every face counter-clockwise seen from outside")
     vertices = np.asarray(vertices, dtype=float)
     if not np.all(np.isfinite(vertices)):
         raise config_error(field, str(path), "has a vertex that is not finite")
+    volume = sum(np.dot(vertices[f[0]], np.cross(vertices[f[i]], vertices[f[i + 1]]))
+                 for f in polygons for i in range(1, len(f) - 1)) / 6
+    if not volume > 0:
+        raise config_error(field, str(path), f"encloses a volume of {volume:.3g} (its "
+                           "units³): its faces are wound inward; wind every face "
+                           "counter-clockwise seen from outside")
     return vertices
 
 
@@ -228,8 +265,8 @@ def mesh_file(surface) -> Path:
 
 
 def mesh_geometry(surface):
-    """(Drake Mesh, X_TM: its pose in the table frame, its top at the crown on z = 0)
-    of a closed OBJ surface."""
+    """(Drake Mesh, X_TM: its pose in the table frame) of a closed OBJ surface: its
+    frame's origin at the crown's x, y, its highest vertex at z = 0."""
     from pydrake.geometry import Mesh
     from pydrake.math import RigidTransform
 
