@@ -25,6 +25,7 @@ from tjhic_drake.arms.arm_config import MOUNT_TOLERANCE_DEG
 from tjhic_drake.errors import ConfigurationError, config_error
 from tjhic_drake.models import find_body, find_frame, find_model_instance, find_weld_joint
 from tjhic_drake.station.contact_model import check_surface_carries
+from tjhic_drake.station.surface_shapes import mesh_file, read_closed_obj
 from tjhic_drake.task_space import TASK_DIM, pose_parts, rotation_log
 
 if typing.TYPE_CHECKING:
@@ -379,14 +380,16 @@ def _check_start(scenario: "Scenario", arm: ArmModel, q0: np.ndarray, R_WC: Rota
                     "waypoint later, shorten align_time, or set task.face_surface: false")
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q0)
-    _check_surface_under_the_path(scenario, plant, context, p_start, R_WC)
+    # p_WE of each waypoint (its position, or the start plus its offset in C)
+    points = [np.asarray(w.position, dtype=float) if w.position is not None
+              else p_start + R_WC @ np.asarray(w.offset, dtype=float)
+              for w in task.waypoints]
+    _check_surface_under_the_path(scenario, plant, context, points)
     sphere = reach_sphere(plant, context, arm.end_effector_frame)
     if sphere is None:
         return
     centre, radius = sphere
-    for i, w in enumerate(task.waypoints):
-        p = (np.asarray(w.position, dtype=float) if w.position is not None
-             else p_start + R_WC @ np.asarray(w.offset, dtype=float))
+    for i, (w, p) in enumerate(zip(task.waypoints, points)):
         distance = np.linalg.norm(p - centre)
         if distance > radius:
             raise config_error(
@@ -397,11 +400,12 @@ def _check_start(scenario: "Scenario", arm: ArmModel, q0: np.ndarray, R_WC: Rota
 
 
 def _check_surface_under_the_path(scenario: "Scenario", plant, context,
-                                  p_start: np.ndarray, R_WC: RotationMatrix) -> None:
+                                  points: list) -> None:
     """With a surface the station builds itself (a compliant layer, a sphere, a
     cylinder, a mesh: the table's own geometry is then out of the pad's contact), the
-    pad must have it under its face at every waypoint (the path is straight between
-    them, so the waypoints bound it), its sides along the surface's x and y:
+    pad must have it under its face at every waypoint (``points``: their p_WE; the
+    path is straight between them, so the waypoints bound it), its sides along the
+    surface's x and y:
 
     * a layer: the pad's face within ``surface.layer_size``;
     * a sphere: its crown under the face (with the constant task frame the pad presses
@@ -415,19 +419,19 @@ def _check_surface_under_the_path(scenario: "Scenario", plant, context,
     surface = scenario.surface
     if surface.compliant == "pad" and surface.shape == "plane":
         return
-    X_WT = find_body(plant, scenario.station.table_body,
-                     "station.table_body").EvalPoseInWorld(context)
-    X_WT = RigidTransform(
-        RotationMatrix.MakeXRotation(np.radians(surface.tilt_deg)) @ X_WT.rotation(),
-        X_WT.translation() + [0.0, 0.0, surface.height_offset])
+    X_TW = surface.placed_pose(find_body(plant, scenario.station.table_body,
+                                         "station.table_body").EvalPoseInWorld(context)
+                               ).inverse()
     half = pad_box_size()[:2] / 2
-    for i, w in enumerate(scenario.task.waypoints):
-        p_W = (np.asarray(w.position, dtype=float) if w.position is not None
-               else p_start + R_WC @ np.asarray(w.offset, dtype=float))
-        x, y = (X_WT.inverse() @ p_W)[:2]
+    mesh_extent = None
+    if surface.shape == "mesh":         # its vertices' x, y on the table, read once
+        xy = read_closed_obj(mesh_file(surface))[:, :2] * surface.mesh_scale
+        mesh_extent = (xy.min(axis=0) + surface.crown, xy.max(axis=0) + surface.crown)
+    for i, p_W in enumerate(points):
+        x, y = (X_TW @ p_W)[:2]
         where = (f"task.waypoints[{i}] puts the pad's centre at ({x:.3f}, {y:.3f}) m of "
                  "the surface frame")
-        problem = _off_the_surface(surface, x, y, half)
+        problem = _off_the_surface(surface, x, y, half, mesh_extent)
         if problem:
             field, what = problem
             raise config_error(field, getattr(surface, field.split(".")[1]),
@@ -435,9 +439,10 @@ def _check_surface_under_the_path(scenario: "Scenario", plant, context,
                                "(move the surface, or the path)")
 
 
-def _off_the_surface(surface, x: float, y: float, half: np.ndarray):
+def _off_the_surface(surface, x: float, y: float, half: np.ndarray, mesh_extent=None):
     """(field, what is wrong) when the pad's face at (x, y) of the surface frame does
-    not have the surface under it, or None (_check_surface_under_the_path)."""
+    not have the surface under it, or None (_check_surface_under_the_path;
+    ``mesh_extent``: a mesh's (low, high) x, y on the table)."""
     if surface.shape == "plane":
         size = np.asarray(surface.layer_size) / 2
         if abs(x) + half[0] > size[0] or abs(y) + half[1] > size[1]:
@@ -459,10 +464,7 @@ def _off_the_surface(surface, x: float, y: float, half: np.ndarray):
             return ("surface.cylinder_length", "the pad's face runs past the cylinder's "
                     "end")
     if surface.shape == "mesh":
-        from tjhic_drake.station.surface_shapes import mesh_file, read_closed_obj
-
-        extent = read_closed_obj(mesh_file(surface))[:, :2] * surface.mesh_scale
-        low, high = extent.min(axis=0) + surface.crown, extent.max(axis=0) + surface.crown
+        low, high = mesh_extent
         if not (low[0] <= x <= high[0] and low[1] <= y <= high[1]):
             return ("surface.crown", f"the mesh spans x {low[0]:.3f}..{high[0]:.3f}, y "
                     f"{low[1]:.3f}..{high[1]:.3f} m, not the pad's centre")

@@ -278,12 +278,16 @@ def _steady_rms(run):
 def _moving_rms(run):
     """RMS of f − F_d while in contact and while the desired pose moves (the sliding
     segment of a cleaning task); None if it never moves in contact."""
+    return _rms(_sliding_error(run))
+
+
+def _sliding_error(run) -> "np.ndarray | None":
+    """f − F_d while in contact and while the desired pose moves; None if it never
+    moves in contact (or has no F_d)."""
     if run.F_d is None:
         return None
     in_motion = (np.abs(run.f) > CONTACT_THRESHOLD_N) & run.moving
-    if not in_motion.any():
-        return None
-    return float(np.sqrt(np.mean((run.f - run.F_d)[in_motion] ** 2)))
+    return (run.f - run.F_d)[in_motion] if in_motion.any() else None
 
 
 @metric("force_error_moving_max_N", "N", signals=("f_contact", "F_d", "Xdot_d"),
@@ -292,10 +296,7 @@ def _moving_max(run):
     """max |f − F_d| while in contact and while the desired pose moves (the window of
     force_error_moving_rms_N): the peak of a slide, e.g. where it crosses a seam
     between two materials (docs/surfaces.md); None if it never moves in contact."""
-    if run.F_d is None:
-        return None
-    in_motion = (np.abs(run.f) > CONTACT_THRESHOLD_N) & run.moving
-    return _max_abs((run.f - run.F_d)[in_motion]) if in_motion.any() else None
+    return _max_abs(_sliding_error(run))
 
 
 @metric("force_error_after_contact_max_N", "N", signals=("f_contact", "F_d"),

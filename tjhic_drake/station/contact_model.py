@@ -56,9 +56,9 @@ pad). A compliant pad's own field is zero at its side faces, so its sides carry 
 
 import dataclasses as dc
 
-import numpy as np
-
 import typing
+
+import numpy as np
 
 from tjhic_drake.errors import config_error
 from tjhic_drake.station.surface_shapes import (
@@ -243,6 +243,17 @@ class SurfaceConfig:
                                           for i in range(len(self.materials))]
         return list(zip(starts, ends, stiffnesses, fields))
 
+    def placed_pose(self, X_WT):
+        """The table frame's pose X_WT (a RigidTransform, as the directives weld it)
+        moved up by ``height_offset`` and tilted by ``tilt_deg`` about the world x axis
+        through its origin: where the station puts it (make_station's
+        placed_table_directives)."""
+        from pydrake.math import RigidTransform, RotationMatrix
+
+        return RigidTransform(
+            RotationMatrix.MakeXRotation(np.radians(self.tilt_deg)) @ X_WT.rotation(),
+            X_WT.translation() + [0.0, 0.0, self.height_offset])
+
     def strip_field_depth(self, y_from: float, y_to: float) -> float:
         """H, m, of a strip's box: its smallest half size (Drake's box field,
         p = E d / H; half the layer's thickness unless the strip is narrower)."""
@@ -407,22 +418,25 @@ def apply_surface_config(plant, scene_graph, pad_body, table_body,
     return modulus
 
 
+def _keep_table_out_of_pad_contact(scene_graph, pad_ids, table_ids) -> None:
+    """Drake's collision filter between the pad's and the table's own geometries: the
+    surface the station registers on the table body replaces the table's in contact."""
+    from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+
+    scene_graph.collision_filter_manager().Apply(
+        CollisionFilterDeclaration().ExcludeBetween(GeometrySet(list(pad_ids)),
+                                                    GeometrySet(list(table_ids))))
+
+
 def _add_rigid_mesh(plant, scene_graph, pad_ids, table_body, table_ids, surface):
     """The closed OBJ surface of ``surface.mesh`` registered on ``table_body`` as a
     rigid-hydroelastic collision geometry (drawn too), the table's own geometries kept
     out of contact with the pad; its GeometryId (its friction is set with the table's,
     by the caller)."""
-    from pydrake.geometry import (
-        AddRigidHydroelasticProperties,
-        CollisionFilterDeclaration,
-        GeometrySet,
-        ProximityProperties,
-    )
+    from pydrake.geometry import AddRigidHydroelasticProperties, ProximityProperties
 
     shape, X_TM = mesh_geometry(surface)
-    scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration()
-                                                 .ExcludeBetween(GeometrySet(pad_ids),
-                                                                 GeometrySet(table_ids)))
+    _keep_table_out_of_pad_contact(scene_graph, pad_ids, table_ids)
     props = ProximityProperties()
     AddRigidHydroelasticProperties(0.01, props)
     geometry = plant.RegisterCollisionGeometry(table_body, X_TM, shape, "mesh", props)
@@ -453,8 +467,6 @@ def add_compliant_layer(plant, scene_graph, pad_id, table_body, table_ids,
         AddContactMaterial,
         AddRigidHydroelasticProperties,
         Box,
-        CollisionFilterDeclaration,
-        GeometrySet,
         ProximityProperties,
         RoleAssign,
     )
@@ -477,16 +489,13 @@ def add_compliant_layer(plant, scene_graph, pad_id, table_body, table_ids,
     else:       # under a shape the pad is rigid (surface_shapes' docstring)
         AddRigidHydroelasticProperties(float(min(pad_size)), pad)
     scene_graph.AssignRole(plant.get_source_id(), pad_id, pad, RoleAssign.kReplace)
-    scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration()
-                                                 .ExcludeBetween(GeometrySet([pad_id]),
-                                                                 GeometrySet(table_ids)))
+    _keep_table_out_of_pad_contact(scene_graph, [pad_id], table_ids)
     if surface.shape != "plane":
         modulus = shape_hydroelastic_modulus(surface, pad_size, largest_force)
         shape, X_TS = shape_geometry(surface)
         props = material(ProximityProperties())
-        AddCompliantHydroelasticProperties(SHAPE_RESOLUTION[surface.shape] * surface.radius,
-                                           modulus,
-                                           props)
+        AddCompliantHydroelasticProperties(
+            SHAPE_RESOLUTION[surface.shape] * surface.radius, modulus, props)
         plant.RegisterCollisionGeometry(table_body, X_TS, shape, surface.shape, props)
         plant.RegisterVisualGeometry(table_body, X_TS, shape, surface.shape,
                                      _strip_colour(surface.stiffness))

@@ -35,7 +35,6 @@ import logging
 
 import numpy as np
 from pydrake.common.schema import Transform
-from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import FlattenModelDirectives, ModelDirectives
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.analysis import DiscreteTimeApproximation
@@ -81,11 +80,7 @@ def placed_table_directives(directives: list, table_model: str, surface,
         if weld is not None and weld.child.startswith(table_model + "::"):
             if weld.parent != "world":
                 break
-            X_WT = weld.X_PC.GetDeterministicValue()
-            translation = X_WT.translation() + [0.0, 0.0, surface.height_offset]
-            rotation = RotationMatrix.MakeXRotation(np.radians(surface.tilt_deg)) \
-                @ X_WT.rotation()
-            weld.X_PC = Transform(RigidTransform(rotation, translation))
+            weld.X_PC = Transform(surface.placed_pose(weld.X_PC.GetDeterministicValue()))
             return directives
     field = "surface.tilt_deg" if surface.tilt_deg else "surface.height_offset"
     raise config_error(field, getattr(surface, field.split(".")[1]),
