@@ -138,6 +138,18 @@ class HybridImpedanceModule(PythonLeafSystem):
     ω_r = J_l(Δ_o) Δ̇_o + exp([Δ_o]×) ω_d (J_l: SO(3)'s left Jacobian), so that X_r and
     Ẋ_r are consistent while R_d turns.
 
+    Moving task frame (TaskConfig.frame "surface_normal", not in the paper). C turns
+    with the surface's normal under the pad (controller.surface_frame); its R_WC(t)
+    arrives each tick on ``task_frame``. Δ and Δ̇ are kept on C's axes: each tick they
+    are first re-expressed on the new axes, Δ ← R_WC(t)ᵀ R_WC(t − T) Δ (each 3-block; the
+    frame's own rate is left out of Δ̇, a term ω_C × Δ of a few µm/s here), the inputs are
+    rotated into C with R_WC(t) (the same W matrix, its input blocks turned), F_d, which
+    the CTGM gives along C₀'s normal, is put on C's, and X_r is composed with R_WC(t).
+    The contact damping schedule's touchdown position p_n,0 follows the turn,
+    p_n,0 ← p_n,0 + (R_WC(t) − R_WC(t − T))ᵀ p(t − T), so that its depth
+    δ = s (n(t) · p − p_n,0) accumulates the pad's travel along the turning normal,
+    not the chord of a curved surface. With C fixed none of this runs.
+
     Contact loss. Optionally (HicmConfig.force_travel_limit, not in the paper) the
     reference on a force-controlled translational axis stops at a set distance from X_d.
 
@@ -177,7 +189,8 @@ class HybridImpedanceModule(PythonLeafSystem):
     Ports::
 
         desired (60: the CTGM's X_d, Xdot_d, Xddot_d, F_d, S, X_d_next, Xdot_d_next,
-        Xddot_d_next, ctgm.DESIRED_SIGNALS), F_e (6), X (12), Xdot (6)
+        Xddot_d_next, ctgm.DESIRED_SIGNALS), F_e (6), X (12), Xdot (6),
+        [task_frame (9: R_WC, a moving task frame only)]
             ──▶ HICM ──▶ X_r (12), Xdot_r (6), contact_stiffness (3: k̂, a diagnostic)
 
     The CTGM's signals arrive in one port, read once per tick (ctgm.py, "One port").
@@ -186,18 +199,26 @@ class HybridImpedanceModule(PythonLeafSystem):
     """
 
     def __init__(self, config: HicmConfig, control_period: float = 0.001,
-                 R_WC: RotationMatrix = RotationMatrix()):
+                 R_WC: RotationMatrix = RotationMatrix(), moving_frame: bool = False):
         """
         Args:
             config: the desired impedance (validated).
             control_period: T, s.
             R_WC: the task frame C's orientation in W: S and the impedance act on C's
-                axes (TaskConfig.frame, resolved).
+                axes (TaskConfig.frame, resolved; with ``moving_frame``, the nominal
+                frame C₀ in which the CTGM gives F_d).
+            moving_frame: C moves (TaskConfig.frame "surface_normal"): its R_WC arrives
+                each tick on the input ``task_frame`` (class docstring, "Moving task
+                frame").
         """
         super().__init__()
         gains = config.arrays()
         assert control_period > 0
         self.control_period = control_period
+        self._moving = moving_frame
+        self._R_WC0 = np.ascontiguousarray(R_WC.matrix())
+        if moving_frame:
+            R_WC = RotationMatrix()          # the modes' W: unrotated, turned each tick
         # Block rotations [R 0; 0 R] between W and C for the 6-vectors; None when C = W
         # (the arithmetic is then exactly that of a world-frame HICM).
         rotated = not np.array_equal(R_WC.matrix(), np.eye(3))
@@ -235,6 +256,11 @@ class HybridImpedanceModule(PythonLeafSystem):
         self._Xdot_r = self.DeclareDiscreteState(TASK_DIM)
         # per translational axis: touched (0/1), p_n,0, F_n,0, k̂ (the schedule's state)
         self._contact = self.DeclareDiscreteState(12)
+        if moving_frame:
+            self._frame = self.DeclareVectorInputPort("task_frame", 9)
+            # the frame of the last tick (9, column by column) and p_WE then (3)
+            self._last = self.DeclareDiscreteState(np.concatenate((
+                self._R_WC0.reshape(9, order="F"), np.zeros(3))))
         self.DeclareStateOutputPort("X_r", self._X_r)
         self.DeclareStateOutputPort("Xdot_r", self._Xdot_r)
         self.DeclareVectorOutputPort(
@@ -255,6 +281,9 @@ class HybridImpedanceModule(PythonLeafSystem):
         return mode
 
     def _update(self, context, discrete_state) -> None:
+        if self._moving:
+            self._update_moving(context, discrete_state)
+            return
         desired = self._desired.Eval(context)
         mode = self._mode(desired[DESIRED["S"]])
         F_e = self._F_e.Eval(context)
@@ -274,6 +303,43 @@ class HybridImpedanceModule(PythonLeafSystem):
             discrete_state.get_mutable_value(self._Xdot_r), self._M[0], B,
             self.control_period)
 
+    def _update_moving(self, context, discrete_state) -> None:
+        """One tick in a moving task frame (class docstring, "Moving task frame")."""
+        desired = self._desired.Eval(context)
+        mode = self._mode(desired[DESIRED["S"]])
+        F_e, X = self._F_e.Eval(context), self._X.Eval(context)
+        R = np.ascontiguousarray(self._frame.Eval(context).reshape(3, 3, order="F"))
+        last = context.get_discrete_state(self._last).value()
+        R_last = last[:9].reshape(3, 3, order="F")
+        # Δ, Δ̇ from the last tick's C to this one's
+        turn = R.T @ R_last
+        deviation = (context.get_discrete_state(self._deviation).value()
+                     .reshape(4, 3) @ turn.T).reshape(12)
+        R6 = np.kron(np.eye(2), R)
+        W = mode.W.copy()
+        n = TASK_DIM
+        W[:, 2 * n:] = W[:, 2 * n:] @ np.kron(np.eye(4), R6.T)    # inputs W → C
+        # F_d as the CTGM gives it, along C₀'s axes, onto C's
+        F_d = np.kron(np.eye(2), R @ self._R_WC0.T) @ desired[DESIRED["F_d"]]
+        B = self._no_schedule
+        if self._damping_below > 0.0:
+            # the touchdown position along each axis of C follows C's turn, so that the
+            # depth is the pad's travel along the turning normal (class docstring)
+            contact = context.get_discrete_state(self._contact).value().copy()
+            contact[3:6] += (R - R_last).T @ last[9:12]
+            B = self._schedule_in(contact, discrete_state, desired, F_e, mode, R.T, F_d,
+                                  X)
+        kernels.hicm_advance(
+            W, np.ascontiguousarray(deviation), F_d, desired[DESIRED["Xddot_d"]],
+            desired[DESIRED["Xdot_d"]], F_e, mode.limited, self._travel_limit, R,
+            desired[DESIRED["X_d_next"]], desired[DESIRED["Xdot_d_next"]],
+            discrete_state.get_mutable_value(self._deviation),
+            discrete_state.get_mutable_value(self._X_r),
+            discrete_state.get_mutable_value(self._Xdot_r), self._M[0], B,
+            self.control_period)
+        discrete_state.set_value(self._last, np.concatenate((R.reshape(9, order="F"),
+                                                             X[:3])))
+
     @property
     def schedules_force_damping(self) -> bool:
         """Whether the contact damping schedule is on (force_damping_below > 0); off,
@@ -291,7 +357,13 @@ class HybridImpedanceModule(PythonLeafSystem):
         """Advances the contact estimate (class docstring, "Contact damping schedule";
         kernels.contact_schedule) and returns the damper of each translational force
         axis whose B_d it lowers this tick (0 elsewhere: the precomputed update)."""
-        state = context.get_discrete_state(self._contact).value()
+        return self._schedule_in(context.get_discrete_state(self._contact).value(),
+                                 discrete_state, desired, F_e, mode, self._R_CW3,
+                                 desired[DESIRED["F_d"]], self._X.Eval(context))
+
+    def _schedule_in(self, state, discrete_state, desired, F_e, mode, R_CW, F_d,
+                     X) -> np.ndarray:
+        """_schedule from the schedule's ``state``, in the frame R_CW, with F_d in W."""
         if not mode.presses:                  # no force axis: nothing to estimate
             if state[0:3].any():
                 discrete_state.set_value(self._contact, np.zeros(12))
@@ -299,9 +371,8 @@ class HybridImpedanceModule(PythonLeafSystem):
         B = np.empty(TASK_DIM)
         kernels.contact_schedule(
             state, discrete_state.get_mutable_value(self._contact), mode.limited,
-            self._X.Eval(context), F_e, desired[DESIRED["F_d"]], self._R_CW3,
-            self._B[0], self._damping_below, self._filter_gain, FORCE_DAMPING_FLOOR,
-            TOUCH_FRACTION, TOUCH_FORCE_MIN, B)
+            X, F_e, F_d, np.ascontiguousarray(R_CW), self._B[0], self._damping_below,
+            self._filter_gain, FORCE_DAMPING_FLOOR, TOUCH_FRACTION, TOUCH_FORCE_MIN, B)
         return B
 
     def _next_desired(self, context) -> tuple:
@@ -320,27 +391,38 @@ class HybridImpedanceModule(PythonLeafSystem):
             Xdot[:3] - Xdot_d[:3],
             np.linalg.solve(left_jacobian(delta[3:]),
                             Xdot[3:] - rotation_exp(delta[3:]) @ Xdot_d[3:])))
-        if self._R_WC is not None:                         # W → C
-            delta, delta_dot = self._R_WC.T @ delta, self._R_WC.T @ delta_dot
+        R6 = self._R_WC
+        if self._moving:                                   # C at the start
+            R = self._frame.Eval(context).reshape(3, 3, order="F")
+            R6 = np.kron(np.eye(2), R)
+            discrete_state.set_value(self._last, np.concatenate((
+                R.reshape(9, order="F"), self._X.Eval(context)[:3])))
+        if R6 is not None:                                 # W → C
+            delta, delta_dot = R6.T @ delta, R6.T @ delta_dot
         self._write(discrete_state, np.concatenate((delta, delta_dot)),
-                    *self._next_desired(context))
+                    *self._next_desired(context), R6)
 
     def refresh_reference(self, context) -> None:
         """Recomputes the held X_r, Ẋ_r in ``context`` from its Δ state and the current
         X_d_next, Xdot_d_next of its desired input (for tools that write the state
         directly, such as the modal analysis)."""
+        R6 = self._R_WC
+        if self._moving:
+            R6 = np.kron(np.eye(2), context.get_discrete_state(self._last).value()[:9]
+                         .reshape(3, 3, order="F"))
         self._write(context.get_mutable_discrete_state(),
                     context.get_discrete_state(self._deviation).value().copy(),
-                    *self._next_desired(context))
+                    *self._next_desired(context), R6)
 
     def _write(self, discrete_state, deviation: np.ndarray, x_d: np.ndarray,
-               Xdot_d: np.ndarray) -> None:
+               Xdot_d: np.ndarray, R6: "np.ndarray | None") -> None:
         """Holds [Δ; Δ̇] and the reference it gives with the CTGM's next desired pose and
-        velocity: X_r = X_d ⊕ Δ and Ẋ_r, what the ATJCM uses at the next tick."""
+        velocity: X_r = X_d ⊕ Δ and Ẋ_r, what the ATJCM uses at the next tick (R6: the
+        block rotation from C to W, None when C = W)."""
         discrete_state.set_value(self._deviation, deviation)
         delta, delta_dot = deviation[:TASK_DIM], deviation[TASK_DIM:]
-        if self._R_WC is not None:                         # C → W
-            delta, delta_dot = self._R_WC @ delta, self._R_WC @ delta_dot
+        if R6 is not None:                                 # C → W
+            delta, delta_dot = R6 @ delta, R6 @ delta_dot
         X_r, Xdot_r = np.empty(POSE_DIM), np.empty(TASK_DIM)
         kernels.compose_reference(np.ascontiguousarray(delta),
                                   np.ascontiguousarray(delta_dot), x_d, Xdot_d, X_r, Xdot_r)

@@ -1,0 +1,157 @@
+"""The moving task frame (``task.frame: surface_normal``): the constraint frame C of the
+HICM and the CTGM, its z along the surface's outward normal under the pad, updated each
+tick (not in the paper, whose C is fixed: the issue of real surfaces).
+
+Frames: W world, E the pad's face centre (the tool centre point), C₀ the nominal task
+frame (the surface's own, TaskConfig.frame "surface"), C the moving one.
+"""
+
+import math
+
+import numpy as np
+
+from tjhic_drake.leaf_system import PythonLeafSystem
+from tjhic_drake.task_space import POSE_DIM, TASK_DIM
+
+#: What TaskConfig.normal_from may name.
+NORMAL_SOURCES = ("model", "force")
+#: s, the time constant of the low-pass filter on the centre of pressure.
+PRESSURE_CENTRE_FILTER_S = 0.01
+
+
+def aligned_frame(R_WC0: np.ndarray, n_W: np.ndarray) -> np.ndarray:
+    """R_WC: C₀ turned by the smallest rotation that takes its z axis onto n_W
+    (Rodrigues' formula; C₀ itself when they agree)."""
+    a = R_WC0[:, 2]
+    axis = np.cross(a, n_W)
+    s, c = math.sqrt(float(axis @ axis)), float(a @ n_W)
+    if s < 1e-12:
+        return R_WC0.copy()
+    k = axis / s
+    K = np.array(((0.0, -k[2], k[1]), (k[2], 0.0, -k[0]), (-k[1], k[0], 0.0)))
+    return (np.eye(3) + s * K + (1.0 - c) * K @ K) @ R_WC0
+
+
+class SurfaceNormalFrame(PythonLeafSystem):
+    """The moving task frame: two frames turned from the nominal C₀ by the smallest
+    rotation R(n₀ → n) that takes its normal n₀ = R_WC₀ ẑ onto a normal n, so their x
+    and y stay as near C₀'s as they can:
+
+    * R_WC = R(n₀ → n_c) R_WC₀, the task frame C of the HICM, which puts S, F_d and the
+      impedance on its axes: n_c the normal at the contact;
+    * R_WF = R(n₀ → n̂) R_WC₀, with which the CTGM turns the pad's desired orientation
+      (R_d = R(n₀ → n̂) R_d,plan), so the pad faces n̂, the surface's outward normal
+      under the pad's centre.
+
+    They come from one of (TaskConfig.normal_from):
+
+    * ``model``: the known geometry: n̂ = n_c, the normal at the surface's point closest
+      to the pad's centre p_WE (SurfaceGeometry.normal_at), each tick;
+    * ``force``: the measured wrench, for a surface whose normals are not known.
+
+      The contact's normal n_c. A flat face pressed on a convex surface touches it
+      where their normals agree, so the contact force, friction taken out, is along
+      the face's own normal: n_c = −ẑ_E, which the kinematics give (in Drake's
+      hydroelastic model too, whose rigid pad carries the traction along its face's
+      normal). That is what the friction-corrected force direction would measure, but
+      read without the force: sticking friction, whose direction no measured
+      velocity tells, cannot tilt it. The force axis then presses along the contact's
+      own normal; a frame tilted from it by θ would put sin θ of the friction's stiff
+      stick into the force loop (a REDIESTRO raster that did so, with 1.5° of tilt,
+      rang at 8 Hz at every lane's end, to 89 N).
+
+      The normal under the centre, n̂. The force's direction says nothing of it;
+      where the pad presses does: the centre of pressure, from the measured moment
+      about E,
+
+          r_E = (−M_y / F_n, M_x / F_n, 0),   F_n = F · ẑ_E,
+
+      M and F the wrench on the surface (F_e), in E, F_n the pressing force. It is
+      exact whatever the friction: friction acts in the face's plane, at points of that
+      plane, so its moment about E is along ẑ_E alone and M_x, M_y are the normal
+      pressure's. The estimate turns away from the centre of pressure,
+
+          n̂ ← normalize(n̂ − g T r_W),   r_W = R_WE r̄_E,
+
+      r̄ the centre of pressure through a first-order low-pass
+      (PRESSURE_CENTRE_FILTER_S), g = TaskConfig.normal_gain (1/(m·s)), while the pad
+      presses with at least half of |F_d|; held otherwise. With the pad facing n̂, the
+      pressure centres on the face once n̂ is the normal under its centre: on a sphere
+      of radius R a tilt θ moves the centre by R θ, so the estimate converges with the
+      time constant 1 / (g R), and lags a normal turning at ω by ω / (g R).
+
+    State: n̂ (3), r̄ (3); the outputs R_WC and R_WF (9 each, column by column).
+
+    Ports::
+
+        X (12: the FKM's pose of E), F_e (6: the measured wrench, on the surface, about
+        E, in W) ──▶ SurfaceNormalFrame ──▶ R_WC (9: the HICM's), R_WF (9: the CTGM's)
+    """
+
+    def __init__(self, R_WC0: np.ndarray, source: str, geometry=None,
+                 gain: float = 20.0, press_force: float = 1.0,
+                 control_period: float = 0.001):
+        """
+        Args:
+            R_WC0: the nominal task frame (3 x 3).
+            source: "model" or "force".
+            geometry: a SurfaceGeometry (needed for "model").
+            gain: g, 1/(m·s), for "force".
+            press_force: N, the pressing force from which "force" updates (|F_d| / 2).
+            control_period: T, s.
+        """
+        super().__init__()
+        assert source in NORMAL_SOURCES and (source == "force" or geometry is not None)
+        self._R_WC0 = np.array(R_WC0, dtype=float)
+        self._source, self._geometry = source, geometry
+        self._step = gain * control_period
+        self._press = press_force
+        self._filter = min(1.0, control_period / PRESSURE_CENTRE_FILTER_S)
+        self._X = self.DeclareVectorInputPort("X", POSE_DIM)
+        self._F_e = self.DeclareVectorInputPort("F_e", TASK_DIM)
+        self._state = self.DeclareDiscreteState(np.concatenate((self._R_WC0[:, 2],
+                                                                np.zeros(3))))
+        self._frame = self.DeclareDiscreteState(self._R_WC0.reshape(9, order="F"))
+        self._facing = self.DeclareDiscreteState(self._R_WC0.reshape(9, order="F"))
+        self.DeclareStateOutputPort("R_WC", self._frame)
+        self.DeclareStateOutputPort("R_WF", self._facing)
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+        self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
+
+    def normal(self, context) -> np.ndarray:
+        """n̂ in W."""
+        return context.get_discrete_state(self._state).value()[:3].copy()
+
+    def _initialize(self, context, discrete_state) -> None:
+        X = self._X.Eval(context)
+        if self._source == "model":
+            n = self._geometry.normal_at(X[:3])
+            self._write(discrete_state, n, n, np.zeros(3))
+        else:
+            self._write(discrete_state, self._R_WC0[:, 2], -X[9:12], np.zeros(3))
+
+    def _update(self, context, discrete_state) -> None:
+        X = self._X.Eval(context)
+        if self._source == "model":
+            n = self._geometry.normal_at(X[:3])
+            self._write(discrete_state, n, n, np.zeros(3))
+            return
+        state = context.get_discrete_state(self._state).value()
+        n, r = state[:3], state[3:]
+        F_e = self._F_e.Eval(context)
+        R_WE = X[3:12].reshape(3, 3, order="F")
+        F_E, M_E = R_WE.T @ F_e[:3], R_WE.T @ F_e[3:]
+        if F_E[2] >= self._press:                      # pressing: n̂ turns
+            r = r + self._filter * (np.array((-M_E[1] / F_E[2], M_E[0] / F_E[2], 0.0))
+                                    - r)
+            n = n - self._step * (R_WE @ r)
+            n = n / math.sqrt(float(n @ n))
+        self._write(discrete_state, n, -R_WE[:, 2], r)
+
+    def _write(self, discrete_state, n: np.ndarray, n_c: np.ndarray,
+               r: np.ndarray) -> None:
+        discrete_state.set_value(self._state, np.concatenate((n, r)))
+        discrete_state.set_value(self._facing, aligned_frame(self._R_WC0, n).reshape(
+            9, order="F"))
+        discrete_state.set_value(self._frame, aligned_frame(self._R_WC0, n_c).reshape(
+            9, order="F"))
