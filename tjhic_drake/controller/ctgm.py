@@ -15,6 +15,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.trajectories import PiecewisePolynomial, PiecewisePose
 
+from tjhic_drake.controller.coverage_path import PATHS, RasterConfig, plan_raster
+from tjhic_drake.controller.surface_frame import NORMAL_SOURCES
 from tjhic_drake.errors import config_error
 from tjhic_drake.leaf_system import PythonLeafSystem
 from tjhic_drake.task_space import POSE_DIM, TASK_DIM, paper_order, rigid_transform
@@ -28,7 +30,7 @@ from tjhic_drake.validation import (
 )
 
 #: The task frames TaskConfig.frame may name.
-TASK_FRAMES = ("surface", "world")
+TASK_FRAMES = ("surface", "world", "surface_normal")
 
 
 @dc.dataclass
@@ -91,7 +93,20 @@ class TaskConfig:
         frame: the task (constraint) frame C in which S, F_d, the desired impedance and
             the waypoints' offsets are expressed, as the paper defines its trajectories in
             the constraint frame: "surface" (default), the surface's own frame (z its
-            outward normal; tilted with surface.tilt_deg), or "world".
+            outward normal; tilted with surface.tilt_deg), "world", or
+            "surface_normal": the surface's frame turned each tick so that its z is the
+            outward normal under the pad (controller.surface_frame.SurfaceNormalFrame,
+            from ``normal_from``), the pad's desired orientation turned with it.
+        normal_from: with frame "surface_normal", where the normal comes from: "model"
+            (the surface's known geometry, at its point closest to the pad) or "force"
+            (the measured wrench's centre of pressure, for a surface whose normals are
+            not known).
+        normal_gain: 1/(m·s), with normal_from "force": the estimator's gain g (its time
+            constant on a sphere of radius R is 1 / (g R)).
+        path: "waypoints" (default: ``waypoints``) or "raster": a coverage path over
+            the surface (``raster``; controller.coverage_path), which replaces every
+            waypoint but the first.
+        raster: the raster, with path "raster".
         face_surface: when the pad does not face the surface at the start (its E z axis
             not along −n, e.g. on a tilted surface), turn it, about E and by the smallest
             rotation, over [0, align_time]; every waypoint but the first with no rpy_deg
@@ -132,6 +147,10 @@ class TaskConfig:
 
     waypoints: typing.List[Waypoint] = dc.field(default_factory=lambda: [Waypoint()])
     frame: str = "surface"
+    normal_from: str = "model"
+    normal_gain: float = 20.0
+    path: str = "waypoints"
+    raster: RasterConfig = dc.field(default_factory=RasterConfig)
     face_surface: bool = True
     align_time: float = 4.0
     force_direction: typing.List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
@@ -159,6 +178,25 @@ class TaskConfig:
                     require_vector(f"{field}.waypoints[{i}].{name}", value, 3)
         require_one_of(f"{field}.frame", self.frame, TASK_FRAMES)
         require_positive(f"{field}.align_time", self.align_time, "s", 4.0)
+        require_one_of(f"{field}.normal_from", self.normal_from, NORMAL_SOURCES)
+        require_positive(f"{field}.normal_gain", self.normal_gain, "1/(m·s)", 20.0)
+        require_one_of(f"{field}.path", self.path, PATHS)
+        if self.path == "raster":
+            self.raster.validate(f"{field}.raster", self.align_time)
+            if len(self.waypoints) > 1 or self.target_changes:
+                raise config_error(f"{field}.path", self.path, "replaces the waypoints "
+                                   "after the first: give task.waypoints only the start "
+                                   "(and no target_changes), or path: waypoints")
+            if len(self.selection) > 1 or self.selection_changes:
+                raise config_error(f"{field}.path", self.path, "sets the selection "
+                                   "itself (every axis in position until align_time, "
+                                   "then task.selection[0].S): give task.selection one "
+                                   "segment and no selection_changes")
+        if self.frame == "surface_normal" and not np.array_equal(self.force_direction,
+                                                                 [0.0, 0.0, 1.0]):
+            raise config_error(f"{field}.force_direction", self.force_direction,
+                               "must be [0, 0, 1] with frame surface_normal: the force "
+                               "acts along the normal the frame follows")
         require_unit_vector(f"{field}.force_direction", self.force_direction,
                             "the surface normal in the task frame")
         require_nonnegative(f"{field}.force_ramp_time", self.force_ramp_time, "s")
@@ -228,6 +266,8 @@ class TaskConfig:
         if self.force_breakpoints:
             times = [t for t, _ in self.force_breakpoints]
             values = [f for _, f in self.force_breakpoints]
+        elif self.path == "raster":
+            times, values = self.raster_force_knots(desired_force)
         elif self.force_ramp_time > 0:
             times, values = [0.0, self.force_ramp_time], [0.0, desired_force]
         else:
@@ -238,6 +278,15 @@ class TaskConfig:
             times = [times[i] for i in kept] + [t for t, _ in changes]
             values = [values[i] for i in kept] + [f for _, f in changes]
         return times, values
+
+    def raster_force_knots(self, desired_force: float) -> tuple[list, list]:
+        """A raster's F_d (with no force_breakpoints): 0 until align_time, while the pad
+        moves over the first lane's start, then a ramp to desired_force over
+        force_ramp_time (at least one control period's worth, 1 ms), so that the pad
+        lands at rest (controller.coverage_path)."""
+        ramp = max(self.force_ramp_time, 1e-3)
+        return ([0.0, self.align_time, self.align_time + ramp],
+                [0.0, 0.0, desired_force])
 
     def max_force_between(self, start: float, end: float, desired_force: float) -> float:
         """max |F_d(t)| over [start, end): the profile is piecewise linear, so its
@@ -274,6 +323,9 @@ class ForceProfile:
             points = np.asarray(task.force_breakpoints, dtype=float)
             self._base = PiecewisePolynomial.FirstOrderHold(points[:, 0],
                                                             points[:, 1][None, :])
+        elif task.path == "raster":
+            times, values = task.raster_force_knots(desired_force)
+            self._base = PiecewisePolynomial.FirstOrderHold(times, [values])
         elif task.force_ramp_time > 0:
             self._base = PiecewisePolynomial.FirstOrderHold(
                 [0.0, task.force_ramp_time], [[0.0, desired_force]])
@@ -356,6 +408,7 @@ class _Plan:
         self.moving = moving      # [t_i, t_i+1] of the segments whose ends differ
         self.live = False         # whether F_d comes from a live session's changes
         self.targets = ()         # (t_start, _Plan from there on) of each target change
+        self.pieces = {}          # t_i → the dense path of a raster's segment from t_i
 
 
 class _Sample:
@@ -410,6 +463,18 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
     s(τ) = 10τ³ − 15τ⁴ + 6τ⁵. P' is constant on a segment, so velocity and acceleration
     are continuous everywhere and zero at each waypoint.
 
+    Coverage path (TaskConfig.path "raster", controller.coverage_path). A raster is
+    one segment of its own, timed by its dense points (straight between two a few mm
+    apart on the surface, each reached at the time the raster's speed profile gives):
+    Ẋ_d is the constant velocity between two points, and Ẍ_d is left at 0 (the turn at
+    a point, |v|² / R, is 8 mm/s² at 50 mm/s on R 0.3 m; Ẍ_d enters only the force
+    axis' u, eq. 5a, along which the path does not move).
+
+    Moving task frame (TaskConfig.frame "surface_normal"). The desired orientation
+    turns with the normal under the pad: R_d = R_WF R_WC₀ᵀ R_d,plan each tick, with
+    R_WF on the input ``task_frame`` (controller.surface_frame.SurfaceNormalFrame), so
+    the pad faces it.
+
     Task frame. Offsets and the force direction n are given in the task frame C
     (R_WC); the outputs are in W. When the pad does not face the surface at the start,
     the path first turns it, about E, by the smallest rotation that puts E's z along
@@ -453,19 +518,24 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
     def __init__(self, task: TaskConfig, desired_force: float,
                  additional_task_targets: typing.Sequence[typing.Optional[float]] = (),
                  control_period: float = 0.001,
-                 R_WC: RotationMatrix = RotationMatrix()):
+                 R_WC: RotationMatrix = RotationMatrix(), surface=None):
         """
         Args:
             task: the path, force profile and selection (validated).
             desired_force: N, the final F_d along task.force_direction.
             additional_task_targets: Z_d of each additional task (None: hold the start).
             control_period: T, s.
-            R_WC: the task frame C's orientation in W (TaskConfig.frame, resolved).
+            R_WC: the task frame C's orientation in W (TaskConfig.frame, resolved; with
+                frame "surface_normal", the nominal frame C₀).
+            surface: the surface's SurfaceGeometry, for a raster (task.path).
         """
         super().__init__()
         assert control_period > 0
         self._task = task
         self._R_WC = R_WC
+        self._coverage = (plan_raster(task.raster, surface, task.align_time)
+                          if task.path == "raster" else None)
+        self._moving_frame = task.frame == "surface_normal"
         self._targets = list(additional_task_targets)
         self._T = control_period
         r = len(self._targets)
@@ -479,6 +549,9 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         self._force_direction = np.concatenate((self._n_W, np.zeros(3)))
         self._selection_times = [s.start_time for s in task.selection]
         self._selection_values = [np.asarray(s.S, dtype=float) for s in task.selection]
+        if task.path == "raster":        # position control until the pad is over it
+            self._selection_times = [0.0, task.align_time]
+            self._selection_values = [np.ones(TASK_DIM), self._selection_values[0]]
         #: the translational axes of C along the force direction (a switch's axes)
         self._normal_axes = np.flatnonzero(np.abs(n) > 0)
         self._switch_times = [change[0] for change in task.selection_changes]
@@ -487,7 +560,8 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
                                   task.align_time]
                                  + [end for _, end in self._force_changing]
                                  + [change[1] for change in task.target_changes]
-                                 + self._switch_times)
+                                 + self._switch_times
+                                 + ([self._coverage.end_time] if self._coverage else []))
 
         self._X = self.DeclareVectorInputPort("X", POSE_DIM)
         self._z = self.DeclareVectorInputPort("z", r)
@@ -500,6 +574,10 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         self._selection_changes = self.DeclareAbstractInputPort("selection_changes",
                                                                 AbstractValue.Make(()))
         self._live_profiles, self._live_plans = {}, {}
+        # The moving task frame's R_WC (9, column by column; frame "surface_normal"):
+        # the pad's desired orientation turns with it each tick.
+        self._frame = (self.DeclareVectorInputPort("task_frame", 9)
+                       if self._moving_frame else None)
         # The measured start (X, z) is numeric state, in the Context. The plan is a pure
         # function of it (and of the task, fixed at construction), made once per start
         # and never modified: it is memoized by the start's value, so two Contexts with
@@ -537,6 +615,15 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
                  if w.rpy_deg is not None else R_start if i == 0 else R_face)
             times.append(w.time)
             poses.append(RigidTransform(R, p))
+        pieces = {}
+        if self._coverage is not None:        # a raster: the start, then its waypoints
+            times, poses = times[:1], poses[:1]
+            for t, p in zip(self._coverage.times, self._coverage.positions):
+                times.append(t)
+                poses.append(RigidTransform(R_face, p))
+            for t, (dense_times, points) in self._coverage.pieces.items():
+                pieces[t] = PiecewisePose.MakeLinear(      # timed: evaluated at t itself
+                    dense_times, [RigidTransform(R_face, p) for p in points])
         align = self._task.align_time
         if R_face is not R_start and align not in times:
             # Turn the pad to face the surface over [0, align_time], about E.
@@ -549,7 +636,9 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
                   if not poses[i].IsExactlyEqualTo(poses[i + 1])]
         z_d = np.array([z_start[i] if target is None else target
                         for i, target in enumerate(self._targets)])
-        return _Plan(path, times, poses[0], z_d, moving)
+        plan = _Plan(path, times, poses[0], z_d, moving)
+        plan.pieces = pieces
+        return plan
 
     def with_targets(self, base: _Plan, changes) -> _Plan:
         """``base`` with the target changes ``changes`` (TaskConfig.target_changes):
@@ -606,13 +695,19 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
             sample.Xddot_d[:] = 0.0
         else:
             i = int(np.searchsorted(times, t, side="right")) - 1
-            duration = times[i + 1] - times[i]
-            s, s_dot, s_ddot = min_jerk((t - times[i]) / duration)
-            t_path = times[i] + duration * s
-            X = plan.path.GetPose(t_path)
-            V = paper_order(plan.path.GetVelocity(t_path))  # P' on this segment
-            sample.Xdot_d[:] = V * s_dot
-            sample.Xddot_d[:] = V * (s_ddot / duration)
+            piece = plan.pieces.get(times[i]) if plan.pieces else None
+            if piece is not None:          # a raster's segment, timed by its own points
+                X = piece.GetPose(t)
+                sample.Xdot_d[:] = paper_order(piece.GetVelocity(t))
+                sample.Xddot_d[:] = 0.0
+            else:
+                duration = times[i + 1] - times[i]
+                s, s_dot, s_ddot = min_jerk((t - times[i]) / duration)
+                t_path = times[i] + duration * s
+                X = plan.path.GetPose(t_path)
+                V = paper_order(plan.path.GetVelocity(t_path))  # P' on this segment
+                sample.Xdot_d[:] = V * s_dot
+                sample.Xddot_d[:] = V * (s_ddot / duration)
         M = X.GetAsMatrix34()
         sample.X_d[:3] = M[:, 3]
         sample.X_d[3:] = M[:, :3].reshape(9, order="F")
@@ -703,6 +798,37 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         self._write(discrete_state, sample, _SAMPLED)
         discrete_state.set_value(self._z_d, sample.z_d)
         self._write_next(discrete_state, plan, t + self._T)
+        if self._moving_frame:
+            self._write_turned(context, discrete_state, plan, t)
+
+    def _write_turned(self, context, discrete_state, plan: _Plan, t: float) -> None:
+        """The pose samples at t and t + T, turned with the moving task frame (frame
+        "surface_normal"): R_d = R(n₀ → n̂) R_d,plan, ω_d and its rate turned alike,
+        R(n₀ → n̂) = R_WF R_WC₀ᵀ (surface_frame.SurfaceNormalFrame). The frame's own
+        turning rate is left out of ω_d: the HICM composes R_r with R_d exactly, and
+        ω_d enters only the reported ω_r. Over [0, align_time] the turn comes in by the
+        minimum-jerk s(t / align_time) of its angle (as the plan's own turn to face the
+        surface), so a pad that starts over a tilted part of the surface is not asked
+        to turn at once (the model's normal under it at t = 0 is 19° off on a sphere of
+        0.3 m, 0.1 m from its crown)."""
+        turn = (self._frame.Eval(context).reshape(3, 3, order="F")
+                @ self._R_WC.matrix().T)
+        desired = discrete_state.get_mutable_value(self._desired)
+        for names in (_POSE, [name + "_next" for name in _POSE]):
+            sample = _Sample(self._r)
+            t_sample = t if names is _POSE else t + self._T
+            self._evaluate_pose(plan, t_sample, sample)
+            R_turn = turn
+            if t_sample < self._task.align_time:   # the turn comes in over align_time
+                angle_axis = RotationMatrix(turn).ToAngleAxis()
+                R_turn = AngleAxis(min_jerk(t_sample / self._task.align_time)[0]
+                                   * angle_axis.angle(), angle_axis.axis()).rotation()
+            R = sample.X_d[3:].reshape(3, 3, order="F")
+            sample.X_d[3:] = (R_turn @ R).reshape(9, order="F")
+            sample.Xdot_d[3:] = R_turn @ sample.Xdot_d[3:]
+            sample.Xddot_d[3:] = R_turn @ sample.Xddot_d[3:]
+            for name in names:
+                desired[DESIRED[name]] = getattr(sample, name.removesuffix("_next"))
 
     def _write_next(self, discrete_state, plan: _Plan, t: float) -> None:
         """The pose sample one period ahead of the current one (X_d_next, Xdot_d_next,
@@ -718,16 +844,19 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         discrete_state = state.get_mutable_discrete_state()
         T = self._T
         t_next = context.get_time() + T
-        if t_next > self._static_after + 2 * T and not self.plan(context).live:
-            return
         plan = self.plan(context)
         if plan.live:
             plan = self._live_plan(context, plan)
-        if _within(plan.moving, t_next, T):
-            desired = discrete_state.get_mutable_value(self._desired)
-            desired[_POSE_NOW] = desired[_POSE_NEXT]
-        if _within(plan.moving, t_next + T, T):
-            self._write_next(discrete_state, plan, t_next + T)
+        if self._moving_frame:             # the pose turns with the frame every tick
+            self._write_turned(context, discrete_state, plan, t_next)
+        if t_next > self._static_after + 2 * T and not plan.live:
+            return
+        if not self._moving_frame:
+            if _within(plan.moving, t_next, T):
+                desired = discrete_state.get_mutable_value(self._desired)
+                desired[_POSE_NOW] = desired[_POSE_NEXT]
+            if _within(plan.moving, t_next + T, T):
+                self._write_next(discrete_state, plan, t_next + T)
         if plan.live:                   # F_d as the live session has it (every tick)
             sample = _Sample(self._r)
             self._evaluate_live_force(self._changes.Eval(context), t_next, sample)
