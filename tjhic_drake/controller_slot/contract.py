@@ -54,6 +54,7 @@ DIAGNOSTICS = {
            "ATJCM used it)",
     "contact_stiffness": "the surface's stiffness as the HICM estimates it, per "
                          "translational axis of the task frame (TJ-HIC's HICM; 0: none)",
+    "task_frame": "the moving task frame's R_WC (TJ-HIC with task.frame surface_normal)",
 }
 
 #: The plan's diagnostics, exported by every kind from its FKM and CTGM.
@@ -65,7 +66,7 @@ PLAN_DIAGNOSTICS = {"X": "FKM", "Xdot": "FKM", "z": "FKM", "sigma_min": "FKM",
 def add_plan_and_limits(builder: DiagramBuilder, arm: ArmModel, config,
                         task: TaskConfig, desired_force: float,
                         R_WC: RotationMatrix = RotationMatrix(),
-                        posed_model: bool = False) -> tuple:
+                        posed_model: bool = False, surface=None) -> tuple:
     """What every controller in the slot shares: the paper's FKM on the controller's
     model (``config``: a ControllerConfig, for its additional tasks and control period),
     fed by the exported input ``estimated_state`` (``posed_model``: its model Context
@@ -74,13 +75,14 @@ def add_plan_and_limits(builder: DiagramBuilder, arm: ArmModel, config,
     started from the FKM's pose; and Drake's Saturation at the effort limits, exported
     as ``actuation``. Returns (FKM, plan, saturation): ``plan`` maps each of the CTGM's
     signals (DESIRED_SIGNALS, ``z_d``, and ``desired``, all of them in one port) to its
-    output port; the caller connects its torque to the saturation's input."""
+    output port; the caller connects its torque to the saturation's input. ``surface``:
+    the surface's SurfaceGeometry, which a raster (task.path) is laid on."""
     fkm = builder.AddNamedSystem("FKM", ForwardKinematicsModule(
         arm.plant, arm.end_effector_frame, config.additional_tasks, arm.context,
         compiled=not posed_model, gravity=not posed_model))
     ctgm = builder.AddNamedSystem("CTGM", CartesianTrajectoryGenerator(
         task, desired_force, [t.target for t in config.additional_tasks],
-        config.control_period, R_WC))
+        config.control_period, R_WC, surface))
     # Each desired signal on a port of its own, from the CTGM's one port (C++: no Python
     # runs for a logger or a baseline that reads one).
     split = builder.AddNamedSystem("CTGM_signals", Demultiplexer(

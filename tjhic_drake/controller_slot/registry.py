@@ -52,7 +52,11 @@ CONTROLLERS: typing.Dict[str, ControllerKind] = {
                                            controls_force=False),
 }
 
-def make_controller(arm, config, task, desired_force: float, R_WC) -> Diagram:
+def make_controller(arm, config, task, desired_force: float, R_WC,
+                    surface=None) -> Diagram:
     """The controller ``config.kind`` names (config: a ControllerConfig, validated), by
-    its registered factory."""
-    return CONTROLLERS[config.kind].factory(arm, config, task, desired_force, R_WC)
+    its registered factory; ``surface`` (a SurfaceGeometry) goes to a kind that takes
+    it (TJ-HIC: a raster, the moving task frame) when given."""
+    extra = {} if surface is None else {"surface": surface}
+    return CONTROLLERS[config.kind].factory(arm, config, task, desired_force, R_WC,
+                                            **extra)

@@ -50,12 +50,14 @@ from tjhic_drake.controller.arm_model import ArmModel
 from tjhic_drake.controller.atjcm import AugmentedTransposeJacobianController
 from tjhic_drake.controller.ctgm import TaskConfig
 from tjhic_drake.controller.hicm import HybridImpedanceModule
+from tjhic_drake.controller.surface_frame import SurfaceNormalFrame
 from tjhic_drake.controller_slot.contract import add_plan_and_limits, export_diagnostics
 
 
 def make_tjhic_controller(arm: ArmModel, config, task: TaskConfig,
                           desired_force: float,
-                          R_WC: RotationMatrix = RotationMatrix()) -> Diagram:
+                          R_WC: RotationMatrix = RotationMatrix(),
+                          surface=None) -> Diagram:
     """The TJ-HIC controller for ``arm`` (module docstring: ports and timeline).
 
     Args:
@@ -67,7 +69,10 @@ def make_tjhic_controller(arm: ArmModel, config, task: TaskConfig,
         desired_force: N, F_d along task.force_direction.
         R_WC: orientation in W of the task frame C in which S, F_d, the impedance and
             the waypoints' offsets are expressed (task.frame, resolved by the caller:
-            the surface's frame, or W).
+            the surface's frame, or W; with task.frame "surface_normal" the nominal
+            frame C₀ that SurfaceNormalFrame turns).
+        surface: the surface's SurfaceGeometry (tjhic_drake.surface_geometry), for a
+            raster (task.path) and the model's normal (task.normal_from "model").
     """
     if not config.atjcm.complete:
         raise ValueError("make_tjhic_controller needs every ATJCM gain (K_p, sigma, K_v): "
@@ -76,12 +81,29 @@ def make_tjhic_controller(arm: ArmModel, config, task: TaskConfig,
     T = config.control_period
     builder = DiagramBuilder()
     fkm, plan, saturation = add_plan_and_limits(builder, arm, config, task, desired_force,
-                                                R_WC)
-    hicm = builder.AddNamedSystem("HICM", HybridImpedanceModule(config.hicm, T, R_WC))
+                                                R_WC, surface=surface)
+    moving = task.frame == "surface_normal"
+    hicm = builder.AddNamedSystem("HICM", HybridImpedanceModule(config.hicm, T, R_WC,
+                                                                moving))
+    own = {}
+    if moving:
+        frame = builder.AddNamedSystem("task_frame", SurfaceNormalFrame(
+            R_WC.matrix(), task.normal_from, surface, task.normal_gain,
+            abs(desired_force) / 2, T))
+        builder.Connect(fkm.GetOutputPort("X"), frame.GetInputPort("X"))
+        builder.Connect(frame.GetOutputPort("R_WC"), hicm.GetInputPort("task_frame"))
+        builder.Connect(frame.GetOutputPort("R_WF"),
+                        plan["desired"].get_system().GetInputPort("task_frame"))
+        own["task_frame"] = frame.GetOutputPort("R_WC")
     atjcm = builder.AddNamedSystem("ATJCM", AugmentedTransposeJacobianController(
         arm.plant, config.atjcm, T, controller_context=arm.context,
         gravity_from_kinematics=True))
-    builder.ExportInput(hicm.GetInputPort("F_e"), "measured_wrench")
+    if moving:
+        builder.ConnectInput(builder.ExportInput(hicm.GetInputPort("F_e"),
+                                                 "measured_wrench"),
+                             frame.GetInputPort("F_e"))
+    else:
+        builder.ExportInput(hicm.GetInputPort("F_e"), "measured_wrench")
     builder.Connect(fkm.GetOutputPort("kinematics"), atjcm.GetInputPort("kinematics"))
     for name in ("X", "Xdot"):
         builder.Connect(fkm.GetOutputPort(name), hicm.GetInputPort(name))
@@ -93,7 +115,7 @@ def make_tjhic_controller(arm: ArmModel, config, task: TaskConfig,
     export_diagnostics(builder, fkm, plan, {
         "tau_command": atjcm.GetOutputPort("tau"), "y_err": atjcm.GetOutputPort("y_err"),
         "X_r": atjcm.GetOutputPort("X_r_used"),
-        "contact_stiffness": hicm.GetOutputPort("contact_stiffness")})
+        "contact_stiffness": hicm.GetOutputPort("contact_stiffness"), **own})
     diagram = builder.Build()
     diagram.set_name("TJ-HIC")
     return diagram

@@ -74,6 +74,8 @@ from tjhic_drake.hardware.safety_layer import SafetyLayer
 from tjhic_drake.run.checks import check_scenario_against_arm
 from tjhic_drake.run.execute import (
     TjhicRun,
+    needs_surface_geometry,
+    surface_geometry,
     task_frame,
     write_results,
 )
@@ -124,7 +126,9 @@ def make_controller_client(scenario: "Scenario") -> ControllerClient:
     ft = builder.AddNamedSystem("measured_wrench", PassThrough(6))
     builder.ExportInput(ft.get_input_port(), "measured_wrench")
     controller = builder.AddSystem(make_controller(
-        arm, gains.controller, scenario.task, scenario.desired_force, R_WC))
+        arm, gains.controller, scenario.task, scenario.desired_force, R_WC,
+        surface_geometry(scenario, arm) if needs_surface_geometry(scenario.task)
+        else None))
     builder.Connect(state.get_output_port(), controller.GetInputPort("estimated_state"))
     if controller.HasInputPort("measured_wrench"):
         builder.Connect(ft.get_output_port(), controller.GetInputPort("measured_wrench"))

@@ -58,6 +58,7 @@ from tjhic_drake.run.simulate import RunStatus, StopSignals, check_interval, run
 from tjhic_drake.run.visualization import Visualization, add_visualization
 from tjhic_drake.run.watchdog import Watchdog
 from tjhic_drake.station import WRENCH_PORT, make_station
+from tjhic_drake.surface_geometry import MODEL_SHAPES, SurfaceGeometry
 
 if typing.TYPE_CHECKING:
     from tjhic_drake.run.scenario import Scenario
@@ -83,6 +84,8 @@ class TjhicRun:
     live: "LiveControls | None" = None
     #: s, the longest run whose outputs fit in memory and on disk (check_outputs_fit)
     longest_duration: float = math.inf
+    #: the surface's geometry (None for a mesh): the metrics' normals and coverage
+    surface: "SurfaceGeometry | None" = None
 
 
 @dc.dataclass
@@ -97,6 +100,8 @@ class StationAndController:
     gains: ResolvedGains
     #: N·m, the arm's effort limits (the controller's model's)
     effort_limits: typing.Optional[np.ndarray] = None
+    #: the surface's geometry (surface_geometry)
+    surface: "SurfaceGeometry | None" = None
 
 
 def add_closed_loop(builder: DiagramBuilder, scenario) -> StationAndController:
@@ -111,9 +116,11 @@ def add_closed_loop(builder: DiagramBuilder, scenario) -> StationAndController:
     R_WC = task_frame(scenario, arm)
     check_scenario_against_arm(scenario, arm, R_WC)
     gains = resolve_gains(scenario, arm, R_WC)
+    surface = surface_geometry(scenario, arm)
     station = builder.AddSystem(make_station(scenario.station_scenario()))
     controller = builder.AddSystem(make_controller(
-        arm, gains.controller, scenario.task, scenario.desired_force, R_WC))
+        arm, gains.controller, scenario.task, scenario.desired_force, R_WC,
+        surface if needs_surface_geometry(scenario.task) else None))
     robot = scenario.station.robot_model
     builder.Connect(station.GetOutputPort(f"{robot}.state_estimated"),
                     controller.GetInputPort("estimated_state"))
@@ -122,7 +129,8 @@ def add_closed_loop(builder: DiagramBuilder, scenario) -> StationAndController:
                         controller.GetInputPort("measured_wrench"))
     builder.Connect(controller.GetOutputPort("actuation"),
                     station.GetInputPort(f"{robot}.actuation"))
-    return StationAndController(station, controller, R_WC, gains, arm.effort_limits)
+    return StationAndController(station, controller, R_WC, gains, arm.effort_limits,
+                                surface)
 
 
 def hold_first_command(station: Diagram, controller: Diagram, root_context) -> None:
@@ -204,7 +212,26 @@ def _build_run(scenario: "Scenario", out_dir, live: bool = False) -> TjhicRun:
     diagram = builder.Build()
     diagram.set_name("run")
     return TjhicRun(scenario, diagram, station, controller, loggers, visualization, R_WC,
-                    loop.gains, loop.effort_limits, controls, longest)
+                    loop.gains, loop.effort_limits, controls, longest,
+                    surface=loop.surface)
+
+
+def needs_surface_geometry(task) -> bool:
+    """Whether the controller takes the surface's geometry: a raster is laid on it, the
+    moving task frame's model normal comes from it."""
+    return task.path == "raster" or task.frame == "surface_normal"
+
+
+def surface_geometry(scenario: "Scenario", arm) -> "SurfaceGeometry | None":
+    """The surface's SurfaceGeometry, placed where the station places the table (the
+    table body's pose in the arm's model, moved by surface.height_offset and
+    tilt_deg); None for a mesh."""
+    if scenario.surface.shape not in MODEL_SHAPES:
+        return None
+    plant = arm.plant
+    table = find_body(plant, scenario.station.table_body, "station.table_body")
+    return SurfaceGeometry.from_surface(
+        scenario.surface, plant.EvalBodyPoseInWorld(plant.CreateDefaultContext(), table))
 
 
 def task_frame(scenario: "Scenario", arm) -> RotationMatrix:
@@ -423,7 +450,7 @@ def write_results(run: TjhicRun, context, status: RunStatus, out_dir: Path,
     log = run.loggers.extract(context)
     writer.write("log.npz", lambda tmp: save_log(log, tmp))
     try:
-        metrics = compute_metrics(log, run.scenario, status, run.R_WC)
+        metrics = compute_metrics(log, run.scenario, status, run.R_WC, run.surface)
     except Exception as e:  # noqa: BLE001 -- a metric must not cost the folder
         metrics = {"status": status.status, "reason": status.reason,
                    "sim_time_s": status.sim_time_s, "wall_time_s": status.wall_time_s,

@@ -56,6 +56,8 @@ SIGNALS = {
                           "translational axis of the task frame C, from force against "
                           "penetration since touchdown (0: no estimate; its contact "
                           "damping schedule, hicm.py)"),
+    "task_frame": ("1", "the moving task frame's R_WC, column by column (task.frame "
+                        "surface_normal; controller.surface_frame)"),
 }
 
 
