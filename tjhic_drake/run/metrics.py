@@ -31,8 +31,14 @@ The force windows (:class:`ForceWindows`):
   transient has had twice as long again as it took to enter the 5 % band, and at least
   a second (right at t_s the error is 5 % of F_d by definition, 1 N at 20 N, which says
   nothing about the plateau the paper's ±0.05 N refers to);
-* the static window: from t_s + 1 s until the desired pose starts to move (or the end):
-  the held force before any sliding (the steady window runs on into a slide);
+* the first hold: from the hold phase's first sample at which the desired pose is at
+  rest (neither moving nor turning) until it next moves or turns (or the end), with a
+  settle time of its own, t_h: the first time in it after which |f − F_d| ≤ 5 % |F_d|
+  to its end (t_s itself for a run that settles before it moves and stays in the
+  band);
+* the static window: from t_h + 1 s to the first hold's end: the held force before a
+  slide (the steady window runs on into a slide), after any motion before it (a turn
+  to face a tilted surface, a raster's move to its first lane);
 * the fixed window: from max(t_c + FIXED_WINDOW_AFTER_CONTACT_S, the hold phase's start)
   to the end, the same span for every run whatever its settling: the steady window
   starts where each run's force entered the 5 % band, so a controller that settles
@@ -130,24 +136,37 @@ class RunRecord:
     def __init__(self, t: np.ndarray, f: np.ndarray, f_sensor: np.ndarray,
                  F_d: "np.ndarray | None", moving: "np.ndarray | None",
                  log: "dict | None" = None, scenario=None, status=None, R_WC=None,
-                 normal: "np.ndarray | None" = None, force_source: "str | None" = None):
+                 normal: "np.ndarray | None" = None, force_source: "str | None" = None,
+                 surface=None, normals: "np.ndarray | None" = None):
         self.t, self.f, self.f_sensor, self.F_d = t, f, f_sensor, F_d
         self.moving = np.zeros(t.size, dtype=bool) if moving is None else moving
         self.log, self.scenario, self.status, self.R_WC = log, scenario, status, R_WC
         self.normal, self.force_source = normal, force_source
+        #: the surface's geometry (SurfaceGeometry; None: unknown, a mesh), and its
+        #: normal under the pad at each sample (N, 3)
+        self.surface, self.normals = surface, normals
 
     @classmethod
-    def from_run(cls, log: dict, scenario, status, R_WC) -> "RunRecord":
+    def from_run(cls, log: dict, scenario, status, R_WC, surface=None) -> "RunRecord":
         t = log["t"]
         n = surface_normal(scenario, R_WC)
         # The true normal force (F_e's sign); a hardware run has no ContactResults and
         # uses the sensor's (run_controller.py).
         contact = "f_contact" in log
-        f = (log["f_contact"] if contact else log["F_e"][:, :3]) @ n
-        F_d = log["F_d"][:, :3] @ n if "F_d" in log else None
+        wrench = log["f_contact"] if contact else log["F_e"][:, :3]
+        normals = None
+        if surface is not None and t.size:
+            normals = np.array([surface.normal_at(p) for p in log["X"][:, :3]])
+        if normals is not None and scenario.task.frame == "surface_normal":
+            # along the normal under the pad, sample by sample (the moving task frame)
+            f = np.einsum("ij,ij->i", wrench, normals)
+            f_sensor = np.einsum("ij,ij->i", log["F_e"][:, :3], normals)
+        else:
+            f, f_sensor = wrench @ n, log["F_e"][:, :3] @ n
+        F_d = log["F_d"][:, :3] @ n if "F_d" in log else None    # (the CTGM's, along C₀)
         moving = np.linalg.norm(log["Xdot_d"][:, :3], axis=1) > 1e-6
-        return cls(t, f, log["F_e"][:, :3] @ n, F_d, moving, log, scenario, status,
-                   R_WC, n, "contact" if contact else "sensor")
+        return cls(t, f, f_sensor, F_d, moving, log, scenario, status, R_WC, n,
+                   "contact" if contact else "sensor", surface, normals)
 
     @functools.cached_property
     def windows(self) -> ForceWindows:
@@ -389,14 +408,56 @@ def _settle_after_contact(run):
 def _static_max(run):
     """max |f − F_d| over the static window (module docstring); None if it never
     settled or that window is empty."""
-    w = run.windows
-    if w.settle is None:
+    window = _static_window(run)
+    return None if window is None else float(np.max(np.abs((run.f - run.F_d)[window])))
+
+
+def _static_window(run) -> "slice | None":
+    """The static window's samples (module docstring), or None if the force never
+    settled in the first hold or the window is empty."""
+    hold = _first_hold(run)
+    if hold is None:
         return None
-    t = run.t
-    moves = np.flatnonzero(run.moving)
-    end = t[moves[0]] if moves.size else t[-1] + 1.0
-    static = (t >= float(t[w.settle]) + 1.0) & (t < end)
-    return float(np.max(np.abs((run.f - run.F_d)[static]))) if static.any() else None
+    start, end, settle = hold
+    if settle is None:
+        return None
+    start = int(np.searchsorted(run.t, run.t[settle] + 1.0))
+    return slice(start, end) if start < end else None
+
+
+def _first_hold(run) -> "tuple[int, int, int | None] | None":
+    """(start, end, settle) sample indices of the first hold (module docstring, the
+    static window): the desired pose at rest (neither moving nor turning) from the
+    hold phase on, until it next moves; ``settle`` the first sample in it after which
+    |f − F_d| ≤ 5 % |F_d| to its end (None if none). None without a hold phase or any
+    sample at rest in it."""
+    w = run.windows
+    if w.hold is None:
+        return None
+    still = ~run.moving
+    if run.log is not None and "Xdot_d" in run.log:    # nor turning
+        still &= np.linalg.norm(run.log["Xdot_d"][:, 3:], axis=1) <= 1e-6
+    rest = np.flatnonzero(still[w.hold:])
+    if not rest.size:
+        return None
+    start = w.hold + rest[0]
+    moves = np.flatnonzero(~still[start:])
+    end = start + moves[0] if moves.size else run.t.size
+    k = _first_index_staying_within((run.f - run.F_d)[start:end],
+                                    SETTLE_BAND * abs(run.F_d[-1]))
+    return start, end, None if k is None else start + k
+
+
+@metric("force_settle_hold_time_s", "s", signals=("f_contact", "F_d", "Xdot_d"),
+        window="static")
+def _settle_hold(run):
+    """The settle time of the first hold (module docstring, the static window): the
+    first time in it after which |f − F_d| ≤ 5 % |F_d| until the pose next moves; the
+    same as force_settle_time_s for a run that settles before it moves and stays in the
+    band (a raster's pad passing the band for a moment at a lane's end moves
+    force_settle_time_s to after it, not this); None if it does not settle there."""
+    hold = _first_hold(run)
+    return None if hold is None or hold[2] is None else float(run.t[hold[2]])
 
 
 @metric("contact_losses", "", signals=("f_contact", "F_d"), window="hold phase")
@@ -429,6 +490,109 @@ def _contact_stiffness(run):
     if not np.any(k > 0):
         return None
     return float(np.median(k[k > 0]))
+
+
+#: The band of F_d within which the pad counts as cleaning (coverage_fraction).
+COVERAGE_FORCE_BAND = 0.10
+#: m, the grid on which coverage_fraction samples the raster's rectangle.
+COVERAGE_GRID_M = 0.002
+#: s, the log's samples coverage_fraction reads are at least this far apart.
+COVERAGE_SAMPLE_S = 0.005
+
+
+def _cleaning(run) -> "np.ndarray | None":
+    """Samples at which the pad presses at a force within COVERAGE_FORCE_BAND of F_d
+    (what cleans: the coverage's band), or None without a force task."""
+    if run.F_d is None:
+        return None
+    return ((np.abs(run.F_d) > 0)
+            & (np.abs(run.f - run.F_d) <= COVERAGE_FORCE_BAND * np.abs(run.F_d)))
+
+
+def _normal_errors(run, mask) -> "float | None":
+    """The largest angle, degrees, between the pad's face normal (−z_E) and the
+    surface's outward normal at its point closest to the pad's centre, over ``mask``
+    (None without the geometry or any sample)."""
+    if run.normals is None or mask is None or not np.any(mask):
+        return None
+    pad_normal = -run.log["X"][mask, 9:12]
+    cos = np.clip(np.einsum("ij,ij->i", pad_normal, run.normals[mask]), -1.0, 1.0)
+    return float(np.degrees(np.max(np.arccos(cos))))
+
+
+@metric("normal_error_moving_max_deg", "deg", signals=("X", "f_contact", "F_d",
+                                                       "Xdot_d"),
+        window="sliding, pressing within ±10 % of F_d")
+def _normal_error_moving(run):
+    """The largest angle between the pad's face normal (−z_E) and the surface's outward
+    normal at its point closest to the pad's centre (the surface's geometry), while
+    the desired pose moves and the pad presses within ±10 % of F_d (the raster's
+    cleaning, coverage_fraction's band); None without the geometry (a mesh) or such a
+    sample."""
+    cleaning = _cleaning(run)
+    return _normal_errors(run, None if cleaning is None else cleaning & run.moving)
+
+
+@metric("normal_error_static_max_deg", "deg", signals=("X", "f_contact", "F_d",
+                                                       "Xdot_d"),
+        window="static")
+def _normal_error_static(run):
+    """The same angle's largest value over the static window (the hold before a slide
+    or a raster); None without the geometry or that window."""
+    window = _static_window(run)
+    if window is None:
+        return None
+    mask = np.zeros(run.t.size, dtype=bool)
+    mask[window] = True
+    return _normal_errors(run, mask)
+
+
+def coverage_map(run, grid: float = COVERAGE_GRID_M) -> "dict | None":
+    """The raster's rectangle (task.raster) in surface coordinates, sampled every
+    ``grid`` m: u, v (the grid's axes), the area element, and ``covered``: whether the
+    pad ever pressed that point of the surface at a force within COVERAGE_FORCE_BAND of
+    F_d. A point is pressed when it lies within the pad's face (its sides from the
+    pad's model) and on the pad's side of the face's plane (z_E points into the
+    surface: (P − p_E) · z_E ≤ 0), i.e. inside the contact patch, where the pressed pad
+    overlaps the undeformed surface. None without a raster, the geometry or a force
+    task."""
+    task = run.scenario.task if run.scenario is not None else None
+    if task is None or task.path != "raster" or run.surface is None or run.F_d is None:
+        return None
+    from tjhic_drake.arms.scene import pad_box_size
+
+    raster = task.raster
+    (a, b), (u0, v0) = raster.size, raster.center
+    u = u0 + np.linspace(-a / 2, a / 2, max(2, round(a / grid) + 1))
+    v = v0 + np.linspace(-b / 2, b / 2, max(2, round(b / grid) + 1))
+    U, V = np.meshgrid(u, v, indexing="ij")
+    P, _, dA = run.surface.points(U, V)
+    half = pad_box_size()[:2] / 2
+    band = _cleaning(run)
+    covered = np.zeros(P.shape[0], dtype=bool)
+    last = -np.inf
+    for k in np.flatnonzero(band):
+        if run.t[k] - last < COVERAGE_SAMPLE_S:
+            continue
+        last = run.t[k]
+        x = run.log["X"][k]
+        R_WE = x[3:12].reshape(3, 3, order="F")
+        d = (P - x[:3]) @ R_WE                       # the points in E
+        covered |= ((np.abs(d[:, 0]) <= half[0]) & (np.abs(d[:, 1]) <= half[1])
+                    & (d[:, 2] <= 0.0))
+    return dict(u=u, v=v, dA=dA.reshape(U.shape), covered=covered.reshape(U.shape))
+
+
+@metric("coverage_fraction", "", signals=("X", "f_contact", "F_d"),
+        window="the whole run")
+def _coverage(run):
+    """The area of the raster's rectangle (task.raster) that the pad pressed at a force
+    within ±10 % of F_d, over the rectangle's area, both on the surface
+    (coverage_map); None without a raster."""
+    cover = coverage_map(run)
+    if cover is None:
+        return None
+    return float(np.sum(cover["dA"] * cover["covered"]) / np.sum(cover["dA"]))
 
 
 @metric("end_effector_z_min_m", "m", signals=("X",))
@@ -474,11 +638,12 @@ def force_metrics(t: np.ndarray, f: np.ndarray, f_sensor: np.ndarray,
     return {name: value for name, value in values.items() if value is not None}
 
 
-def compute_metrics(log: dict, scenario, status, R_WC) -> dict:
+def compute_metrics(log: dict, scenario, status, R_WC, surface=None) -> dict:
     """The metrics of a run (:data:`METRICS`) as a JSON-ready dict; R_WC is the task
     frame's orientation (a RotationMatrix): forces are along its normal, position errors
-    on its axes."""
-    run = RunRecord.from_run(log, scenario, status, R_WC)
+    on its axes; with the moving task frame (task.frame surface_normal) forces are
+    along the normal of ``surface`` (a SurfaceGeometry) under the pad instead."""
+    run = RunRecord.from_run(log, scenario, status, R_WC, surface)
     empty = log["t"].size == 0
     return {m.name: None if empty and m.window not in _NO_SAMPLES else m.compute(run)
             for m in METRICS.values()}

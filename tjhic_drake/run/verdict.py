@@ -8,11 +8,14 @@ time, under every watchdog threshold. So every run ends with a verdict on these 
 console's last lines; a failed verdict exits 1 like an aborted run:
 
 * **status**: a run that did not complete has failed (the reason is its status's);
+* **metrics**: a run whose metrics could not be computed (metrics.json's
+  ``metrics_error``) has failed: nothing else could be judged;
 * **saturation**: the torque was saturated (applied ≠ commanded) in more than
   ``max_saturated_fraction`` of the samples;
 * **settling**: the pad touched the surface, the run went on for ``settle_allowance``
   after it, and the normal force had not settled within ±5 % of F_d by then
-  (metrics.force_settle_time_s, the time after which it stays in the band);
+  (metrics.force_settle_time_s, the time after which it stays in the band, or
+  force_settle_hold_time_s, after which it stays there through the first hold);
 * **no contact**: a run that commands a force, lasting at least ``settle_allowance``,
   in which the pad never touched the surface (the reference stopped at the travel
   limit, or the surface is elsewhere);
@@ -84,6 +87,8 @@ def judge(metrics: dict, tau_applied: np.ndarray, effort_limits: "np.ndarray | N
     """The verdict of a run from its ``metrics`` (compute_metrics), the applied torques
     it logged (samples × n) and the arm's effort limits (None: no torque warnings)."""
     reasons, warnings = [], []
+    if "metrics_error" in metrics:     # nothing below can be judged
+        reasons.append(f"its metrics could not be computed ({metrics['metrics_error']})")
     if metrics.get("status") != "completed":
         reason = metrics.get("reason") or ""
         reasons.append(f"the run {metrics.get('status')}" + (f": {reason}" if reason else ""))
@@ -93,7 +98,11 @@ def judge(metrics: dict, tau_applied: np.ndarray, effort_limits: "np.ndarray | N
                        f"(more than verdict.max_saturated_fraction = "
                        f"{100 * config.max_saturated_fraction:g} %)")
     contact, end = metrics.get("contact_time_s"), metrics.get("sim_time_s")
-    settle = metrics.get("force_settle_time_s")
+    # settled: for the rest of the run, or for the first hold (a raster's pad may pass
+    # the ±5 % band for a moment at a lane's end, long after it settled)
+    settles = [metrics.get(key) for key in ("force_settle_time_s",
+                                            "force_settle_hold_time_s")]
+    settle = min((t for t in settles if t is not None), default=None)
     if (metrics.get("desired_force_N") is not None and contact is not None
             and end is not None and end - contact >= config.settle_allowance
             and (settle is None or settle - contact > config.settle_allowance)):
