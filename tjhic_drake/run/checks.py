@@ -397,6 +397,29 @@ def _check_start(scenario: "Scenario", arm: ArmModel, q0: np.ndarray, R_WC: Rota
                 f"puts the end-effector at {np.round(p, 3).tolist()} m, "
                 f"{distance:.3f} m from the arm's first joint: beyond its reach "
                 f"({radius:.3f} m at most)")
+    if task.path == "raster":
+        _check_raster_in_reach(scenario, plant, context, centre, radius)
+
+
+def _check_raster_in_reach(scenario, plant, context, centre, radius) -> None:
+    """Every point of a raster (task.raster, on the surface placed as the station
+    places it) within the arm's reach sphere, or a ConfigurationError naming it."""
+    from tjhic_drake.controller.coverage_path import RASTER_FIELD, raster_points
+    from tjhic_drake.surface_geometry import SurfaceGeometry
+
+    table = find_body(plant, scenario.station.table_body, "station.table_body")
+    geometry = SurfaceGeometry.from_surface(scenario.surface,
+                                            table.EvalPoseInWorld(context))
+    points = raster_points(scenario.task.raster, geometry)
+    distance = np.linalg.norm(points - centre, axis=1)
+    far = int(np.argmax(distance))
+    if distance[far] > radius:
+        raise config_error(
+            f"{RASTER_FIELD}.center", scenario.task.raster.center,
+            f"puts the raster's point {np.round(points[far], 3).tolist()} m "
+            f"{distance[far]:.3f} m from the arm's first joint: beyond its reach "
+            f"({radius:.3f} m at most); move the raster (or the surface) nearer, or make "
+            "it smaller")
 
 
 def _check_surface_under_the_path(scenario: "Scenario", plant, context,
@@ -409,9 +432,10 @@ def _check_surface_under_the_path(scenario: "Scenario", plant, context,
 
     * a layer: the pad's face within ``surface.layer_size``;
     * a sphere: its crown under the face (with the constant task frame the pad presses
-      the crown);
-    * a cylinder: its crown line under the face, and the face along the axis within
-      its length;
+      the crown; the moving one, task.frame surface_normal, turns the pad to face it
+      anywhere);
+    * a cylinder: its crown line under the face (with the constant task frame), and
+      the face along the axis within its length;
     * a mesh: the face's centre within the mesh's extent in x and y.
 
     The surface frame is the table body's, placed as the station places it
@@ -431,7 +455,8 @@ def _check_surface_under_the_path(scenario: "Scenario", plant, context,
         x, y = (X_TW @ p_W)[:2]
         where = (f"task.waypoints[{i}] puts the pad's centre at ({x:.3f}, {y:.3f}) m of "
                  "the surface frame")
-        problem = _off_the_surface(surface, x, y, half, mesh_extent)
+        problem = _off_the_surface(surface, x, y, half, mesh_extent,
+                                   scenario.task.frame == "surface_normal")
         if problem:
             field, what = problem
             raise config_error(field, getattr(surface, field.split(".")[1]),
@@ -439,10 +464,13 @@ def _check_surface_under_the_path(scenario: "Scenario", plant, context,
                                "(move the surface, or the path)")
 
 
-def _off_the_surface(surface, x: float, y: float, half: np.ndarray, mesh_extent=None):
+def _off_the_surface(surface, x: float, y: float, half: np.ndarray, mesh_extent=None,
+                     follows_normal: bool = False):
     """(field, what is wrong) when the pad's face at (x, y) of the surface frame does
     not have the surface under it, or None (_check_surface_under_the_path;
-    ``mesh_extent``: a mesh's (low, high) x, y on the table)."""
+    ``mesh_extent``: a mesh's (low, high) x, y on the table; ``follows_normal``: the
+    moving task frame turns the pad to face a sphere or a cylinder anywhere, so the
+    crown need not be under it)."""
     if surface.shape == "plane":
         size = np.asarray(surface.layer_size) / 2
         if abs(x) + half[0] > size[0] or abs(y) + half[1] > size[1]:
@@ -450,14 +478,15 @@ def _off_the_surface(surface, x: float, y: float, half: np.ndarray, mesh_extent=
                     f"leaves the compliant layer (±{size[0]:g}, ±{size[1]:g} m)")
         return None
     dx, dy = x - surface.crown[0], y - surface.crown[1]
-    if surface.shape == "sphere" and (abs(dx) > half[0] or abs(dy) > half[1]):
+    if surface.shape == "sphere" and not follows_normal and (
+            abs(dx) > half[0] or abs(dy) > half[1]):
         return ("surface.crown", "the sphere's crown is not under the pad's face (the "
                 "task frame is constant, so the pad presses the crown)")
     if surface.shape == "cylinder":
         across, along = (dy, dx) if surface.cylinder_axis == "x" else (dx, dy)
         half_across, half_along = (half[1], half[0]) if surface.cylinder_axis == "x" \
             else (half[0], half[1])
-        if abs(across) > half_across:
+        if abs(across) > half_across and not follows_normal:
             return ("surface.crown", "the cylinder's crown line is not under the pad's "
                     "face")
         if abs(along) + half_along > surface.cylinder_length / 2:

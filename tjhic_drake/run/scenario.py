@@ -26,8 +26,10 @@ from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from tjhic_drake.arms import SHIPPED_ARMS, ArmConfig
+from tjhic_drake.arms.scene import pad_box_size
 from tjhic_drake.controller.arm_model import ArmModel, make_arm_model
 from tjhic_drake.controller_slot import ControllerConfig
+from tjhic_drake.controller.coverage_path import check_task_on_surface
 from tjhic_drake.controller.ctgm import TaskConfig
 from tjhic_drake.errors import ConfigurationError, config_error, shorten
 # The one import up a layer, on purpose: the user's scenario carries the hardware
@@ -234,6 +236,8 @@ class Scenario:
                 raise config_error(f"task.{name}", points, "must not pull away from the "
                                    "surface: every F must be <= 0")
         self.controller.validate("controller")
+        check_task_on_surface(self.task, self.surface, self.controller.kind,
+                              pad_box_size())
         require_multiple("controller.control_period", self.controller.control_period, h,
                          "plant_config.time_step")
         if self.station.actuation_delay > 0:
