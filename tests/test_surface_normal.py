@@ -1,0 +1,425 @@
+"""The moving task frame (task.frame surface_normal), the raster and their metrics
+(issue 25: curved surfaces cleaned with a coverage path), each against an independent
+computation: the shapes' closed forms, the fixed-frame HICM, the wrench's statics,
+the raster's own geometry."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from tjhic_drake.controller.coverage_path import RasterConfig, plan_raster
+from tjhic_drake.controller.ctgm import (
+    DESIRED,
+    DESIRED_SIZE,
+    CartesianTrajectoryGenerator,
+    TaskConfig,
+)
+from tjhic_drake.controller.hicm import HicmConfig, HybridImpedanceModule
+from tjhic_drake.controller.surface_frame import SurfaceNormalFrame, aligned_frame
+from tjhic_drake.errors import ConfigurationError
+from tjhic_drake.run.cli import DIAGRAMS_DIR
+from tjhic_drake.run.metrics import RunRecord, coverage_map
+from tjhic_drake.run.scenario import load_scenario
+from tjhic_drake.surface_geometry import SurfaceGeometry
+from tjhic_drake.task_space import pose_vector
+
+MAIN = DIAGRAMS_DIR / "simulation_surface_cleaning.scenario.yaml"
+#: a table frame tilted and moved off W's origin, so no test leans on W = T
+X_WT = RigidTransform(RollPitchYaw(0.2, -0.1, 0.3), [0.4, -0.2, 0.1])
+
+
+def _main(text: str):
+    return load_scenario(MAIN, "simulation_surface_cleaning", text)
+
+
+# --- the surface's geometry ------------------------------------------------------------
+
+@pytest.mark.parametrize("shape", ["sphere", "cylinder_x", "cylinder_y"])
+def test_the_surface_points_lie_on_the_shape_with_their_normals(shape):
+    """Points at the surface coordinates are a radius from the centre (or the axis) and
+    their normals are the radial directions, also what normal_at finds from a point
+    5 cm off the surface along them (the closest point's normal)."""
+    kind, _, axis = shape.partition("_")
+    geometry = SurfaceGeometry(kind, X_WT, 0.3, [0.05, -0.02], axis or "x")
+    u, v = np.meshgrid(np.linspace(-0.15, 0.15, 7), np.linspace(-0.12, 0.12, 5))
+    P, n, _ = geometry.points(u, v)
+    centre = X_WT @ np.array([0.05, -0.02, -0.3])
+    d = P - centre
+    if kind == "cylinder":
+        a = X_WT.rotation().matrix()[:, 0 if axis == "x" else 1]
+        d = d - np.outer(d @ a, a)
+    np.testing.assert_allclose(np.linalg.norm(d, axis=1), 0.3, atol=1e-12)
+    np.testing.assert_allclose(n, d / 0.3, atol=1e-12)
+    off = np.array([geometry.normal_at(p + 0.05 * m) for p, m in zip(P, n)])
+    np.testing.assert_allclose(off, n, atol=1e-12)
+
+
+def test_the_sphere_s_area_elements_sum_to_a_cap_s_area():
+    """The area elements over the disk u² + v² ≤ ρ² sum to the spherical cap's area
+    2 π R (R − √(R² − ρ²)) (a closed form), within 0.5 % on a 1 mm grid."""
+    R, rho, h = 0.3, 0.12, 0.001
+    geometry = SurfaceGeometry("sphere", X_WT, R)
+    g = np.arange(-rho, rho + h / 2, h)
+    u, v = np.meshgrid(g, g)
+    inside = u ** 2 + v ** 2 <= rho ** 2
+    _, _, dA = geometry.points(u[inside], v[inside])
+    cap = 2 * math.pi * R * (R - math.sqrt(R * R - rho * rho))
+    assert abs(dA.sum() * h * h / cap - 1) < 5e-3
+
+
+def test_the_aligned_frame_is_the_smallest_rotation_onto_the_normal():
+    """R(n₀ → n) R_WC₀ has z = n, is a rotation, and turns C₀ by the angle between
+    n₀ and n (no more: it is the smallest)."""
+    R_WC0 = X_WT.rotation().matrix()
+    for n in (np.array([0.3, -0.2, 0.9]), np.array([-0.7, 0.1, 0.2]), R_WC0[:, 2]):
+        n = n / np.linalg.norm(n)
+        R = aligned_frame(R_WC0, n)
+        np.testing.assert_allclose(R[:, 2], n, atol=1e-12)
+        np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+        angle = RotationMatrix(R @ R_WC0.T).ToAngleAxis().angle()
+        assert abs(angle - math.acos(np.clip(R_WC0[:, 2] @ n, -1, 1))) < 1e-9
+
+
+# --- the raster --------------------------------------------------------------------------
+
+def test_the_raster_s_lanes_span_the_patch_no_wider_apart_than_the_spacing():
+    """Its lanes span the patch, no further apart than the spacing, joined by half
+    circles of the actual spacing's diameter that reach the patch's edges: a path with
+    no corner, its points no further apart than point_spacing."""
+    raster = RasterConfig(size=[0.2, 0.17], spacing=0.05)
+    offsets = raster.lane_offsets()
+    assert offsets[0] == -0.085 and offsets[-1] == 0.085
+    assert np.max(np.diff(offsets)) <= 0.05 + 1e-12 and len(offsets) == 5
+    path = raster.path()
+    r = raster.turn_reach()
+    assert r == pytest.approx(0.17 / 4 / 2)                 # half the spacing
+    np.testing.assert_allclose(path[0], [-0.1 + r, -0.085])
+    np.testing.assert_allclose(path[-1], [0.1 - r, 0.085])  # 5 lanes: an odd one ends at +u
+    steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    assert steps.max() <= 0.005 + 1e-12
+    d = np.diff(path, axis=0) / steps[:, None]
+    turn = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", d[:-1], d[1:]), -1, 1)))
+    assert turn.max() < 20.0                                # no corner
+    assert abs(np.abs(path[:, 0]).max() - 0.1) < 1e-3        # the turns reach the edges
+
+
+def _ctgm(task: TaskConfig, geometry, force: float = -15.0):
+    task.validate("task", force)
+    return CartesianTrajectoryGenerator(task, force, (), 0.001, geometry.X_WT.rotation(),
+                                        geometry)
+
+
+def test_the_ctgm_runs_the_raster_on_the_sphere_at_its_speed():
+    """The CTGM's desired positions along a raster on a sphere stay on it (within the
+    sagitta of the chords between its points, 5 mm apart in u, v), start and end at the
+    raster's own ends, and move at raster.speed (within 1 %) from the end of its speed's
+    rise to the start of its fall, never faster: the speed integrates to the path's
+    length."""
+    geometry = SurfaceGeometry("sphere", X_WT, 0.3)
+    task = TaskConfig(path="raster", raster=RasterConfig(size=[0.2, 0.1], spacing=0.05,
+                                                        speed=0.05, start_time=6.0))
+    ctgm = _ctgm(task, geometry)
+    X_start = RigidTransform(RotationMatrix.MakeXRotation(math.pi) @ X_WT.rotation(),
+                             X_WT @ np.array([0.0, 0.0, 0.05]))
+    plan = ctgm.resolve_plan(X_start, np.zeros(0))
+    coverage = plan_raster(task.raster, geometry, task.align_time)
+    (start, (_, points)), = coverage.pieces.items()
+    dt = 0.001
+    t = np.arange(start, coverage.end_time + dt / 2, dt)
+    samples = [ctgm.evaluate(plan, ti) for ti in t]
+    p = np.array([s.X_d[:3] for s in samples])
+    radius = np.linalg.norm(p - X_WT @ np.array([0.0, 0.0, -0.3]), axis=1)
+    chord = np.max(np.linalg.norm(np.diff(points, axis=0), axis=1))
+    assert chord < 0.006
+    assert np.max(np.abs(radius - 0.3)) < chord ** 2 / (8 * 0.3) + 1e-9   # the sagitta
+    np.testing.assert_allclose(p[0], points[0], atol=1e-12)
+    np.testing.assert_allclose(ctgm.evaluate(plan, coverage.end_time).X_d[:3], points[-1],
+                               atol=1e-12)
+    speed = np.array([np.linalg.norm(s.Xdot_d[:3]) for s in samples])
+    cruise = (t > start + 1.0 + 0.05) & (t < coverage.end_time - 1.0 - 0.05)
+    np.testing.assert_allclose(speed[cruise], 0.05, rtol=0.01)
+    assert speed.max() < 0.05 * 1.01
+    length = np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1))
+    assert abs(np.trapezoid(speed, t) / length - 1) < 0.01
+
+
+def test_a_raster_lands_at_rest_with_f_d_held_at_zero_until_align_time():
+    task = TaskConfig(path="raster", force_ramp_time=1.0)
+    task.validate("task", -15.0)
+    times, values = task.force_profile(-15.0)
+    assert np.interp(task.align_time, times, values) == 0.0
+    assert np.interp(task.align_time + 1.0, times, values) == -15.0
+
+
+# --- the HICM in a moving frame ----------------------------------------------------------
+
+def _hicm_outputs(hicm, inputs: dict, ticks: int, frame=None) -> list:
+    builder = DiagramBuilder()
+    system = builder.AddSystem(hicm)
+    for name, value in inputs.items():
+        builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(),
+                        system.GetInputPort(name))
+    if frame is not None:
+        builder.Connect(builder.AddSystem(ConstantVectorSource(
+            frame.reshape(9, order="F"))).get_output_port(),
+            system.GetInputPort("task_frame"))
+    simulator = Simulator(builder.Build())
+    simulator.Initialize()
+    out = []
+    for k in range(1, ticks + 1):
+        simulator.AdvanceTo(k * 0.001)
+        out.append(system.GetOutputPort("X_r").Eval(system.GetMyContextFromRoot(
+            simulator.get_context())).copy())
+    return out
+
+
+def _hicm_inputs(R_WC0: np.ndarray, rng) -> dict:
+    X = pose_vector(RigidTransform(RotationMatrix(R_WC0) @ RotationMatrix.MakeXRotation(
+        math.pi), [0.3, 0.1, 0.2]))
+    desired = np.zeros(DESIRED_SIZE)
+    X_d = X.copy()
+    X_d[:3] += rng.normal(0, 0.01, 3)
+    for name in ("X_d", "X_d_next"):
+        desired[DESIRED[name]] = X_d
+    for name in ("Xdot_d", "Xdot_d_next"):
+        desired[DESIRED[name]] = rng.normal(0, 0.01, 6)
+    desired[DESIRED["F_d"]][:3] = -15.0 * R_WC0[:, 2]      # along C₀'s normal, as the CTGM
+    desired[DESIRED["S"]] = [1, 1, 0, 1, 1, 1]
+    F_e = np.concatenate((rng.normal(0, 3, 3), rng.normal(0, 0.3, 3)))
+    return {"desired": desired, "F_e": F_e, "X": X, "Xdot": np.zeros(6)}
+
+
+@pytest.mark.parametrize("turned", [False, True])
+def test_the_moving_frame_hicm_is_the_fixed_frame_hicm_of_the_frame_it_is_given(turned):
+    """Given a constant frame R, the moving-frame HICM's X_r equals, tick for tick, that
+    of the fixed-frame HICM built on R with F_d on R's normal (to 1e-12 m): with R =
+    C₀ and with R turned 20° from it."""
+    rng = np.random.default_rng(3)
+    R_WC0 = X_WT.rotation().matrix()
+    R = aligned_frame(R_WC0, RotationMatrix.MakeYRotation(0.35).matrix() @ R_WC0[:, 2]) \
+        if turned else R_WC0
+    config = HicmConfig(force_damping_below=0.0)
+    inputs = _hicm_inputs(R_WC0, rng)
+    moving = _hicm_outputs(HybridImpedanceModule(config, 0.001, RotationMatrix(R_WC0),
+                                                 moving_frame=True), inputs, 300, R)
+    fixed_inputs = dict(inputs, desired=inputs["desired"].copy())
+    fixed_inputs["desired"][DESIRED["F_d"]][:3] = -15.0 * R[:, 2]
+    fixed = _hicm_outputs(HybridImpedanceModule(config, 0.001, RotationMatrix(R)),
+                          fixed_inputs, 300)
+    np.testing.assert_allclose(np.array(moving), np.array(fixed), atol=1e-12)
+
+
+# --- the normal from the wrench ----------------------------------------------------------
+
+def _frame_ticks(estimator, X: np.ndarray, F_e: np.ndarray, ticks: int):
+    builder = DiagramBuilder()
+    system = builder.AddSystem(estimator)
+    for name, value in (("X", X), ("F_e", F_e)):
+        builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(),
+                        system.GetInputPort(name))
+    simulator = Simulator(builder.Build())
+    simulator.Initialize()
+    simulator.AdvanceTo((ticks - 0.5) * 0.001)          # ticks at 0, 1, ..., ticks − 1 ms
+    return system, system.GetMyContextFromRoot(simulator.get_context())
+
+
+@pytest.mark.parametrize("friction", [0.0, 0.6])
+def test_the_force_estimate_turns_away_from_the_centre_of_pressure(friction):
+    """A pad facing down presses 15 N at a point r of its face (the moment r × F about
+    E), with friction μ F_n in the face's plane or none: the estimate recovers r and
+    turns the normal away from it at g |r̄| rad/s (statics; friction leaves it
+    unchanged, to 1e-9)."""
+    R_WC0 = np.eye(3)
+    R_WE = RotationMatrix.MakeXRotation(math.pi).matrix()        # z_E down, into it
+    X = np.concatenate(([0.1, 0.0, 0.3], R_WE.reshape(9, order="F")))
+    r_W = np.array([0.02, -0.01, 0.0])                            # in the face's plane
+    F = np.array([0.0, 0.0, -15.0]) + friction * 15.0 * np.array([0.6, 0.8, 0.0])
+    F_e = np.concatenate((F, np.cross(r_W, F)))
+    gain, ticks = 20.0, 200
+    estimator = SurfaceNormalFrame(R_WC0, "force", None, gain, 7.5, 0.001)
+    system, context = _frame_ticks(estimator, X, F_e, ticks)
+    state = context.get_discrete_state(0).value()
+    np.testing.assert_allclose(R_WE @ state[3:], r_W, atol=1e-9)   # filtered, converged
+    n = system.normal(context)
+    tilt = math.acos(n[2])
+    # the integral of g |r̄(t)| over the ticks, r̄ rising by the filter's exact recursion
+    alpha = 0.001 / 0.01
+    weights = 1 - (1 - alpha) ** np.arange(1, ticks + 1)
+    expected = gain * 0.001 * np.linalg.norm(r_W) * weights.sum()
+    # (r̄ stays fixed in W while n̂ tilts: the small-angle sum holds to θ² / 2)
+    assert abs(tilt / expected - 1) < expected ** 2 / 2, (tilt, expected)
+    np.testing.assert_allclose(n[:2] / np.linalg.norm(n[:2]), -r_W[:2] / np.linalg.norm(
+        r_W[:2]), atol=1e-9)
+
+
+def test_the_model_estimate_is_the_normal_under_the_pad():
+    geometry = SurfaceGeometry("cylinder", X_WT, 0.15, [0.0, 0.0], "y")
+    p = X_WT @ np.array([0.05, 0.1, 0.02])
+    X = np.concatenate((p, np.eye(3).reshape(9)))
+    system, context = _frame_ticks(SurfaceNormalFrame(X_WT.rotation().matrix(), "model",
+                                                      geometry), X, np.zeros(6), 3)
+    R = system.GetOutputPort("R_WC").Eval(context).reshape(3, 3, order="F")
+    np.testing.assert_allclose(R[:, 2], geometry.normal_at(p), atol=1e-12)
+
+
+# --- the metrics --------------------------------------------------------------------------
+
+def _sweep_log(geometry, lane_v: float):
+    """A pad pressing 0.1 mm into a plane, swept once along u at v = lane_v, facing it
+    (a synthetic log: t, X)."""
+    t = np.arange(0.0, 4.0, 0.001)
+    u = -0.2 + 0.1 * t
+    P, n, _ = geometry.points(u, np.full_like(u, lane_v))
+    R_WE = (RotationMatrix(geometry.X_WT.rotation().matrix())
+            @ RotationMatrix.MakeXRotation(math.pi)).matrix()
+    X = np.concatenate((P - 1e-4 * n, np.tile(R_WE.reshape(9, order="F"), (t.size, 1))),
+                       axis=1)
+    return t, X
+
+
+def test_coverage_is_the_area_the_pad_s_face_swept_while_pressing():
+    """One pass of the pad's 0.15 m side across a 0.2 × 0.3 plane patch presses half
+    its width (0.15 / 0.3) over its length: coverage 0.5 (the grid's 2 mm)."""
+    geometry = SurfaceGeometry("plane", X_WT)
+    t, X = _sweep_log(geometry, 0.0)
+    task = TaskConfig(path="raster", raster=RasterConfig(size=[0.2, 0.3]))
+
+    class Scenario:
+        pass
+    scenario = Scenario()
+    scenario.task = task
+    f = np.full(t.size, -15.0)
+    run = RunRecord(t, f, f, f.copy(), None, {"X": X, "t": t}, scenario, surface=geometry)
+    cover = coverage_map(run)
+    fraction = np.sum(cover["dA"] * cover["covered"]) / np.sum(cover["dA"])
+    assert abs(fraction - 0.5) < 0.002 / 0.3 + 1e-9, fraction
+    run.f = np.where(t < 2.0, -15.0, -13.0)              # out of the ±10 % band after 2 s
+    cover = coverage_map(run)                             # (the face then ends at u 0.1)
+    assert not cover["covered"][cover["u"] > 0.1 + 0.002].any()
+    assert cover["covered"][cover["u"] < 0.1 - 0.002].any(axis=1).all()
+
+
+def test_the_normal_error_is_the_pad_s_tilt_from_the_normal():
+    """A pad tilted 3° from the sphere's normal at its crown: both normal errors (the
+    hold's, the slide's) are 3° (to 1e-9)."""
+    geometry = SurfaceGeometry("sphere", X_WT, 0.3)
+    t, X = _sweep_log(SurfaceGeometry("plane", X_WT), 0.0)
+    X[:, :3] = geometry.points(np.zeros(t.size), np.zeros(t.size))[0]
+    R = (RotationMatrix(X_WT.rotation().matrix()) @ RotationMatrix.MakeXRotation(
+        math.pi + math.radians(3.0))).matrix()
+    X[:, 3:] = R.reshape(9, order="F")
+    from tjhic_drake.run.metrics import METRICS
+    f = np.full(t.size, -15.0)
+    normals = np.array([geometry.normal_at(p) for p in X[:, :3]])
+    run = RunRecord(t, f, f, f.copy(), None, {"X": X, "t": t}, None, surface=geometry,
+                    normals=normals)
+    assert abs(METRICS["normal_error_static_max_deg"].compute(run) - 3.0) < 1e-9
+    assert METRICS["normal_error_moving_max_deg"].compute(run) is None   # never moves
+    run.moving = t > 2.0
+    assert abs(METRICS["normal_error_moving_max_deg"].compute(run) - 3.0) < 1e-9
+
+
+# --- bad input -----------------------------------------------------------------------------
+
+SPHERE = "surface: {compliant: surface, shape: sphere, crown: [-0.15, 0.0]}"
+CYLINDER = ("surface: {compliant: surface, shape: cylinder, radius: 0.15, "
+            "cylinder_axis: x, crown: [-0.15, 0.0]}")
+
+
+@pytest.mark.parametrize("override, field, says", [
+    (SPHERE + ", task: {path: raster, raster: {spacing: 0.16}}", "task.raster.spacing",
+     "0.15 m"),
+    (SPHERE + ", task: {path: raster, raster: {size: [0.6, 0.6]}}", "task.raster.size",
+     "larger than the surface"),
+    (CYLINDER + ", task: {path: raster, raster: {size: [0.2, 0.5], lanes_along: u}}",
+     "task.raster.size", "around the cylinder"),
+    (CYLINDER + ", task: {path: raster, raster: {size: [0.5, 0.1]}}", "task.raster.size",
+     "past the cylinder's end"),
+    ("surface: {compliant: surface}, task: {path: raster, raster: {size: [0.5, 0.2]}}",
+     "task.raster.size", "compliant layer"),
+    (SPHERE + ", task: {frame: surface_normal}, controller: {kind: osc}", "task.frame",
+     "tjhic"),
+    (SPHERE + ", task: {frame: surface_normal, force_direction: [1.0, 0.0, 0.0]}",
+     "task.force_direction", "[0, 0, 1]"),
+    (SPHERE + ", task: {path: raster, raster: {start_time: 2.0}}",
+     "task.raster.start_time", "align_time"),
+    (SPHERE + ", task: {path: raster, raster: {lanes_along: w}}",
+     "task.raster.lanes_along", "u"),
+    (SPHERE + ", task: {frame: surface_normal, normal_from: guess}", "task.normal_from",
+     "model"),
+    (SPHERE + ", task: {path: raster, waypoints: [{time: 0.0}, {time: 5.0}]}",
+     "task.path", "waypoints"),
+])
+def test_a_bad_raster_or_moving_frame_is_refused_naming_its_field(override, field, says):
+    with pytest.raises(ConfigurationError) as raised:
+        _main("{" + override + "}")
+    message = str(raised.value)
+    assert message.startswith(field) and says in message, message
+
+
+def test_a_mesh_takes_no_raster_nor_a_model_normal(tmp_path):
+    from tests.test_compliant_surface import _box_obj
+    mesh = _box_obj(tmp_path / "box.obj")
+    base = f"surface: {{shape: mesh, mesh: {mesh}}}"
+    for task, field in (("{path: raster}", "task.path"),
+                        ("{frame: surface_normal}", "task.normal_from")):
+        with pytest.raises(ConfigurationError) as raised:
+            _main("{" + base + ", task: " + task + "}")
+        assert str(raised.value).startswith(field), str(raised.value)
+
+
+def test_a_raster_the_arm_cannot_reach_is_refused_naming_its_center():
+    """A raster 3 m off on a plane: beyond REDIESTRO's reach sphere (the sum of its
+    links' lengths), refused before anything runs, naming task.raster.center."""
+    from tjhic_drake.run.checks import check_scenario_against_arm
+    from tjhic_drake.run.execute import task_frame
+
+    scenario = _main("{surface: {compliant: surface, layer_size: [8.0, 8.0]}, task: "
+                     "{path: raster, raster: {center: [3.0, 0.0]}}}")
+    arm = scenario.arm_model()
+    with pytest.raises(ConfigurationError) as raised:
+        check_scenario_against_arm(scenario, arm, task_frame(scenario, arm))
+    message = str(raised.value)
+    assert message.startswith("task.raster.center") and "reach" in message, message
+
+
+def test_the_ctgm_turns_the_desired_orientation_with_the_pad_s_frame():
+    """With frame surface_normal and the pad's frame R_WF a constant 12° from C₀, X_d's
+    orientation is R_WF R_WC₀ᵀ times the plan's (to 1e-12) from align_time on, and
+    before it is turned by s(t / align_time) of that angle (minimum jerk, to 1e-9):
+    the CTGM's own evaluate() of the plan, turned, is the independent side."""
+    R_WC0 = X_WT.rotation()
+    task = TaskConfig(frame="surface_normal", align_time=2.0)
+    task.validate("task", -15.0)
+    ctgm = CartesianTrajectoryGenerator(task, -15.0, (), 0.001, R_WC0)
+    turn = RotationMatrix.MakeYRotation(math.radians(12.0))
+    R_WF = turn @ R_WC0
+    X0 = pose_vector(RigidTransform(R_WC0 @ RotationMatrix.MakeXRotation(math.pi),
+                                    [0.3, 0.1, 0.2]))
+    builder = DiagramBuilder()
+    system = builder.AddSystem(ctgm)
+    for name, value in (("X", X0), ("z", np.zeros(0)),
+                        ("task_frame", R_WF.matrix().reshape(9, order="F"))):
+        builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(),
+                        system.GetInputPort(name))
+    simulator = Simulator(builder.Build())
+    simulator.Initialize()
+    R_start = RotationMatrix(X0[3:].reshape(3, 3, order="F"))
+    plan = ctgm.resolve_plan(RigidTransform(R_start, X0[:3]), np.zeros(0))
+    for t in (0.5, 1.0, 3.0):
+        simulator.AdvanceTo(t)
+        context = system.GetMyContextFromRoot(simulator.get_context())
+        X_d = system.GetOutputPort("desired").Eval(context)[DESIRED["X_d"]]
+        t_d = context.get_time()
+        R_plan = ctgm.evaluate(plan, t_d).X_d[3:].reshape(3, 3, order="F")
+        R_d = X_d[3:].reshape(3, 3, order="F")
+        angle = RotationMatrix(R_d @ R_plan.T).ToAngleAxis().angle()
+        tau = min(t_d / 2.0, 1.0)
+        expected = math.radians(12.0) * tau ** 3 * (10 - 15 * tau + 6 * tau * tau)
+        assert abs(angle - expected) < 1e-9, (t, angle, expected)
+    np.testing.assert_allclose(R_d, turn.matrix() @ R_plan, atol=1e-12)
