@@ -1,13 +1,19 @@
-"""Figures of docs/surfaces.md, from the outputs of its two studies:
+"""Figures of docs/surfaces.md, from the outputs of its studies:
 
     python3 scripts/study.py scripts/studies/surfaces_plane.study.yaml --out out/plane
     python3 scripts/study.py scripts/studies/surfaces_seam.study.yaml --out out/seam
-    python3 scripts/make_surface_figures.py out/plane out/seam [--out docs/surfaces]
+    python3 scripts/study.py scripts/studies/surfaces_curved.study.yaml --out out/curved
+    python3 scripts/make_surface_figures.py out/plane out/seam [--curved out/curved]
+        [--out docs/surfaces]
 
 plane_force.png: f − F_d over time on REDIESTRO, one curve per stiffness, at each force
 (the hold, then the slide at 8-12 s, shaded). seam_force.png: f − F_d against the pad's
 position across the seam (y along the surface), soft to stiff and stiff to soft, one
-curve per force, with the target's ±2 N peak band.
+curve per force, with the target's ±2 N peak band. curved_force.png and
+curved_coverage.png (with --curved): for each of the curved study's points, f − F_d
+along the raster (the force along the normal under the pad), and its coverage map (the
+raster's rectangle in surface coordinates, where the pad pressed within ±10 % of F_d,
+the pad's centre's path drawn over it).
 """
 
 import argparse
@@ -96,13 +102,68 @@ def seam_figure(study: Path, out: Path, arm: str = "rediestro") -> None:
     _save(fig, out / "seam_force.png")
 
 
+def _curved_record(study: Path, run_id: str):
+    """A curved-study run's RunRecord, as its metrics read it (its surface's normals)."""
+    from tjhic_drake.run.execute import surface_geometry, task_frame
+    from tjhic_drake.run.metrics import RunRecord
+    from tjhic_drake.run.scenario import load_scenario
+    from tjhic_drake.run.signal_log import load_log
+
+    folder = study / "runs" / run_id
+    scenario = load_scenario(folder / "scenario.yaml")
+    arm = scenario.arm_model()
+    log, _ = load_log(folder / "log.npz")
+    return RunRecord.from_run(log, scenario, None, task_frame(scenario, arm),
+                              surface_geometry(scenario, arm))
+
+
+def curved_figures(study: Path, out: Path) -> None:
+    from tjhic_drake.run.metrics import coverage_map
+
+    runs = _runs(study).sort_values("case")
+    records = [(run, _curved_record(study, run["id"])) for _, run in runs.iterrows()]
+    fig = Figure(figsize=(11, 2.6 * len(records)))
+    axes = fig.subplots(len(records), 1, squeeze=False)[:, 0]
+    for ax, (run, record) in zip(axes, records):
+        raster = record.scenario.task.raster
+        window = record.t >= raster.start_time - 2.0
+        ax.plot(record.t[window], (record.f - record.F_d)[window], lw=0.7)
+        ax.axvspan(raster.start_time, record.t[record.moving].max(), color="0.92",
+                   zorder=0, label="the raster")
+        ax.set_ylim(-1.0, 1.0)
+        ax.set_ylabel("f − F_d (N)")
+        ax.set_title(f"{run['case']}: RMS {run['force_error_moving_rms_N']:.3f} N, peak "
+                     f"{run['force_error_moving_max_N']:.2f} N while it runs", fontsize=9)
+    axes[-1].set_xlabel("t (s)")
+    fig.tight_layout()
+    _save(fig, out / "curved_force.png")
+
+    fig = Figure(figsize=(4 * len(records), 4.2))
+    axes = fig.subplots(1, len(records), squeeze=False)[0]
+    for ax, (run, record) in zip(axes, records):
+        cover = coverage_map(record)
+        u, v = cover["u"], cover["v"]
+        ax.imshow(cover["covered"].T, origin="lower", cmap="Greens", vmin=0, vmax=1.4,
+                  extent=(u[0], u[-1], v[0], v[-1]), aspect="equal")
+        path = record.scenario.task.raster.path()
+        ax.plot(path[:, 0], path[:, 1], "k-", lw=0.5)
+        ax.set_title(f"{run['case']}\ncoverage {100 * run['coverage_fraction']:.1f} %",
+                     fontsize=9)
+        ax.set_xlabel("u (m)")
+    axes[0].set_ylabel("v (m)")
+    fig.tight_layout()
+    _save(fig, out / "curved_coverage.png")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("plane", type=Path, help="surfaces_plane.study.yaml's output")
     parser.add_argument("seam", type=Path, help="surfaces_seam.study.yaml's output")
+    parser.add_argument("--curved", type=Path,
+                        help="surfaces_curved.study.yaml's output (its two figures)")
     parser.add_argument("--out", type=Path, default=Path("docs/surfaces"))
     args = parser.parse_args()
-    for study in (args.plane, args.seam):
+    for study in (args.plane, args.seam) + ((args.curved,) if args.curved else ()):
         if not (study / "results.csv").is_file():
             print(f"error: {study}: no results.csv; run the study first "
                   "(see this script's --help)", file=sys.stderr)
@@ -110,6 +171,8 @@ def main() -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     plane_figure(args.plane, args.out)
     seam_figure(args.seam, args.out)
+    if args.curved:
+        curved_figures(args.curved, args.out)
     return 0
 
 
