@@ -423,3 +423,48 @@ def test_the_ctgm_turns_the_desired_orientation_with_the_pad_s_frame():
         expected = math.radians(12.0) * tau ** 3 * (10 - 15 * tau + 6 * tau * tau)
         assert abs(angle - expected) < 1e-9, (t, angle, expected)
     np.testing.assert_allclose(R_d, turn.matrix() @ R_plan, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["surfaces_curved", "surfaces_curved_variants"])
+def test_every_point_of_the_curved_studies_is_a_raster_its_arm_and_shape_carry(name):
+    """docs/surfaces.md's curved studies: every point resolves to a raster in the
+    moving frame that passes the run's checks before it runs (its shape carries the
+    force, the raster lies on it within the arm's reach, on each arm's own model)."""
+    from pydrake.common.yaml import yaml_load_typed
+
+    from tjhic_drake.run.checks import (
+        check_scenario_against_arm,
+        check_surface_carries_the_task,
+    )
+    from tjhic_drake.run.execute import task_frame
+    from tjhic_drake.run.scenario import Scenario
+    from tjhic_drake.studies.study_config import load_study
+
+    study = load_study(MAIN.parent.parent / "scripts" / "studies" / f"{name}.study.yaml")
+    assert len(study.points) >= 4
+    for point in study.points:
+        scenario = yaml_load_typed(schema=Scenario, data=point.scenario_yaml)
+        assert scenario.task.path == "raster" and scenario.task.frame == "surface_normal"
+        check_surface_carries_the_task(scenario)
+        arm = scenario.arm_model()
+        check_scenario_against_arm(scenario, arm, task_frame(scenario, arm))
+
+
+def test_position_errors_are_on_the_moving_frame_s_axes_sample_by_sample():
+    """With a logged task_frame, p_d − p is expressed on each sample's own C axes:
+    R_WC(t)ᵀ (p_d − p), computed here by matrix products one sample at a time."""
+    from tjhic_drake.run.metrics import pose_errors
+
+    rng = np.random.default_rng(5)
+    N = 7
+    frames = [RotationMatrix(RollPitchYaw(rng.normal(0, 0.4, 3))).matrix()
+              for _ in range(N)]
+    X = np.tile(pose_vector(RigidTransform()), (N, 1))
+    X_d = X.copy()
+    X_d[:, :3] += rng.normal(0, 0.01, (N, 3))
+    log = {"X": X, "X_d": X_d,
+           "task_frame": np.array([R.reshape(9, order="F") for R in frames])}
+    e_p, _, _ = pose_errors(log, RotationMatrix())
+    for k in range(N):
+        np.testing.assert_allclose(e_p[k], frames[k].T @ (X_d[k, :3] - X[k, :3]),
+                                   atol=1e-15)

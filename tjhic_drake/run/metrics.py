@@ -72,12 +72,17 @@ def _first_index_staying_within(error: np.ndarray, band: float):
 def pose_errors(log: dict, R_WC=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(p_d − p, p_r − p, e_o(R_d, R)), each (N, 3) (p_r − p None when the log has no
     X_r), from a log, expressed in the task frame C (R_WC, a RotationMatrix; default
-    W), whose axes S refers to."""
+    W; the moving task frame's own at each sample when the log has it, task_frame),
+    whose axes S refers to."""
     e_p = log["X_d"][:, :3] - log["X"][:, :3]
     e_r = log["X_r"][:, :3] - log["X"][:, :3] if "X_r" in log else None
     e_o = np.array([orientation_error(x_d, x)
                     for x_d, x in zip(log["X_d"], log["X"])]).reshape(-1, 3)
-    if R_WC is not None:
+    if "task_frame" in log:          # the moving task frame's, sample by sample
+        R = log["task_frame"].reshape(-1, 3, 3).transpose(0, 2, 1)   # (N, 3, 3) R_WC
+        e_p, e_o = np.einsum("ni,nij->nj", e_p, R), np.einsum("ni,nij->nj", e_o, R)
+        e_r = np.einsum("ni,nij->nj", e_r, R) if e_r is not None else None
+    elif R_WC is not None:
         R = R_WC.matrix()            # rows e_W → e_C = R_CW e_W, i.e. e_W @ R_WC
         e_p, e_o = e_p @ R, e_o @ R
         e_r = e_r @ R if e_r is not None else None
