@@ -354,6 +354,8 @@ CYLINDER = ("surface: {compliant: surface, shape: cylinder, radius: 0.15, "
      "model"),
     (SPHERE + ", task: {path: raster, waypoints: [{time: 0.0}, {time: 5.0}]}",
      "task.path", "waypoints"),
+    (SPHERE + ", task: {raster: {spacing: 0.03}}", "task.raster", "path: raster"),
+    (SPHERE + ", task: {normal_from: force}", "task.normal_from", "surface_normal"),
 ])
 def test_a_bad_raster_or_moving_frame_is_refused_naming_its_field(override, field, says):
     with pytest.raises(ConfigurationError) as raised:

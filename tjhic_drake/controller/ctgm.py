@@ -181,6 +181,15 @@ class TaskConfig:
         require_one_of(f"{field}.normal_from", self.normal_from, NORMAL_SOURCES)
         require_positive(f"{field}.normal_gain", self.normal_gain, "1/(m·s)", 20.0)
         require_one_of(f"{field}.path", self.path, PATHS)
+        if self.path != "raster" and self.raster != RasterConfig():
+            raise config_error(f"{field}.raster", dc.asdict(self.raster), "is set but "
+                               f"{field}.path is {self.path!r}, which ignores it: set "
+                               f"{field}.path: raster, or leave the raster out")
+        if self.frame != "surface_normal" and (self.normal_from, self.normal_gain) != (
+                "model", 20.0):
+            raise config_error(f"{field}.normal_from", self.normal_from, "and "
+                               "normal_gain apply to the moving task frame only: set "
+                               f"{field}.frame: surface_normal, or leave them out")
         if self.path == "raster":
             self.raster.validate(f"{field}.raster", self.align_time)
             if len(self.waypoints) > 1 or self.target_changes:
