@@ -58,7 +58,8 @@ def test_run_completes_and_writes_everything(short_run):
         str(p.relative_to(out)) for p in out.rglob("*") if p.is_file())
     assert written["files_not_written"] == {}
     log, meta = load_log(out / "log.npz")
-    assert set(log) == set(SIGNALS) | {"t"}
+    # every signal but the moving task frame's (task.frame surface_normal only)
+    assert set(log) == (set(SIGNALS) - {"task_frame"}) | {"t"}
     assert all(meta[name]["units"] for name in log)
     assert log["t"][-1] == pytest.approx(SHORT_RUNS[name], abs=scenario.logging.period)
     for signal in log.values():

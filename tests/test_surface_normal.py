@@ -3,6 +3,7 @@
 computation: the shapes' closed forms, the fixed-frame HICM, the wrench's statics,
 the raster's own geometry."""
 
+import io
 import math
 
 import numpy as np
@@ -470,3 +471,31 @@ def test_position_errors_are_on_the_moving_frame_s_axes_sample_by_sample():
     for k in range(N):
         np.testing.assert_allclose(e_p[k], frames[k].T @ (X_d[k, :3] - X[k, :3]),
                                    atol=1e-15)
+
+
+def test_a_plane_in_the_moving_frame_runs_as_in_the_fixed_one(tmp_path):
+    """The whole diagram, end to end: the main task on the plane for 13 s (contact near
+    10.7 s) with task.frame surface_normal (normal from the model, whose frame on a
+    plane is C₀ itself) and with the fixed surface frame. The moving frame is logged,
+    equal to the surface's frame, and the two runs' contact forces agree to 1e-6 N
+    (the same update in another order of floating-point operations)."""
+    from tjhic_drake.run.execute import execute_run
+    from tjhic_drake.run.signal_log import load_log
+
+    logs = {}
+    for frame in ("surface", "surface_normal"):
+        scenario = _main("{simulation_duration: 13.0, visualization: {enabled: false}, "
+                         f"task: {{frame: {frame}}}}}")
+        out = tmp_path / frame
+        metrics = execute_run(scenario, out, progress=False, stream=io.StringIO())
+        assert metrics["status"] == "completed" and metrics["contact_time_s"] < 11.5
+        logs[frame], _ = load_log(out / "log.npz")
+    moving = logs["surface_normal"]
+    assert "task_frame" not in logs["surface"]
+    R_WT = moving["task_frame"][0].reshape(3, 3, order="F")
+    np.testing.assert_allclose(moving["task_frame"], np.tile(moving["task_frame"][0],
+                                                             (moving["t"].size, 1)),
+                               atol=1e-15)
+    np.testing.assert_allclose(R_WT[:, 2], [0.0, 0.0, 1.0], atol=1e-12)  # the table's
+    np.testing.assert_allclose(moving["f_contact"], logs["surface"]["f_contact"],
+                               atol=1e-6)
