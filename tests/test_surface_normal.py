@@ -77,7 +77,8 @@ def test_the_aligned_frame_is_the_smallest_rotation_onto_the_normal():
     """R(n₀ → n) R_WC₀ has z = n, is a rotation, and turns C₀ by the angle between
     n₀ and n (no more: it is the smallest)."""
     R_WC0 = X_WT.rotation().matrix()
-    for n in (np.array([0.3, -0.2, 0.9]), np.array([-0.7, 0.1, 0.2]), R_WC0[:, 2]):
+    for n in (np.array([0.3, -0.2, 0.9]), np.array([-0.7, 0.1, 0.2]), R_WC0[:, 2],
+              -R_WC0[:, 2]):
         n = n / np.linalg.norm(n)
         R = aligned_frame(R_WC0, n)
         np.testing.assert_allclose(R[:, 2], n, atol=1e-12)
@@ -150,11 +151,16 @@ def test_the_ctgm_runs_the_raster_on_the_sphere_at_its_speed():
 
 
 def test_a_raster_lands_at_rest_with_f_d_held_at_zero_until_align_time():
+    """The F_d the CTGM evaluates for a raster: 0 until align_time (4 s), then the
+    linear ramp to −15 N over force_ramp_time (1 s), then −15 N (to 1e-12)."""
+    from tjhic_drake.controller.ctgm import ForceProfile
+
     task = TaskConfig(path="raster", force_ramp_time=1.0)
     task.validate("task", -15.0)
-    times, values = task.force_profile(-15.0)
-    assert np.interp(task.align_time, times, values) == 0.0
-    assert np.interp(task.align_time + 1.0, times, values) == -15.0
+    profile = ForceProfile(task, -15.0)
+    for t in (0.0, 2.0, 4.0, 4.25, 4.5, 5.0, 9.0):
+        expected = -15.0 * min(max(t - 4.0, 0.0), 1.0)
+        assert abs(profile.value(t) - expected) < 1e-12, (t, profile.value(t))
 
 
 # --- the HICM in a moving frame ----------------------------------------------------------
@@ -259,13 +265,19 @@ def test_the_force_estimate_turns_away_from_the_centre_of_pressure(friction):
 
 
 def test_the_model_estimate_is_the_normal_under_the_pad():
+    """On a cylinder along T's y, R 0.15 m, the pad's centre at (0.05, 0.1, 0.02) in T:
+    both frames' z are the radial direction from the axis, (0.05, 0, 0.17) / |·| in T
+    (the axis 0.15 m below the crown), turned into W."""
     geometry = SurfaceGeometry("cylinder", X_WT, 0.15, [0.0, 0.0], "y")
     p = X_WT @ np.array([0.05, 0.1, 0.02])
     X = np.concatenate((p, np.eye(3).reshape(9)))
     system, context = _frame_ticks(SurfaceNormalFrame(X_WT.rotation().matrix(), "model",
                                                       geometry), X, np.zeros(6), 3)
-    R = system.GetOutputPort("R_WC").Eval(context).reshape(3, 3, order="F")
-    np.testing.assert_allclose(R[:, 2], geometry.normal_at(p), atol=1e-12)
+    radial = X_WT.rotation().matrix() @ (np.array([0.05, 0.0, 0.17]) / math.hypot(0.05,
+                                                                                 0.17))
+    for port in ("R_WC", "R_WF"):
+        R = system.GetOutputPort(port).Eval(context).reshape(3, 3, order="F")
+        np.testing.assert_allclose(R[:, 2], radial, atol=1e-12)
 
 
 # --- the metrics --------------------------------------------------------------------------

@@ -60,6 +60,19 @@ class SurfaceGeometry:
         return cls(surface.shape, surface.placed_pose(X_WT_directives), surface.radius,
                    surface.crown, surface.cylinder_axis)
 
+    @classmethod
+    def from_scenario(cls, scenario, plant) -> "SurfaceGeometry | None":
+        """The surface of ``scenario`` (validated) placed where the station places the
+        table: the table body's pose in ``plant`` (the arm's model, with the scene's
+        directives) at its default context; None for a mesh."""
+        if scenario.surface.shape not in MODEL_SHAPES:
+            return None
+        from tjhic_drake.models import find_body
+
+        table = find_body(plant, scenario.station.table_body, "station.table_body")
+        return cls.from_surface(scenario.surface, plant.EvalBodyPoseInWorld(
+            plant.CreateDefaultContext(), table))
+
     def normal_at(self, p_W: np.ndarray) -> np.ndarray:
         """The outward unit normal, in W, at the surface's point closest to p_W."""
         if self.shape == "plane":

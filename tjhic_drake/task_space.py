@@ -24,7 +24,8 @@ order, and vanishes again at θ = π: a controller driven by it has no restoring
 error stays small.
 
 SO(3). The helpers on rotations live here, and only here: :func:`rotation_exp`,
-:func:`rotation_log`, :func:`left_jacobian` (and :func:`orientation_error` above); the
+:func:`rotation_log`, :func:`left_jacobian`, :func:`smallest_rotation` (and
+:func:`orientation_error` above); the
 per-tick ones are compiled in tjhic_drake.kernels.
 """
 
@@ -80,6 +81,21 @@ def rotation_exp(w: np.ndarray) -> np.ndarray:
     """exp([w]×): the rotation by angle |w| about w / |w| (Rodrigues, compiled:
     tjhic_drake.kernels.rotation_exp, which the HICM's tick uses too)."""
     return kernels.rotation_exp(np.asarray(w, dtype=float))
+
+
+def smallest_rotation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The rotation by the smallest angle that takes the unit vector a onto the unit
+    vector b: rotation_exp of atan2(|a × b|, a · b) about a × b; I when they agree, and
+    a half turn about an axis perpendicular to a when b = −a."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    axis = np.cross(a, b)
+    sin = float(np.linalg.norm(axis))
+    if sin < 1e-12:
+        if float(a @ b) > 0.0:
+            return np.eye(3)
+        axis = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+        return rotation_exp(np.pi * axis / np.linalg.norm(axis))
+    return rotation_exp(np.arctan2(sin, float(a @ b)) / sin * axis)
 
 
 def left_jacobian(phi: np.ndarray) -> np.ndarray:

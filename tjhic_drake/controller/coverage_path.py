@@ -11,9 +11,8 @@ reach its edges), so the path has no corner and the pad never
 stops on it: a pad that stops sticks (static friction), and each lane's start then
 tore it loose again, a jolt that rang the pressed arm (REDIESTRO, at 8 Hz) when the
 raster stopped at every lane's end. The pad stays pressed from the first lane to the
-last: its approach, before the first lane, and its retreat, after the last, are along
-the normal (the force axis of the moving task frame, TaskConfig.frame
-"surface_normal").
+last: it approaches the first along the normal (below, "Timing"), and after the last it
+holds where it ends, still pressing (no retreat is planned).
 
 Timing. Until ``align_time`` every axis is position-controlled (the raster's own
 selection: S = 1) and F_d is 0 (TaskConfig.raster_force_knots, unless
@@ -59,12 +58,14 @@ class RasterConfig:
             across them (a raster's coverage needs it narrower: the pad presses a
             patch √(2 R δ) wide on a curved surface).
         lanes_along: "u" or "v", the coordinate the lanes run along.
-        speed: m/s, the peak speed on each lane and step.
+        speed: m/s, the speed along the whole path (after a 1 s rise, before a 1 s
+            fall: speed_profile).
         start_time: s, when the first lane starts: the pad is over the first lane's
             start at TaskConfig.align_time, presses from then (module docstring,
             "Timing"), and holds until this time; leave it time to land and settle
             (5 cm at 15 N / 450 N·s/m takes 1.5 s).
-        point_spacing: m, the spacing of a lane's dense waypoints.
+        point_spacing: m, the spacing of the path's dense points (surface
+            coordinates).
         hover: m, how far above the first lane's start, along its normal, the pad
             goes before it presses (module docstring, "Timing").
     """
@@ -130,10 +131,6 @@ class RasterConfig:
         rectangle's edges the lanes end."""
         offsets = self.lane_offsets()
         return float(offsets[1] - offsets[0]) / 2 if len(offsets) > 1 else 0.0
-
-
-#: The scenario field of a raster.
-RASTER_FIELD = "task.raster"
 
 
 def raster_points(raster: RasterConfig, geometry) -> np.ndarray:

@@ -19,7 +19,13 @@ from tjhic_drake.controller.coverage_path import PATHS, RasterConfig, plan_raste
 from tjhic_drake.controller.surface_frame import NORMAL_SOURCES
 from tjhic_drake.errors import config_error
 from tjhic_drake.leaf_system import PythonLeafSystem
-from tjhic_drake.task_space import POSE_DIM, TASK_DIM, paper_order, rigid_transform
+from tjhic_drake.task_space import (
+    POSE_DIM,
+    TASK_DIM,
+    paper_order,
+    rigid_transform,
+    smallest_rotation,
+)
 from tjhic_drake.validation import (
     require_increasing,
     require_nonnegative,
@@ -386,14 +392,9 @@ def facing_orientation(R_WE: RotationMatrix, n_W: np.ndarray) -> RotationMatrix:
     same object) when it is within FACING_TOLERANCE already."""
     a = R_WE.col(2)
     b = -np.asarray(n_W, dtype=float)
-    axis = np.cross(a, b)
-    sin, cos = np.linalg.norm(axis), float(a @ b)
-    angle = math.atan2(sin, cos)
-    if angle < FACING_TOLERANCE:
+    if math.atan2(np.linalg.norm(np.cross(a, b)), float(a @ b)) < FACING_TOLERANCE:
         return R_WE
-    if sin < 1e-12:   # upside down: turn about any axis perpendicular to a
-        axis = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
-    return RotationMatrix(AngleAxis(angle, axis / np.linalg.norm(axis))) @ R_WE
+    return RotationMatrix(smallest_rotation(a, b)) @ R_WE
 
 
 def min_jerk(tau: np.ndarray) -> tuple[float, float, float]:
@@ -587,6 +588,9 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         # the pad's desired orientation turns with it each tick.
         self._frame = (self.DeclareVectorInputPort("task_frame", 9)
                        if self._moving_frame else None)
+        # ... and the plan's own pose one period ahead, unturned (_write_turned)
+        self._plan_next = (self.DeclareDiscreteState(_POSE_NEXT.stop - _POSE_NEXT.start)
+                           if self._moving_frame else None)
         # The measured start (X, z) is numeric state, in the Context. The plan is a pure
         # function of it (and of the task, fixed at construction), made once per start
         # and never modified: it is memoized by the start's value, so two Contexts with
@@ -810,7 +814,8 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         if self._moving_frame:
             self._write_turned(context, discrete_state, plan, t)
 
-    def _write_turned(self, context, discrete_state, plan: _Plan, t: float) -> None:
+    def _write_turned(self, context, discrete_state, plan: _Plan, t: float,
+                      now: "np.ndarray | None" = None) -> None:
         """The pose samples at t and t + T, turned with the moving task frame (frame
         "surface_normal"): R_d = R(n₀ → n̂) R_d,plan, ω_d and its rate turned alike,
         R(n₀ → n̂) = R_WF R_WC₀ᵀ (surface_frame.SurfaceNormalFrame). The frame's own
@@ -819,25 +824,38 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         minimum-jerk s(t / align_time) of its angle (as the plan's own turn to face the
         surface), so a pad that starts over a tilted part of the surface is not asked
         to turn at once (the model's normal under it at t = 0 is 19° off on a sphere of
-        0.3 m, 0.1 m from its crown)."""
+        0.3 m, 0.1 m from its crown).
+
+        The plan is evaluated once a tick: ``now``, the plan's own (unturned) sample at
+        t, is the one held a tick ago for t + T (state ``plan_next``; evaluated here at
+        initialization, None)."""
         turn = (self._frame.Eval(context).reshape(3, 3, order="F")
                 @ self._R_WC.matrix().T)
+        align = self._task.align_time
+        angle_axis = RotationMatrix(turn).ToAngleAxis() if t < align else None
+        if now is None:
+            now = self._pose_sample(plan, t)
+        after = self._pose_sample(plan, t + self._T)
+        discrete_state.set_value(self._plan_next, after)
         desired = discrete_state.get_mutable_value(self._desired)
-        for names in (_POSE, [name + "_next" for name in _POSE]):
-            sample = _Sample(self._r)
-            t_sample = t if names is _POSE else t + self._T
-            self._evaluate_pose(plan, t_sample, sample)
+        for t_sample, sample, block in ((t, now, _POSE_NOW), (t + self._T, after,
+                                                               _POSE_NEXT)):
             R_turn = turn
-            if t_sample < self._task.align_time:   # the turn comes in over align_time
-                angle_axis = RotationMatrix(turn).ToAngleAxis()
-                R_turn = AngleAxis(min_jerk(t_sample / self._task.align_time)[0]
-                                   * angle_axis.angle(), angle_axis.axis()).rotation()
-            R = sample.X_d[3:].reshape(3, 3, order="F")
-            sample.X_d[3:] = (R_turn @ R).reshape(9, order="F")
-            sample.Xdot_d[3:] = R_turn @ sample.Xdot_d[3:]
-            sample.Xddot_d[3:] = R_turn @ sample.Xddot_d[3:]
-            for name in names:
-                desired[DESIRED[name]] = getattr(sample, name.removesuffix("_next"))
+            if t_sample < align:            # the turn comes in over align_time
+                R_turn = AngleAxis(min_jerk(t_sample / align)[0] * angle_axis.angle(),
+                                   angle_axis.axis()).rotation()
+            turned = sample.copy()
+            turned[3:12] = (R_turn @ sample[3:12].reshape(3, 3, order="F")).reshape(
+                9, order="F")
+            turned[15:18] = R_turn @ sample[15:18]          # ω_d
+            turned[21:24] = R_turn @ sample[21:24]          # its rate
+            desired[block] = turned
+
+    def _pose_sample(self, plan: _Plan, t: float) -> np.ndarray:
+        """[X_d; Ẋ_d; Ẍ_d] of ``plan`` at ``t`` (24: a pose block of ``desired``)."""
+        sample = _Sample(self._r)
+        self._evaluate_pose(plan, t, sample)
+        return np.concatenate((sample.X_d, sample.Xdot_d, sample.Xddot_d))
 
     def _write_next(self, discrete_state, plan: _Plan, t: float) -> None:
         """The pose sample one period ahead of the current one (X_d_next, Xdot_d_next,
@@ -857,7 +875,8 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         if plan.live:
             plan = self._live_plan(context, plan)
         if self._moving_frame:             # the pose turns with the frame every tick
-            self._write_turned(context, discrete_state, plan, t_next)
+            self._write_turned(context, discrete_state, plan, t_next,
+                               context.get_discrete_state(self._plan_next).value())
         if t_next > self._static_after + 2 * T and not plan.live:
             return
         if not self._moving_frame:

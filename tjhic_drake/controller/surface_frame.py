@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from tjhic_drake.leaf_system import PythonLeafSystem
-from tjhic_drake.task_space import POSE_DIM, TASK_DIM
+from tjhic_drake.task_space import POSE_DIM, TASK_DIM, smallest_rotation
 
 #: What TaskConfig.normal_from may name.
 NORMAL_SOURCES = ("model", "force")
@@ -21,15 +21,8 @@ PRESSURE_CENTRE_FILTER_S = 0.01
 
 def aligned_frame(R_WC0: np.ndarray, n_W: np.ndarray) -> np.ndarray:
     """R_WC: C₀ turned by the smallest rotation that takes its z axis onto n_W
-    (Rodrigues' formula; C₀ itself when they agree)."""
-    a = R_WC0[:, 2]
-    axis = np.cross(a, n_W)
-    s, c = math.sqrt(float(axis @ axis)), float(a @ n_W)
-    if s < 1e-12:
-        return R_WC0.copy()
-    k = axis / s
-    K = np.array(((0.0, -k[2], k[1]), (k[2], 0.0, -k[0]), (-k[1], k[0], 0.0)))
-    return (np.eye(3) + s * K + (1.0 - c) * K @ K) @ R_WC0
+    (task_space.smallest_rotation)."""
+    return smallest_rotation(R_WC0[:, 2], n_W) @ R_WC0
 
 
 class SurfaceNormalFrame(PythonLeafSystem):
@@ -150,8 +143,10 @@ class SurfaceNormalFrame(PythonLeafSystem):
 
     def _write(self, discrete_state, n: np.ndarray, n_c: np.ndarray,
                r: np.ndarray) -> None:
+        """Holds n̂, r̄ and the frames of n̂ (R_WF) and n_c (R_WC; the same one when
+        n_c is n̂, the model's)."""
         discrete_state.set_value(self._state, np.concatenate((n, r)))
-        discrete_state.set_value(self._facing, aligned_frame(self._R_WC0, n).reshape(
-            9, order="F"))
-        discrete_state.set_value(self._frame, aligned_frame(self._R_WC0, n_c).reshape(
-            9, order="F"))
+        facing = aligned_frame(self._R_WC0, n).reshape(9, order="F")
+        discrete_state.set_value(self._facing, facing)
+        discrete_state.set_value(self._frame, facing if n_c is n else aligned_frame(
+            self._R_WC0, n_c).reshape(9, order="F"))

@@ -398,24 +398,22 @@ def _check_start(scenario: "Scenario", arm: ArmModel, q0: np.ndarray, R_WC: Rota
                 f"{distance:.3f} m from the arm's first joint: beyond its reach "
                 f"({radius:.3f} m at most)")
     if task.path == "raster":
-        _check_raster_in_reach(scenario, plant, context, centre, radius)
+        _check_raster_in_reach(scenario, plant, centre, radius)
 
 
-def _check_raster_in_reach(scenario, plant, context, centre, radius) -> None:
+def _check_raster_in_reach(scenario, plant, centre, radius) -> None:
     """Every point of a raster (task.raster, on the surface placed as the station
     places it) within the arm's reach sphere, or a ConfigurationError naming it."""
-    from tjhic_drake.controller.coverage_path import RASTER_FIELD, raster_points
+    from tjhic_drake.controller.coverage_path import raster_points
     from tjhic_drake.surface_geometry import SurfaceGeometry
 
-    table = find_body(plant, scenario.station.table_body, "station.table_body")
-    geometry = SurfaceGeometry.from_surface(scenario.surface,
-                                            table.EvalPoseInWorld(context))
-    points = raster_points(scenario.task.raster, geometry)
+    points = raster_points(scenario.task.raster,
+                           SurfaceGeometry.from_scenario(scenario, plant))
     distance = np.linalg.norm(points - centre, axis=1)
     far = int(np.argmax(distance))
     if distance[far] > radius:
         raise config_error(
-            f"{RASTER_FIELD}.center", scenario.task.raster.center,
+            "task.raster.center", scenario.task.raster.center,
             f"puts the raster's point {np.round(points[far], 3).tolist()} m "
             f"{distance[far]:.3f} m from the arm's first joint: beyond its reach "
             f"({radius:.3f} m at most); move the raster (or the surface) nearer, or make "

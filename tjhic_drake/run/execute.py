@@ -58,7 +58,7 @@ from tjhic_drake.run.simulate import RunStatus, StopSignals, check_interval, run
 from tjhic_drake.run.visualization import Visualization, add_visualization
 from tjhic_drake.run.watchdog import Watchdog
 from tjhic_drake.station import WRENCH_PORT, make_station
-from tjhic_drake.surface_geometry import MODEL_SHAPES, SurfaceGeometry
+from tjhic_drake.surface_geometry import SurfaceGeometry
 
 if typing.TYPE_CHECKING:
     from tjhic_drake.run.scenario import Scenario
@@ -226,12 +226,7 @@ def surface_geometry(scenario: "Scenario", arm) -> "SurfaceGeometry | None":
     """The surface's SurfaceGeometry, placed where the station places the table (the
     table body's pose in the arm's model, moved by surface.height_offset and
     tilt_deg); None for a mesh."""
-    if scenario.surface.shape not in MODEL_SHAPES:
-        return None
-    plant = arm.plant
-    table = find_body(plant, scenario.station.table_body, "station.table_body")
-    return SurfaceGeometry.from_surface(
-        scenario.surface, plant.EvalBodyPoseInWorld(plant.CreateDefaultContext(), table))
+    return SurfaceGeometry.from_scenario(scenario, arm.plant)
 
 
 def task_frame(scenario: "Scenario", arm) -> RotationMatrix:

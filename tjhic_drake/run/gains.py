@@ -368,7 +368,7 @@ def task_postures(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix
     free_space = not scenario.controller.gain_rule.contact_stiffness
     targets = []
     if task.path == "raster":          # the raster's own poses: its corners and edges
-        targets = _raster_design_poses(scenario, plant, table, R_WC, R_face)
+        targets = _raster_design_poses(scenario, plant, R_WC, R_face)
     for w in task.waypoints if not targets else ():
         p = (np.asarray(w.position, dtype=float) if w.position is not None
              else p0 + R_WC.matrix() @ np.asarray(w.offset, dtype=float))
@@ -396,7 +396,7 @@ def task_postures(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix
     return postures, (contact if contact is not None else len(postures) - 1)
 
 
-def _raster_design_poses(scenario, plant, table, R_WC: RotationMatrix,
+def _raster_design_poses(scenario, plant, R_WC: RotationMatrix,
                          R_face: np.ndarray) -> list:
     """[(p, R)]: the pad on the surface, facing its normal (as the moving task frame
     turns it), at the raster's centre, the middles of its edges and its corners
@@ -407,8 +407,7 @@ def _raster_design_poses(scenario, plant, table, R_WC: RotationMatrix,
     from tjhic_drake.surface_geometry import SurfaceGeometry
 
     raster = scenario.task.raster
-    geometry = SurfaceGeometry.from_surface(scenario.surface, plant.EvalBodyPoseInWorld(
-        plant.CreateDefaultContext(), table))
+    geometry = SurfaceGeometry.from_scenario(scenario, plant)
     (a, b), (u0, v0) = raster.size, raster.center
     u, v = np.meshgrid(u0 + np.array([-a, 0.0, a]) / 2, v0 + np.array([-b, 0.0, b]) / 2)
     P, n, _ = geometry.points(u, v)

@@ -178,6 +178,11 @@ class RunRecord:
         return force_windows(self.t, self.f, self.F_d)
 
     @functools.cached_property
+    def first_hold(self):
+        """The first hold's (start, end, settle) sample indices (_first_hold)."""
+        return _first_hold(self)
+
+    @functools.cached_property
     def pose_errors(self):
         return pose_errors(self.log, self.R_WC)
 
@@ -420,7 +425,7 @@ def _static_max(run):
 def _static_window(run) -> "slice | None":
     """The static window's samples (module docstring), or None if the force never
     settled in the first hold or the window is empty."""
-    hold = _first_hold(run)
+    hold = run.first_hold
     if hold is None:
         return None
     start, end, settle = hold
@@ -461,7 +466,7 @@ def _settle_hold(run):
     same as force_settle_time_s for a run that settles before it moves and stays in the
     band (a raster's pad passing the band for a moment at a lane's end moves
     force_settle_time_s to after it, not this); None if it does not settle there."""
-    hold = _first_hold(run)
+    hold = run.first_hold
     return None if hold is None or hold[2] is None else float(run.t[hold[2]])
 
 
