@@ -511,3 +511,20 @@ def test_a_plane_in_the_moving_frame_runs_as_in_the_fixed_one(tmp_path):
     np.testing.assert_allclose(R_WT[:, 2], [0.0, 0.0, 1.0], atol=1e-12)  # the table's
     np.testing.assert_allclose(moving["f_contact"], logs["surface"]["f_contact"],
                                atol=1e-6)
+
+
+@pytest.mark.parametrize("axis, side", [("x", 0.15), ("y", 0.20)])
+def test_the_spacing_is_held_to_the_pad_s_side_across_the_lanes(axis, side):
+    """Lanes along a cylinder's axis are spaced around it: across the pad's 0.15 m side
+    when the axis is x, its 0.20 m side when it is y (the pad's sides along the surface's
+    x and y). A spacing a millimetre under that side passes, one over it is refused
+    naming task.raster.spacing and the side."""
+    base = ("{surface: {compliant: surface, shape: cylinder, radius: 0.15, "
+            f"cylinder_axis: {axis}, crown: [-0.15, 0.0]}}, task: {{path: raster, "
+            "raster: {size: [0.2, 0.2], spacing: SPACING}}}")
+    _main(base.replace("SPACING", f"{side - 0.001}"))
+    with pytest.raises(ConfigurationError) as raised:
+        _main(base.replace("SPACING", f"{side + 0.001}"))
+    message = str(raised.value)
+    assert message.startswith("task.raster.spacing") and f"({side:g} m)" in message, \
+        message
