@@ -125,11 +125,11 @@ def curved_figures(study: Path, out: Path) -> None:
     fig = Figure(figsize=(11, 2.6 * len(records)))
     axes = fig.subplots(len(records), 1, squeeze=False)[:, 0]
     for ax, (run, record) in zip(axes, records):
-        raster = record.scenario.task.raster
-        window = record.t >= raster.start_time - 2.0
+        coverage = record.scenario.task.coverage()
+        window = record.t >= coverage.start_time - 2.0
         ax.plot(record.t[window], (record.f - record.F_d)[window], lw=0.7)
-        ax.axvspan(raster.start_time, record.t[record.moving].max(), color="0.92",
-                   zorder=0, label="the raster")
+        ax.axvspan(coverage.start_time, record.t[record.moving].max(), color="0.92",
+                   zorder=0, label=f"the {record.scenario.task.path}")
         ax.set_ylim(-1.0, 1.0)
         ax.set_ylabel("f − F_d (N)")
         ax.set_title(f"{run['case']}: RMS {run['force_error_moving_rms_N']:.3f} N, peak "
@@ -143,9 +143,10 @@ def curved_figures(study: Path, out: Path) -> None:
     for ax, (run, record) in zip(axes, records):
         cover = coverage_map(record)
         u, v = cover["u"], cover["v"]
-        ax.imshow(cover["covered"].T, origin="lower", cmap="Greens", vmin=0, vmax=1.4,
+        shown = np.where(cover["inside"], cover["covered"].astype(float), np.nan)
+        ax.imshow(shown.T, origin="lower", cmap="Greens", vmin=0, vmax=1.4,
                   extent=(u[0], u[-1], v[0], v[-1]), aspect="equal")
-        path = record.scenario.task.raster.path()
+        path = record.scenario.task.coverage().path()
         ax.plot(path[:, 0], path[:, 1], "k-", lw=0.5)
         ax.set_title(f"{run['case']}\ncoverage {100 * run['coverage_fraction']:.1f} %",
                      fontsize=9)

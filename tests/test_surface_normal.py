@@ -13,7 +13,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from tjhic_drake.controller.coverage_path import RasterConfig, plan_raster
+from tjhic_drake.controller.coverage_path import RasterConfig, SpiralConfig, plan_coverage
 from tjhic_drake.controller.ctgm import (
     DESIRED,
     DESIRED_SIZE,
@@ -24,7 +24,7 @@ from tjhic_drake.controller.hicm import HicmConfig, HybridImpedanceModule
 from tjhic_drake.controller.surface_frame import SurfaceNormalFrame, aligned_frame
 from tjhic_drake.errors import ConfigurationError
 from tjhic_drake.run.cli import DIAGRAMS_DIR
-from tjhic_drake.run.metrics import RunRecord, coverage_map
+from tjhic_drake.run.metrics import METRICS, RunRecord, coverage_map
 from tjhic_drake.run.scenario import load_scenario
 from tjhic_drake.surface_geometry import SurfaceGeometry
 from tjhic_drake.task_space import pose_vector
@@ -110,6 +110,35 @@ def test_the_raster_s_lanes_span_the_patch_no_wider_apart_than_the_spacing():
     assert abs(np.abs(path[:, 0]).max() - 0.1) < 1e-3        # the turns reach the edges
 
 
+@pytest.mark.parametrize("radius, spacing", [(0.1, 0.05), (0.115, 0.04), (0.07, 0.03)])
+def test_the_spiral_covers_its_disc_within_half_its_spacing(radius, spacing):
+    """The spiral starts at the disc's centre and ends on its edge, its radius never
+    decreasing; its turns cross a ray from the centre no further apart than the spacing;
+    and every point of the disc (a 1 mm grid) lies within half the actual spacing of it
+    (plus half a point's spacing, its chords), measured by brute force."""
+    spiral = SpiralConfig(center=[0.02, -0.01], radius=radius, spacing=spacing)
+    path = spiral.path() - np.array(spiral.center)
+    r = np.hypot(path[:, 0], path[:, 1])
+    assert r[0] == 0.0 and abs(r[-1] - radius) < 1e-12
+    assert np.all(np.diff(r) >= -1e-12)
+    steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    assert steps.max() <= spiral.point_spacing + 1e-12
+    # the turns' crossings of the ray θ = 0 (the spiral's angle wraps there)
+    angle = np.unwrap(np.arctan2(path[:, 1], path[:, 0]))
+    crossings = [np.interp(2 * math.pi * k, angle, r)
+                 for k in range(1, int(angle[-1] // (2 * math.pi)) + 1)]
+    gaps = np.diff([0.0] + crossings)
+    turns = math.ceil(radius / spacing - 1e-9)
+    d = radius / turns
+    assert np.all(gaps <= spacing + 1e-9) and np.allclose(gaps[:turns], d, atol=1e-6)
+    g = np.arange(-radius, radius + 1e-9, 0.001)
+    U, V = np.meshgrid(g, g)
+    inside = np.hypot(U, V) <= radius
+    grid = np.stack((U[inside], V[inside]), axis=1)
+    nearest = np.min(np.linalg.norm(grid[:, None, :] - path[None, ::2, :], axis=2), axis=1)
+    assert nearest.max() <= d / 2 + spiral.point_spacing + 1e-9, nearest.max()
+
+
 def _ctgm(task: TaskConfig, geometry, force: float = -15.0):
     task.validate("task", force)
     return CartesianTrajectoryGenerator(task, force, (), 0.001, geometry.X_WT.rotation(),
@@ -129,7 +158,7 @@ def test_the_ctgm_runs_the_raster_on_the_sphere_at_its_speed():
     X_start = RigidTransform(RotationMatrix.MakeXRotation(math.pi) @ X_WT.rotation(),
                              X_WT @ np.array([0.0, 0.0, 0.05]))
     plan = ctgm.resolve_plan(X_start, np.zeros(0))
-    coverage = plan_raster(task.raster, geometry, task.align_time)
+    coverage = plan_coverage(task.raster, geometry, task.align_time)
     (start, (_, points)), = coverage.pieces.items()
     dt = 0.001
     t = np.arange(start, coverage.end_time + dt / 2, dt)
@@ -317,6 +346,28 @@ def test_coverage_is_the_area_the_pad_s_face_swept_while_pressing():
     assert cover["covered"][cover["u"] < 0.1 - 0.002].any(axis=1).all()
 
 
+def test_a_spiral_s_coverage_is_over_its_disc():
+    """The same pass over a spiral's disc of radius 0.1 m: the pad's 0.15 m side
+    presses the band |v| ≤ 0.075 of it, whose share of the disc is
+    2 (h √(ρ² − h²) + ρ² asin(h / ρ)) / (π ρ²) (within the 2 mm grid's 1 %); grid points
+    outside the disc count neither way."""
+    geometry = SurfaceGeometry("plane", X_WT)
+    t, X = _sweep_log(geometry, 0.0)
+
+    class Scenario:
+        task = TaskConfig(path="spiral", spiral=SpiralConfig(radius=0.1))
+    f = np.full(t.size, -15.0)
+    run = RunRecord(t, f, f, f.copy(), None, {"X": X, "t": t}, Scenario(), surface=geometry)
+    rho, h = 0.1, 0.075
+    expected = 2 * (h * math.sqrt(rho ** 2 - h ** 2) + rho ** 2 * math.asin(h / rho)) \
+        / (math.pi * rho ** 2)
+    fraction = METRICS["coverage_fraction"].compute(run)
+    assert abs(fraction - expected) < 0.01, (fraction, expected)
+    cover = coverage_map(run)
+    U, V = np.meshgrid(cover["u"], cover["v"], indexing="ij")
+    assert not cover["covered"][np.hypot(U, V) > rho + 1e-9].any()
+
+
 def test_the_normal_error_is_the_pad_s_tilt_from_the_normal():
     """A pad tilted 3° from the sphere's normal at its crown: both normal errors (the
     hold's, the slide's) are 3° (to 1e-9)."""
@@ -369,6 +420,17 @@ CYLINDER = ("surface: {compliant: surface, shape: cylinder, radius: 0.15, "
      "task.path", "waypoints"),
     (SPHERE + ", task: {raster: {spacing: 0.03}}", "task.raster", "path: raster"),
     (SPHERE + ", task: {normal_from: force}", "task.normal_from", "surface_normal"),
+    (SPHERE + ", task: {path: spiral, spiral: {spacing: 0.16}}", "task.spiral.spacing",
+     "shorter side"),
+    (SPHERE + ", task: {path: spiral, spiral: {radius: 0.3}}", "task.spiral.radius",
+     "larger than the surface"),
+    (CYLINDER + ", task: {path: spiral, spiral: {radius: 0.25}}", "task.spiral.radius",
+     "around the cylinder"),
+    (SPHERE + ", task: {path: spiral, spiral: {radius: -0.1}}", "task.spiral.radius",
+     "positive"),
+    (SPHERE + ", task: {spiral: {radius: 0.05}}", "task.spiral", "path: spiral"),
+    (SPHERE + ", task: {path: spiral, raster: {spacing: 0.03}}", "task.raster",
+     "path: raster"),
 ])
 def test_a_bad_raster_or_moving_frame_is_refused_naming_its_field(override, field, says):
     with pytest.raises(ConfigurationError) as raised:
@@ -440,11 +502,15 @@ def test_the_ctgm_turns_the_desired_orientation_with_the_pad_s_frame():
     np.testing.assert_allclose(R_d, turn.matrix() @ R_plan, atol=1e-12)
 
 
-@pytest.mark.parametrize("name", ["surfaces_curved", "surfaces_curved_variants"])
-def test_every_point_of_the_curved_studies_is_a_raster_its_arm_and_shape_carry(name):
-    """docs/surfaces.md's curved studies: every point resolves to a raster in the
-    moving frame that passes the run's checks before it runs (its shape carries the
-    force, the raster lies on it within the arm's reach, on each arm's own model)."""
+@pytest.mark.parametrize("name, path", [("surfaces_curved", "raster"),
+                                        ("surfaces_curved_variants", "raster"),
+                                        ("surfaces_spiral", "spiral")])
+def test_every_point_of_the_curved_studies_is_a_coverage_its_arm_and_shape_carry(name,
+                                                                                  path):
+    """docs/surfaces.md's curved studies: every point resolves to a raster (or a
+    spiral) in the moving frame that passes the run's checks before it runs (its shape
+    carries the force, the path lies on it within the arm's reach, on each arm's own
+    model)."""
     from pydrake.common.yaml import yaml_load_typed
 
     from tjhic_drake.run.checks import (
@@ -459,7 +525,7 @@ def test_every_point_of_the_curved_studies_is_a_raster_its_arm_and_shape_carry(n
     assert len(study.points) >= 4
     for point in study.points:
         scenario = yaml_load_typed(schema=Scenario, data=point.scenario_yaml)
-        assert scenario.task.path == "raster" and scenario.task.frame == "surface_normal"
+        assert scenario.task.path == path and scenario.task.frame == "surface_normal"
         check_surface_carries_the_task(scenario)
         arm = scenario.arm_model()
         check_scenario_against_arm(scenario, arm, task_frame(scenario, arm))

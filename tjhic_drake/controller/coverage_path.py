@@ -1,6 +1,6 @@
-"""A coverage path (``task.path: raster``): lanes over a rectangle of the surface's own
-coordinates (tjhic_drake.surface_geometry), which the CTGM follows as waypoints on the
-surface.
+"""A coverage path (``task.path: raster`` or ``spiral``): lanes over a rectangle, or a
+spiral over a disc, of the surface's own coordinates (tjhic_drake.surface_geometry),
+which the CTGM follows as waypoints on the surface.
 
 The raster. The rectangle ``size`` [a, b] about ``center`` [u₀, v₀]; lanes along u (or
 v, ``lanes_along``), n = ⌈b / spacing⌉ + 1 of them evenly spaced from one edge to the
@@ -14,16 +14,27 @@ raster stopped at every lane's end. The pad stays pressed from the first lane to
 last: it approaches the first along the normal (below, "Timing"), and after the last it
 holds where it ends, still pressing (no retreat is planned).
 
-Timing. Until ``align_time`` every axis is position-controlled (the raster's own
-selection: S = 1) and F_d is 0 (TaskConfig.raster_force_knots, unless
-force_breakpoints are given): the pad moves to ``hover`` m above the first lane's
-start along its normal, facing it. From align_time on the task's S holds (the normal
+The spiral. An Archimedean spiral r = b θ from ``center`` out to ``radius`` (in
+surface coordinates), b = d / 2π with d = radius / ⌈radius / spacing⌉ (so its turns
+are at most ``spacing`` apart and it ends a whole number of turns out, at the edge),
+then one more turn round the edge at r = radius, so every point of the disc is within
+d / 2 of the path (the last spiral turn alone leaves the edge up to d from it). It has
+no corner: the pad starts at the centre, where its approach along the normal lands,
+and never stops (the spiral's curvature radius at its start, b / 2, 3 mm at d 4 cm, is
+met while the speed still rises: 0.1 m/s² at 0.5 s). The spacing must be within the
+pad's shorter side (the turns run every way under it); its area, for
+coverage_fraction, is the disc.
+
+Timing (a raster's and a spiral's). Until ``align_time`` every axis is
+position-controlled (the path's own selection: S = 1) and F_d is 0
+(TaskConfig.coverage_force_knots, unless force_breakpoints are given): the pad moves to
+``hover`` m above the path's start (a raster's first lane's, a spiral's centre) along
+its normal, facing it. From align_time on the task's S holds (the normal
 force-controlled): F_d ramps to desired_force over force_ramp_time while X_d goes down
 the normal to the surface over DESCENT_S (which the force axis does not follow, eq. 5a),
 and the pad comes down along the normal at F_d / B_d (eq. 2) and lands at rest. It
 holds there until ``start_time`` (the static window of the metrics), then runs the
-whole raster at
-``speed`` along its arc length, with a minimum-jerk rise of its speed over the first
+whole path at ``speed`` along its arc length, with a minimum-jerk rise of its speed over the first
 RAMP_S and fall over the last (speed_profile): the CTGM runs its dense points at the
 times this profile reaches them, straight between two (``point_spacing`` apart in
 surface coordinates), at the constant speed that joins them.
@@ -38,8 +49,9 @@ import numpy as np
 from tjhic_drake.errors import config_error
 from tjhic_drake.validation import require_one_of, require_positive, require_vector
 
-#: What TaskConfig.path may name.
-PATHS = ("waypoints", "raster")
+#: What TaskConfig.path may name; the coverage paths among them.
+PATHS = ("waypoints", "raster", "spiral")
+COVERAGE_PATHS = ("raster", "spiral")
 #: s, the rise (and fall) of the raster's speed.
 RAMP_S = 1.0
 #: s, X_d's way down the normal from the hover point to the surface.
@@ -47,33 +59,29 @@ DESCENT_S = 1.0
 
 
 @dc.dataclass
-class RasterConfig:
-    """A raster over the surface (scenario field ``task.raster``; module docstring).
+class CoverageConfig:
+    """What every coverage path has (RasterConfig, SpiralConfig; module docstring).
 
     Attributes:
-        center: [u, v], m, the rectangle's centre in surface coordinates (a shape's
-            crown, a plane's table centre, at [0, 0]).
-        size: [a, b], m, its extent along u and v.
-        spacing: m, the largest distance between two lanes; at most the pad's side
-            across them (a raster's coverage needs it narrower: the pad presses a
-            patch √(2 R δ) wide on a curved surface).
-        lanes_along: "u" or "v", the coordinate the lanes run along.
+        center: [u, v], m, the area's centre in surface coordinates (a shape's crown, a
+            plane's table centre, at [0, 0]).
+        spacing: m, the largest distance between two neighbouring passes (lanes, or
+            turns of a spiral); at most the pad's side across them (a coverage needs
+            it narrower on a curved surface: the pad presses a patch √(2 R δ) wide).
         speed: m/s, the speed along the whole path (after a 1 s rise, before a 1 s
             fall: speed_profile).
-        start_time: s, when the first lane starts: the pad is over the first lane's
-            start at TaskConfig.align_time, presses from then (module docstring,
-            "Timing"), and holds until this time; leave it time to land and settle
-            (5 cm at 15 N / 450 N·s/m takes 1.5 s).
+        start_time: s, when the path starts: the pad is over its start at
+            TaskConfig.align_time, presses from then (module docstring, "Timing"), and
+            holds until this time; leave it time to land and settle (5 cm at 15 N /
+            450 N·s/m takes 1.5 s).
         point_spacing: m, the spacing of the path's dense points (surface
             coordinates).
-        hover: m, how far above the first lane's start, along its normal, the pad
-            goes before it presses (module docstring, "Timing").
+        hover: m, how far above the path's start, along its normal, the pad goes
+            before it presses (module docstring, "Timing").
     """
 
     center: typing.List[float] = dc.field(default_factory=lambda: [0.0, 0.0])
-    size: typing.List[float] = dc.field(default_factory=lambda: [0.2, 0.2])
     spacing: float = 0.04
-    lanes_along: str = "u"
     speed: float = 0.04
     start_time: float = 10.0
     point_spacing: float = 0.005
@@ -81,9 +89,7 @@ class RasterConfig:
 
     def validate(self, field: str, align_time: float) -> None:
         require_vector(f"{field}.center", self.center, 2)
-        require_vector(f"{field}.size", self.size, 2, positive=True)
         require_positive(f"{field}.spacing", self.spacing, "m", 0.04)
-        require_one_of(f"{field}.lanes_along", self.lanes_along, ("u", "v"))
         require_positive(f"{field}.speed", self.speed, "m/s", 0.04)
         require_positive(f"{field}.point_spacing", self.point_spacing, "m", 0.005)
         require_positive(f"{field}.start_time", self.start_time, "s", 10.0)
@@ -92,7 +98,66 @@ class RasterConfig:
             raise config_error(f"{field}.start_time", self.start_time,
                                f"must be >= task.align_time + {DESCENT_S:g} s "
                                f"({align_time + DESCENT_S:g} s): the pad is over the "
-                               "first lane's start at align_time and presses from then")
+                               "path's start at align_time and presses from then")
+
+    def path(self) -> np.ndarray:
+        """The path in surface coordinates, (M, 2) points (u, v), start to end."""
+        raise NotImplementedError
+
+    def half_extent(self) -> tuple:
+        """(a / 2, b / 2): the half sides of the area's bounding box along u, v."""
+        raise NotImplementedError
+
+    def contains(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Whether each (u, v) lies in the area asked for (coverage_fraction's)."""
+        raise NotImplementedError
+
+    def farthest_from_origin(self) -> float:
+        """m, the largest distance in (u, v) of the area's points from (0, 0), the
+        crown's coordinates."""
+        raise NotImplementedError
+
+    def far(self) -> tuple:
+        """(max |u|, max |v|) over the area's bounding box."""
+        (hu, hv), (u0, v0) = self.half_extent(), self.center
+        return abs(u0) + hu, abs(v0) + hv
+
+    def design_points(self) -> tuple:
+        """(u, v) arrays: the area's centre, the middles of its bounding box's edges
+        and its corners (the gain rule's design postures, run/gains.py)."""
+        (hu, hv), (u0, v0) = self.half_extent(), self.center
+        u, v = np.meshgrid(u0 + np.array([-hu, 0.0, hu]), v0 + np.array([-hv, 0.0, hv]))
+        return u.ravel(), v.ravel()
+
+
+@dc.dataclass
+class RasterConfig(CoverageConfig):
+    """A raster over the surface (scenario field ``task.raster``; module docstring):
+    CoverageConfig's fields, and
+
+    Attributes:
+        size: [a, b], m, the rectangle's extent along u and v.
+        lanes_along: "u" or "v", the coordinate the lanes run along.
+    """
+
+    size: typing.List[float] = dc.field(default_factory=lambda: [0.2, 0.2])
+    lanes_along: str = "u"
+
+    def validate(self, field: str, align_time: float) -> None:
+        require_vector(f"{field}.size", self.size, 2, positive=True)
+        require_one_of(f"{field}.lanes_along", self.lanes_along, ("u", "v"))
+        super().validate(field, align_time)
+
+    def half_extent(self) -> tuple:
+        return self.size[0] / 2, self.size[1] / 2
+
+    def contains(self, u, v):
+        (hu, hv), (u0, v0) = self.half_extent(), self.center
+        return (np.abs(np.asarray(u) - u0) <= hu + 1e-12) & \
+            (np.abs(np.asarray(v) - v0) <= hv + 1e-12)
+
+    def farthest_from_origin(self) -> float:
+        return math.hypot(*self.far())
 
     def lane_offsets(self) -> np.ndarray:
         """The lanes' cross coordinates relative to the centre, m."""
@@ -133,16 +198,64 @@ class RasterConfig:
         return float(offsets[1] - offsets[0]) / 2 if len(offsets) > 1 else 0.0
 
 
-def raster_points(raster: RasterConfig, geometry) -> np.ndarray:
-    """Every point of the raster's path on the surface, (N, 3) in W."""
-    uv = raster.path()
+@dc.dataclass
+class SpiralConfig(CoverageConfig):
+    """A spiral over a disc of the surface (scenario field ``task.spiral``; module
+    docstring, "The spiral"): CoverageConfig's fields, and
+
+    Attributes:
+        radius: m, the disc's radius in surface coordinates, about ``center``.
+    """
+
+    radius: float = 0.1
+
+    def validate(self, field: str, align_time: float) -> None:
+        require_positive(f"{field}.radius", self.radius, "m", 0.1)
+        super().validate(field, align_time)
+
+    def half_extent(self) -> tuple:
+        return self.radius, self.radius
+
+    def contains(self, u, v):
+        u0, v0 = self.center
+        return np.hypot(np.asarray(u) - u0, np.asarray(v) - v0) <= self.radius + 1e-12
+
+    def farthest_from_origin(self) -> float:
+        return math.hypot(*self.center) + self.radius
+
+    def path(self) -> np.ndarray:
+        """The spiral in surface coordinates, (M, 2) points (u, v), about ``point_spacing``
+        apart along it: r = b θ from the centre, b = d / 2π (d the actual spacing, at
+        most ``spacing``, that ends a whole number of turns at ``radius``), then one
+        turn round the edge at r = radius (module docstring)."""
+        turns = math.ceil(self.radius / self.spacing - 1e-9)
+        b = self.radius / (2 * math.pi * turns)
+        theta_end = 2 * math.pi * turns
+        # the spiral's arc length, s(θ) = b/2 (θ √(1+θ²) + asinh θ), then the circle
+        fine = np.linspace(0.0, theta_end, 200 * turns + 1)
+        s_fine = 0.5 * b * (fine * np.sqrt(1 + fine * fine) + np.arcsinh(fine))
+        length = s_fine[-1]
+        count = max(2, math.ceil(length / self.point_spacing) + 1)
+        theta = np.interp(np.linspace(0.0, length, count), s_fine, fine)
+        r = b * theta
+        circle = np.linspace(0.0, 2 * math.pi, max(3, math.ceil(
+            2 * math.pi * self.radius / self.point_spacing) + 1))[1:] + theta_end
+        theta = np.concatenate((theta, circle))
+        r = np.concatenate((r, np.full(circle.size, self.radius)))
+        return np.stack((r * np.cos(theta), r * np.sin(theta)), axis=1) + \
+            np.asarray(self.center, dtype=float)
+
+
+def coverage_points(coverage: CoverageConfig, geometry) -> np.ndarray:
+    """Every point of a coverage path on the surface, (N, 3) in W."""
+    uv = coverage.path()
     return geometry.points(uv[:, 0], uv[:, 1])[0]
 
 
 class CoveragePlan(typing.NamedTuple):
-    """A raster as the CTGM takes it: ``times`` and ``positions`` (W) of its macro
-    waypoints (over the first lane's start at align_time, on it DESCENT_S later, held
-    until start_time, then the last lane's end), and ``pieces``: the raster's segment by the
+    """A coverage path as the CTGM takes it: ``times`` and ``positions`` (W) of its
+    macro waypoints (over the path's start at align_time, on it DESCENT_S later, held
+    until start_time, then the path's end), and ``pieces``: the path's segment by the
     time it starts, its dense points (the times they are reached, positions) (module
     docstring, "Timing")."""
 
@@ -173,95 +286,102 @@ def speed_profile(length: float, speed: float, ramp: float = RAMP_S) -> tuple:
     return T, sigma
 
 
-def plan_raster(raster: RasterConfig, geometry, align_time: float) -> CoveragePlan:
-    """The CoveragePlan of ``raster`` on ``geometry`` (a SurfaceGeometry)."""
-    uv = raster.path()
+def plan_coverage(coverage: CoverageConfig, geometry, align_time: float) -> CoveragePlan:
+    """The CoveragePlan of ``coverage`` (a raster or a spiral) on ``geometry`` (a
+    SurfaceGeometry)."""
+    uv = coverage.path()
     P, n, _ = geometry.points(uv[:, 0], uv[:, 1])
     arc = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))))
-    T, sigma = speed_profile(float(arc[-1]), raster.speed)
+    T, sigma = speed_profile(float(arc[-1]), coverage.speed)
     grid = np.linspace(0.0, T, 20001)
-    t0 = raster.start_time
+    t0 = coverage.start_time
     times = t0 + np.interp(arc, sigma(grid), grid)       # when each point is reached
     times[0], times[-1] = t0, t0 + T
     keep = np.concatenate(([True], np.diff(times) > 1e-9))   # strictly increasing
     keep[-1] = True
     macro = [align_time, align_time + DESCENT_S, t0, t0 + T]
-    return CoveragePlan(macro, [P[0] + raster.hover * n[0], P[0], P[0], P[-1]],
+    return CoveragePlan(macro, [P[0] + coverage.hover * n[0], P[0], P[0], P[-1]],
                         {t0: (times[keep], P[keep])}, t0 + T)
 
 
-#: degrees: how far from the crown's normal a raster on a sphere may reach.
+#: degrees: how far from the crown's normal a coverage path on a sphere may reach.
 SPHERE_MAX_POLAR_DEG = 60.0
-#: degrees: how far around a cylinder, from its crown line, a raster may reach.
+#: degrees: how far around a cylinder, from its crown line, a coverage path may reach.
 CYLINDER_MAX_ARC_DEG = 90.0
 
 
 def check_task_on_surface(task, surface, controller_kind: str, pad_size) -> None:
-    """The task's moving frame and raster against the surface and the pad (a
-    ConfigurationError naming the field): a raster needs a plane, sphere or cylinder
-    (whose coordinates it is laid in) and must lie on it, its spacing within the pad's
-    side across its lanes; the model's normal needs such a shape too; both need
-    TJ-HIC (controller.kind tjhic), whose CTGM and HICM take the surface."""
-    moving, raster = task.frame == "surface_normal", task.path == "raster"
-    if not (moving or raster):
+    """The task's moving frame and coverage path against the surface and the pad (a
+    ConfigurationError naming the field): a raster or a spiral needs a plane, sphere or
+    cylinder (in whose coordinates it is laid) and must lie on it, its spacing within
+    the pad's side across its passes (a raster's lanes; any side for a spiral, whose
+    turns run every way); the model's normal needs such a shape too; both need TJ-HIC
+    (controller.kind tjhic), whose CTGM and HICM take the surface."""
+    moving, coverage = task.frame == "surface_normal", task.path in COVERAGE_PATHS
+    if not (moving or coverage):
         return
     if controller_kind != "tjhic":
         field, value = ("task.frame", task.frame) if moving else ("task.path", task.path)
         raise config_error(field, value, f"needs controller.kind tjhic (not "
                            f"{controller_kind}): its CTGM and HICM follow the surface")
     if surface.shape == "mesh":
-        if raster:
+        if coverage:
             raise config_error("task.path", task.path, "needs surface.shape plane, "
-                               "sphere or cylinder, in whose coordinates the raster is "
-                               "laid (a mesh has none)")
+                               f"sphere or cylinder, in whose coordinates the {task.path} "
+                               "is laid (a mesh has none)")
         if moving and task.normal_from == "model":
             raise config_error("task.normal_from", task.normal_from, "needs surface.shape "
                                "plane, sphere or cylinder (a mesh's normals are not "
                                "modelled here): use normal_from: force")
-    if not raster:
+    if not coverage:
         return
-    r = task.raster
-    across_u = r.lanes_along == "v"            # the lanes are spaced along u
+    c, name = task.coverage(), f"task.{task.path}"
     # the pad's sides lie along the surface's x and y: u, v are x, y but on a cylinder
     # along y, whose u is y and v runs around it along x
     swapped = surface.shape == "cylinder" and surface.cylinder_axis == "y"
-    side = float(pad_size[0 if across_u != swapped else 1])
-    if r.spacing > side:
-        raise config_error("task.raster.spacing", r.spacing,
-                           f"is wider than the pad's side across the lanes ({side:g} m): "
-                           "the lanes would leave strips between them unpressed; set "
-                           f"it to at most {side:g} m (narrower for a curved surface, "
-                           "whose pressed patch is narrower than the pad)")
-    (a, b), (u0, v0) = r.size, r.center
-    u_far, v_far = abs(u0) + a / 2, abs(v0) + b / 2
+    if isinstance(c, RasterConfig):
+        across_u = c.lanes_along == "v"            # the lanes are spaced along u
+        side = float(pad_size[0 if across_u != swapped else 1])
+        where = "the pad's side across the lanes"
+    else:
+        side, where = float(min(pad_size[:2])), "the pad's shorter side"
+    if c.spacing > side:
+        raise config_error(f"{name}.spacing", c.spacing,
+                           f"is wider than {where} ({side:g} m): the passes would leave "
+                           f"strips between them unpressed; set it to at most {side:g} m "
+                           "(narrower for a curved surface, whose pressed patch is "
+                           "narrower than the pad)")
+    size_field = f"{name}.{'size' if isinstance(c, RasterConfig) else 'radius'}"
+    size = c.size if isinstance(c, RasterConfig) else c.radius
+    u_far, v_far = c.far()
     half = np.asarray(pad_size[:2], dtype=float) / 2
     if surface.shape == "sphere":
-        reach = math.degrees(math.asin(min(1.0, math.hypot(u_far, v_far)
+        reach = math.degrees(math.asin(min(1.0, c.farthest_from_origin()
                                            / surface.radius)))
         if reach > SPHERE_MAX_POLAR_DEG:
-            raise config_error("task.raster.size", r.size, f"reaches {reach:.0f}° from "
-                               f"the sphere's crown (radius {surface.radius:g} m; at "
-                               f"most {SPHERE_MAX_POLAR_DEG:g}°): the raster is larger "
+            raise config_error(size_field, size, f"reaches {reach:.0f}° from the "
+                               f"sphere's crown (radius {surface.radius:g} m; at most "
+                               f"{SPHERE_MAX_POLAR_DEG:g}°): the {task.path} is larger "
                                "than the surface; make it smaller or move its center")
     elif surface.shape == "cylinder":
         arc = math.degrees(v_far / surface.radius)
         if arc > CYLINDER_MAX_ARC_DEG:
-            raise config_error("task.raster.size", r.size, f"reaches {arc:.0f}° around "
-                               f"the cylinder from its crown line (v is the arc length, "
+            raise config_error(size_field, size, f"reaches {arc:.0f}° around the "
+                               f"cylinder from its crown line (v is the arc length, "
                                f"radius {surface.radius:g} m; at most "
-                               f"{CYLINDER_MAX_ARC_DEG:g}°): the raster is larger than "
-                               "the surface")
+                               f"{CYLINDER_MAX_ARC_DEG:g}°): the {task.path} is larger "
+                               "than the surface")
         along = half[1 if swapped else 0]
         if u_far + along > surface.cylinder_length / 2:
-            raise config_error("task.raster.size", r.size, f"runs the pad's face past "
-                               f"the cylinder's end (u reaches {u_far:g} m, the face "
+            raise config_error(size_field, size, f"runs the pad's face past the "
+                               f"cylinder's end (u reaches {u_far:g} m, the face "
                                f"±{along:g} m, the cylinder ±"
-                               f"{surface.cylinder_length / 2:g} m): the raster is "
+                               f"{surface.cylinder_length / 2:g} m): the {task.path} is "
                                "larger than the surface")
     elif surface.compliant == "surface":
-        size = np.asarray(surface.layer_size, dtype=float) / 2
-        if u_far + half[0] > size[0] or v_far + half[1] > size[1]:
-            raise config_error("task.raster.size", r.size, f"runs the pad's face "
+        layer = np.asarray(surface.layer_size, dtype=float) / 2
+        if u_far + half[0] > layer[0] or v_far + half[1] > layer[1]:
+            raise config_error(size_field, size, f"runs the pad's face "
                                f"(±{half[0]:g}, ±{half[1]:g} m) off the compliant layer "
-                               f"(±{size[0]:g}, ±{size[1]:g} m): the raster is larger "
-                               "than the surface")
+                               f"(±{layer[0]:g}, ±{layer[1]:g} m): the {task.path} is "
+                               "larger than the surface")

@@ -15,7 +15,13 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.trajectories import PiecewisePolynomial, PiecewisePose
 
-from tjhic_drake.controller.coverage_path import PATHS, RasterConfig, plan_raster
+from tjhic_drake.controller.coverage_path import (
+    COVERAGE_PATHS,
+    PATHS,
+    RasterConfig,
+    SpiralConfig,
+    plan_coverage,
+)
 from tjhic_drake.controller.surface_frame import NORMAL_SOURCES
 from tjhic_drake.errors import config_error
 from tjhic_drake.leaf_system import PythonLeafSystem
@@ -109,10 +115,11 @@ class TaskConfig:
             not known).
         normal_gain: 1/(m·s), with normal_from "force": the estimator's gain g (its time
             constant on a sphere of radius R is 1 / (g R)).
-        path: "waypoints" (default: ``waypoints``) or "raster": a coverage path over
-            the surface (``raster``; controller.coverage_path), which replaces every
-            waypoint but the first.
+        path: "waypoints" (default: ``waypoints``), "raster" or "spiral": a coverage
+            path over the surface (``raster`` or ``spiral``; controller.coverage_path),
+            which replaces every waypoint but the first.
         raster: the raster, with path "raster".
+        spiral: the spiral, with path "spiral".
         face_surface: when the pad does not face the surface at the start (its E z axis
             not along −n, e.g. on a tilted surface), turn it, about E and by the smallest
             rotation, over [0, align_time]; every waypoint but the first with no rpy_deg
@@ -157,6 +164,7 @@ class TaskConfig:
     normal_gain: float = 20.0
     path: str = "waypoints"
     raster: RasterConfig = dc.field(default_factory=RasterConfig)
+    spiral: SpiralConfig = dc.field(default_factory=SpiralConfig)
     face_surface: bool = True
     align_time: float = 4.0
     force_direction: typing.List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 1.0])
@@ -187,17 +195,19 @@ class TaskConfig:
         require_one_of(f"{field}.normal_from", self.normal_from, NORMAL_SOURCES)
         require_positive(f"{field}.normal_gain", self.normal_gain, "1/(m·s)", 20.0)
         require_one_of(f"{field}.path", self.path, PATHS)
-        if self.path != "raster" and self.raster != RasterConfig():
-            raise config_error(f"{field}.raster", dc.asdict(self.raster), "is set but "
-                               f"{field}.path is {self.path!r}, which ignores it: set "
-                               f"{field}.path: raster, or leave the raster out")
+        for name, default in (("raster", RasterConfig()), ("spiral", SpiralConfig())):
+            if self.path != name and getattr(self, name) != default:
+                raise config_error(f"{field}.{name}", dc.asdict(getattr(self, name)),
+                                   f"is set but {field}.path is {self.path!r}, which "
+                                   f"ignores it: set {field}.path: {name}, or leave the "
+                                   f"{name} out")
         if self.frame != "surface_normal" and (self.normal_from, self.normal_gain) != (
                 "model", 20.0):
             raise config_error(f"{field}.normal_from", self.normal_from, "and "
                                "normal_gain apply to the moving task frame only: set "
                                f"{field}.frame: surface_normal, or leave them out")
-        if self.path == "raster":
-            self.raster.validate(f"{field}.raster", self.align_time)
+        if self.path in COVERAGE_PATHS:
+            self.coverage().validate(f"{field}.{self.path}", self.align_time)
             if len(self.waypoints) > 1 or self.target_changes:
                 raise config_error(f"{field}.path", self.path, "replaces the waypoints "
                                    "after the first: give task.waypoints only the start "
@@ -281,8 +291,8 @@ class TaskConfig:
         if self.force_breakpoints:
             times = [t for t, _ in self.force_breakpoints]
             values = [f for _, f in self.force_breakpoints]
-        elif self.path == "raster":
-            times, values = self.raster_force_knots(desired_force)
+        elif self.path in COVERAGE_PATHS:
+            times, values = self.coverage_force_knots(desired_force)
         elif self.force_ramp_time > 0:
             times, values = [0.0, self.force_ramp_time], [0.0, desired_force]
         else:
@@ -294,9 +304,14 @@ class TaskConfig:
             values = [values[i] for i in kept] + [f for _, f in changes]
         return times, values
 
-    def raster_force_knots(self, desired_force: float) -> tuple[list, list]:
-        """A raster's F_d (with no force_breakpoints): 0 until align_time, while the pad
-        moves over the first lane's start, then a ramp to desired_force over
+    def coverage(self) -> "RasterConfig | SpiralConfig | None":
+        """The coverage path's configuration (``raster`` or ``spiral``, as ``path``
+        names), or None for path "waypoints"."""
+        return getattr(self, self.path) if self.path in COVERAGE_PATHS else None
+
+    def coverage_force_knots(self, desired_force: float) -> tuple[list, list]:
+        """A coverage path's F_d (with no force_breakpoints): 0 until align_time, while the pad
+        moves over the path's start, then a ramp to desired_force over
         force_ramp_time (at least one control period's worth, 1 ms), so that the pad
         lands at rest (controller.coverage_path)."""
         ramp = max(self.force_ramp_time, 1e-3)
@@ -338,8 +353,8 @@ class ForceProfile:
             points = np.asarray(task.force_breakpoints, dtype=float)
             self._base = PiecewisePolynomial.FirstOrderHold(points[:, 0],
                                                             points[:, 1][None, :])
-        elif task.path == "raster":
-            times, values = task.raster_force_knots(desired_force)
+        elif task.path in COVERAGE_PATHS:
+            times, values = task.coverage_force_knots(desired_force)
             self._base = PiecewisePolynomial.FirstOrderHold(times, [values])
         elif task.force_ramp_time > 0:
             self._base = PiecewisePolynomial.FirstOrderHold(
@@ -418,7 +433,7 @@ class _Plan:
         self.moving = moving      # [t_i, t_i+1] of the segments whose ends differ
         self.live = False         # whether F_d comes from a live session's changes
         self.targets = ()         # (t_start, _Plan from there on) of each target change
-        self.pieces = {}          # t_i → the dense path of a raster's segment from t_i
+        self.pieces = {}          # t_i → the dense path of a coverage segment from t_i
 
 
 class _Sample:
@@ -473,8 +488,8 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
     s(τ) = 10τ³ − 15τ⁴ + 6τ⁵. P' is constant on a segment, so velocity and acceleration
     are continuous everywhere and zero at each waypoint.
 
-    Coverage path (TaskConfig.path "raster", controller.coverage_path). A raster is
-    one segment of its own, timed by its dense points (straight between two a few mm
+    Coverage path (TaskConfig.path "raster" or "spiral", controller.coverage_path).
+    It is one segment of its own, timed by its dense points (straight between two a few mm
     apart on the surface, each reached at the time the raster's speed profile gives):
     Ẋ_d is the constant velocity between two points, and Ẍ_d is left at 0 (the turn at
     a point, |v|² / R, is 8 mm/s² at 50 mm/s on R 0.3 m; Ẍ_d enters only the force
@@ -537,14 +552,15 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
             control_period: T, s.
             R_WC: the task frame C's orientation in W (TaskConfig.frame, resolved; with
                 frame "surface_normal", the nominal frame C₀).
-            surface: the surface's SurfaceGeometry, for a raster (task.path).
+            surface: the surface's SurfaceGeometry, for a coverage path (task.path).
         """
         super().__init__()
         assert control_period > 0
         self._task = task
         self._R_WC = R_WC
-        self._coverage = (plan_raster(task.raster, surface, task.align_time)
-                          if task.path == "raster" else None)
+        coverage = task.coverage()
+        self._coverage = (plan_coverage(coverage, surface, task.align_time)
+                          if coverage is not None else None)
         self._moving_frame = task.frame == "surface_normal"
         self._targets = list(additional_task_targets)
         self._T = control_period
@@ -559,7 +575,7 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         self._force_direction = np.concatenate((self._n_W, np.zeros(3)))
         self._selection_times = [s.start_time for s in task.selection]
         self._selection_values = [np.asarray(s.S, dtype=float) for s in task.selection]
-        if task.path == "raster":        # position control until the pad is over it
+        if coverage is not None:        # position control until the pad is over it
             self._selection_times = [0.0, task.align_time]
             self._selection_values = [np.ones(TASK_DIM), self._selection_values[0]]
         #: the translational axes of C along the force direction (a switch's axes)
@@ -629,7 +645,7 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
             times.append(w.time)
             poses.append(RigidTransform(R, p))
         pieces = {}
-        if self._coverage is not None:        # a raster: the start, then its waypoints
+        if self._coverage is not None:   # a coverage path: the start, then its waypoints
             times, poses = times[:1], poses[:1]
             for t, p in zip(self._coverage.times, self._coverage.positions):
                 times.append(t)
@@ -709,7 +725,7 @@ class CartesianTrajectoryGenerator(PythonLeafSystem):
         else:
             i = int(np.searchsorted(times, t, side="right")) - 1
             piece = plan.pieces.get(times[i]) if plan.pieces else None
-            if piece is not None:          # a raster's segment, timed by its own points
+            if piece is not None:          # a coverage segment, timed by its own points
                 X = piece.GetPose(t)
                 sample.Xdot_d[:] = paper_order(piece.GetVelocity(t))
                 sample.Xddot_d[:] = 0.0

@@ -397,26 +397,28 @@ def _check_start(scenario: "Scenario", arm: ArmModel, q0: np.ndarray, R_WC: Rota
                 f"puts the end-effector at {np.round(p, 3).tolist()} m, "
                 f"{distance:.3f} m from the arm's first joint: beyond its reach "
                 f"({radius:.3f} m at most)")
-    if task.path == "raster":
-        _check_raster_in_reach(scenario, plant, centre, radius)
+    if task.coverage() is not None:
+        _check_coverage_in_reach(scenario, plant, centre, radius)
 
 
-def _check_raster_in_reach(scenario, plant, centre, radius) -> None:
-    """Every point of a raster (task.raster, on the surface placed as the station
-    places it) within the arm's reach sphere, or a ConfigurationError naming it."""
-    from tjhic_drake.controller.coverage_path import raster_points
+def _check_coverage_in_reach(scenario, plant, centre, radius) -> None:
+    """Every point of a coverage path (task.raster or task.spiral, on the surface
+    placed as the station places it) within the arm's reach sphere, or a
+    ConfigurationError naming its center."""
+    from tjhic_drake.controller.coverage_path import coverage_points
     from tjhic_drake.surface_geometry import SurfaceGeometry
 
-    points = raster_points(scenario.task.raster,
-                           SurfaceGeometry.from_scenario(scenario, plant))
+    task = scenario.task
+    points = coverage_points(task.coverage(),
+                             SurfaceGeometry.from_scenario(scenario, plant))
     distance = np.linalg.norm(points - centre, axis=1)
     far = int(np.argmax(distance))
     if distance[far] > radius:
         raise config_error(
-            "task.raster.center", scenario.task.raster.center,
-            f"puts the raster's point {np.round(points[far], 3).tolist()} m "
+            f"task.{task.path}.center", task.coverage().center,
+            f"puts the {task.path}'s point {np.round(points[far], 3).tolist()} m "
             f"{distance[far]:.3f} m from the arm's first joint: beyond its reach "
-            f"({radius:.3f} m at most); move the raster (or the surface) nearer, or make "
+            f"({radius:.3f} m at most); move it (or the surface) nearer, or make "
             "it smaller")
 
 

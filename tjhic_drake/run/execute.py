@@ -217,9 +217,9 @@ def _build_run(scenario: "Scenario", out_dir, live: bool = False) -> TjhicRun:
 
 
 def needs_surface_geometry(task) -> bool:
-    """Whether the controller takes the surface's geometry: a raster is laid on it, the
-    moving task frame's model normal comes from it."""
-    return task.path == "raster" or task.frame == "surface_normal"
+    """Whether the controller takes the surface's geometry: a coverage path (raster,
+    spiral) is laid on it, the moving task frame's model normal comes from it."""
+    return task.coverage() is not None or task.frame == "surface_normal"
 
 
 def surface_geometry(scenario: "Scenario", arm) -> "SurfaceGeometry | None":

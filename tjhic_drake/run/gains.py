@@ -5,7 +5,7 @@ transport delay, over the postures the task takes) or ``explicit``.
 :func:`resolve_gains` is called once per run, with the controller's model of the arm
 (tjhic_drake.run.execute.add_closed_loop). The design postures (:func:`task_postures`)
 are the start and the pad's postures on the surface under each waypoint of the task
-(a raster's: its centre, edges and corners, the pad facing the normal there)
+(a coverage path's: its centre, edges and corners, the pad facing the normal there)
 (and halfway down to the first), found by Newton's method on the augmented task
 [X; Z] = [X_contact; Z_d], the posture the controller itself converges to there.
 
@@ -367,8 +367,8 @@ def task_postures(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix
         else R0
     free_space = not scenario.controller.gain_rule.contact_stiffness
     targets = []
-    if task.path == "raster":          # the raster's own poses: its corners and edges
-        targets = _raster_design_poses(scenario, plant, R_WC, R_face)
+    if task.coverage() is not None:    # the coverage path's own poses: corners, edges
+        targets = _coverage_design_poses(scenario, plant, R_WC, R_face)
     for w in task.waypoints if not targets else ():
         p = (np.asarray(w.position, dtype=float) if w.position is not None
              else p0 + R_WC.matrix() @ np.asarray(w.offset, dtype=float))
@@ -396,21 +396,19 @@ def task_postures(scenario: "Scenario", arm: ArmModel, R_WC: RotationMatrix
     return postures, (contact if contact is not None else len(postures) - 1)
 
 
-def _raster_design_poses(scenario, plant, R_WC: RotationMatrix,
-                         R_face: np.ndarray) -> list:
+def _coverage_design_poses(scenario, plant, R_WC: RotationMatrix,
+                           R_face: np.ndarray) -> list:
     """[(p, R)]: the pad on the surface, facing its normal (as the moving task frame
-    turns it), at the raster's centre, the middles of its edges and its corners
-    (task.raster, in surface coordinates): where it tilts the most, which a gain
+    turns it), at the coverage area's centre, the middles of its bounding box's edges
+    and its corners (CoverageConfig.design_points, in surface coordinates): where it
+    tilts the most, which a gain
     designed at the start alone does not see (the Panda's wrist rang at the Nyquist
     rate 45° round a cylinder with gains designed for its flat start)."""
     from tjhic_drake.controller.surface_frame import aligned_frame
     from tjhic_drake.surface_geometry import SurfaceGeometry
 
-    raster = scenario.task.raster
     geometry = SurfaceGeometry.from_scenario(scenario, plant)
-    (a, b), (u0, v0) = raster.size, raster.center
-    u, v = np.meshgrid(u0 + np.array([-a, 0.0, a]) / 2, v0 + np.array([-b, 0.0, b]) / 2)
-    P, n, _ = geometry.points(u, v)
+    P, n, _ = geometry.points(*scenario.task.coverage().design_points())
     R_WC0 = R_WC.matrix()
     return [(p, aligned_frame(R_WC0, normal) @ R_WC0.T @ R_face) for p, normal in zip(P, n)]
 

@@ -558,24 +558,27 @@ def _normal_error_static(run):
 
 
 def coverage_map(run, grid: float = COVERAGE_GRID_M) -> "dict | None":
-    """The raster's rectangle (task.raster) in surface coordinates, sampled every
-    ``grid`` m: u, v (the grid's axes), the area element, and ``covered``: whether the
+    """The coverage path's area (task.raster's rectangle, task.spiral's disc) in
+    surface coordinates, sampled every ``grid`` m over its bounding box: u, v (the
+    grid's axes), the area element, ``inside`` (whether a grid point lies in the area
+    asked for), and ``covered``: whether the
     pad ever pressed that point of the surface at a force within COVERAGE_FORCE_BAND of
     F_d. A point is pressed when it lies within the pad's face (its sides from the
     pad's model) and on the pad's side of the face's plane (z_E points into the
     surface: (P − p_E) · z_E ≤ 0), i.e. inside the contact patch, where the pressed pad
-    overlaps the undeformed surface. None without a raster, the geometry or a force
-    task."""
+    overlaps the undeformed surface. None without a coverage path, the geometry or a
+    force task."""
     task = run.scenario.task if run.scenario is not None else None
-    if task is None or task.path != "raster" or run.surface is None or run.F_d is None:
+    coverage = task.coverage() if task is not None else None
+    if coverage is None or run.surface is None or run.F_d is None:
         return None
     from tjhic_drake.arms.scene import pad_box_size
 
-    raster = task.raster
-    (a, b), (u0, v0) = raster.size, raster.center
-    u = u0 + np.linspace(-a / 2, a / 2, max(2, round(a / grid) + 1))
-    v = v0 + np.linspace(-b / 2, b / 2, max(2, round(b / grid) + 1))
+    (hu, hv), (u0, v0) = coverage.half_extent(), coverage.center
+    u = u0 + np.linspace(-hu, hu, max(2, round(2 * hu / grid) + 1))
+    v = v0 + np.linspace(-hv, hv, max(2, round(2 * hv / grid) + 1))
     U, V = np.meshgrid(u, v, indexing="ij")
+    inside = coverage.contains(U, V)
     P, _, dA = run.surface.points(U, V)
     half = pad_box_size()[:2] / 2
     band = _cleaning(run)
@@ -590,19 +593,21 @@ def coverage_map(run, grid: float = COVERAGE_GRID_M) -> "dict | None":
         d = (P - x[:3]) @ R_WE                       # the points in E
         covered |= ((np.abs(d[:, 0]) <= half[0]) & (np.abs(d[:, 1]) <= half[1])
                     & (d[:, 2] <= 0.0))
-    return dict(u=u, v=v, dA=dA.reshape(U.shape), covered=covered.reshape(U.shape))
+    return dict(u=u, v=v, dA=dA.reshape(U.shape), inside=inside,
+                covered=covered.reshape(U.shape) & inside)
 
 
 @metric("coverage_fraction", "", signals=("X", "f_contact", "F_d"),
         window="the whole run")
 def _coverage(run):
-    """The area of the raster's rectangle (task.raster) that the pad pressed at a force
-    within ±10 % of F_d, over the rectangle's area, both on the surface
-    (coverage_map); None without a raster."""
+    """The area of the coverage path's area asked for (task.raster's rectangle,
+    task.spiral's disc) that the pad pressed at a force within ±10 % of F_d, over that
+    area, both on the surface (coverage_map); None without a coverage path."""
     cover = coverage_map(run)
     if cover is None:
         return None
-    return float(np.sum(cover["dA"] * cover["covered"]) / np.sum(cover["dA"]))
+    return float(np.sum(cover["dA"] * cover["covered"])
+                 / np.sum(cover["dA"] * cover["inside"]))
 
 
 @metric("end_effector_z_min_m", "m", signals=("X",))
