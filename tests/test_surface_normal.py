@@ -252,10 +252,11 @@ def test_the_moving_frame_hicm_is_the_fixed_frame_hicm_of_the_frame_it_is_given(
 
 # --- the normal from the wrench ----------------------------------------------------------
 
-def _frame_ticks(estimator, X: np.ndarray, F_e: np.ndarray, ticks: int):
+def _frame_ticks(estimator, X: np.ndarray, F_e: np.ndarray, ticks: int,
+                 X_d: "np.ndarray | None" = None):
     builder = DiagramBuilder()
     system = builder.AddSystem(estimator)
-    for name, value in (("X", X), ("F_e", F_e)):
+    for name, value in (("X", X), ("F_e", F_e), ("X_d", X if X_d is None else X_d)):
         builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(),
                         system.GetInputPort(name))
     simulator = Simulator(builder.Build())
@@ -293,15 +294,18 @@ def test_the_force_estimate_turns_away_from_the_centre_of_pressure(friction):
         r_W[:2]), atol=1e-9)
 
 
-def test_the_model_estimate_is_the_normal_under_the_pad():
-    """On a cylinder along T's y, R 0.15 m, the pad's centre at (0.05, 0.1, 0.02) in T:
-    both frames' z are the radial direction from the axis, (0.05, 0, 0.17) / |·| in T
-    (the axis 0.15 m below the crown), turned into W."""
+def test_the_model_estimate_is_the_normal_under_the_pad_s_desired_centre():
+    """On a cylinder along T's y, R 0.15 m, the pad's desired centre at (0.05, 0.1,
+    0.02) in T: both frames' z are the radial direction from the axis, (0.05, 0, 0.17)
+    / |·| in T (the axis 0.15 m below the crown), turned into W, whatever the measured
+    pose (here 3 cm off along x: the measured position does not feed the orientation
+    reference, surface_frame's docstring)."""
     geometry = SurfaceGeometry("cylinder", X_WT, 0.15, [0.0, 0.0], "y")
     p = X_WT @ np.array([0.05, 0.1, 0.02])
-    X = np.concatenate((p, np.eye(3).reshape(9)))
+    X_d = np.concatenate((p, np.eye(3).reshape(9)))
+    X = np.concatenate((X_WT @ np.array([0.08, 0.1, 0.02]), np.eye(3).reshape(9)))
     system, context = _frame_ticks(SurfaceNormalFrame(X_WT.rotation().matrix(), "model",
-                                                      geometry), X, np.zeros(6), 3)
+                                                      geometry), X, np.zeros(6), 3, X_d)
     radial = X_WT.rotation().matrix() @ (np.array([0.05, 0.0, 0.17]) / math.hypot(0.05,
                                                                                  0.17))
     for port in ("R_WC", "R_WF"):

@@ -65,6 +65,14 @@ cases:
     <<: *panda_sphere
     simulation_duration: 55.0
     task: {normal_from: force, spiral: {radius: 0.1, spacing: 0.05, speed: 0.03}}
+- name: panda_cylinder_model
+  scenario_name: panda
+  tags: {arm: panda, surface: cylinder, normal_from: model}
+  overrides:
+    simulation_duration: 49.0
+    surface: {compliant: surface, shape: cylinder, radius: 0.15, cylinder_axis: x,
+              height_offset: 0.1}
+    task: {normal_from: model, spiral: {radius: 0.115, spacing: 0.04, speed: 0.05}}
 metrics: [force_error_static_max_N, force_error_moving_rms_N, force_error_moving_max_N,
           coverage_fraction, normal_error_static_max_deg, normal_error_moving_max_deg,
           contact_time_s]

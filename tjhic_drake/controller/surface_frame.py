@@ -39,7 +39,14 @@ class SurfaceNormalFrame(PythonLeafSystem):
     They come from one of (TaskConfig.normal_from):
 
     * ``model``: the known geometry: n̂ = n_c, the normal at the surface's point closest
-      to the pad's centre p_WE (SurfaceGeometry.normal_at), each tick;
+      to the pad's desired centre p_d (SurfaceGeometry.normal_at), each tick, at the
+      CTGM's X_d. Not at the measured p_WE: the normal under a pad displaced by e turns
+      by e / R, so the measured position would feed back into the orientation the
+      wrist is asked to hold, with the gain K_o / R (orientation stiffness over the
+      radius). The Panda's wrist rang so on the 0.15 m cylinder's crown, joint 5
+      saturating at its 12 N·m from the landing on (lateral force ±7 N), and held at
+      0.39 N·m with the desired centre (the study of docs/surfaces.md). Its price is
+      the tracking error's: e / R, 0.4° per mm on R 0.15 m;
     * ``force``: the measured wrench, for a surface whose normals are not known.
 
       The contact's normal n_c. A flat face pressed on a convex surface touches it
@@ -78,7 +85,11 @@ class SurfaceNormalFrame(PythonLeafSystem):
     Ports::
 
         X (12: the FKM's pose of E), F_e (6: the measured wrench, on the surface, about
-        E, in W) ──▶ SurfaceNormalFrame ──▶ R_WC (9: the HICM's), R_WF (9: the CTGM's)
+        E, in W), X_d (12: the CTGM's desired pose of E, for the model)
+            ──▶ SurfaceNormalFrame ──▶ R_WC (9: the HICM's), R_WF (9: the CTGM's)
+
+    (X and F_e are read for ``force``, X_d for ``model``: a port the source does not
+    read may be left unconnected.)
     """
 
     def __init__(self, R_WC0: np.ndarray, source: str, geometry=None,
@@ -102,6 +113,7 @@ class SurfaceNormalFrame(PythonLeafSystem):
         self._filter = min(1.0, control_period / PRESSURE_CENTRE_FILTER_S)
         self._X = self.DeclareVectorInputPort("X", POSE_DIM)
         self._F_e = self.DeclareVectorInputPort("F_e", TASK_DIM)
+        self._X_d = self.DeclareVectorInputPort("X_d", POSE_DIM)
         self._state = self.DeclareDiscreteState(np.concatenate((self._R_WC0[:, 2],
                                                                 np.zeros(3))))
         self._frame = self.DeclareDiscreteState(self._R_WC0.reshape(9, order="F"))
@@ -116,19 +128,18 @@ class SurfaceNormalFrame(PythonLeafSystem):
         return context.get_discrete_state(self._state).value()[:3].copy()
 
     def _initialize(self, context, discrete_state) -> None:
-        X = self._X.Eval(context)
         if self._source == "model":
-            n = self._geometry.normal_at(X[:3])
-            self._write(discrete_state, n, n, np.zeros(3))
+            self._update(context, discrete_state)
         else:
-            self._write(discrete_state, self._R_WC0[:, 2], -X[9:12], np.zeros(3))
+            self._write(discrete_state, self._R_WC0[:, 2], -self._X.Eval(context)[9:12],
+                        np.zeros(3))
 
     def _update(self, context, discrete_state) -> None:
-        X = self._X.Eval(context)
         if self._source == "model":
-            n = self._geometry.normal_at(X[:3])
+            n = self._geometry.normal_at(self._X_d.Eval(context)[:3])
             self._write(discrete_state, n, n, np.zeros(3))
             return
+        X = self._X.Eval(context)
         state = context.get_discrete_state(self._state).value()
         n, r = state[:3], state[3:]
         F_e = self._F_e.Eval(context)

@@ -91,6 +91,7 @@ def make_tjhic_controller(arm: ArmModel, config, task: TaskConfig,
             R_WC.matrix(), task.normal_from, surface, task.normal_gain,
             abs(desired_force) / 2, T))
         builder.Connect(fkm.GetOutputPort("X"), frame.GetInputPort("X"))
+        builder.Connect(plan["X_d"], frame.GetInputPort("X_d"))
         builder.Connect(frame.GetOutputPort("R_WC"), hicm.GetInputPort("task_frame"))
         builder.Connect(frame.GetOutputPort("R_WF"),
                         plan["desired"].get_system().GetInputPort("task_frame"))
