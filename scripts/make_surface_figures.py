@@ -3,8 +3,9 @@
     python3 scripts/study.py scripts/studies/surfaces_plane.study.yaml --out out/plane
     python3 scripts/study.py scripts/studies/surfaces_seam.study.yaml --out out/seam
     python3 scripts/study.py scripts/studies/surfaces_curved.study.yaml --out out/curved
+    python3 scripts/study.py scripts/studies/surfaces_spiral.study.yaml --out out/spiral
     python3 scripts/make_surface_figures.py out/plane out/seam [--curved out/curved]
-        [--out docs/surfaces]
+        [--spiral out/spiral] [--out docs/surfaces]
 
 plane_force.png: f − F_d over time on REDIESTRO, one curve per stiffness, at each force
 (the hold, then the slide at 8-12 s, shaded). seam_force.png: f − F_d against the pad's
@@ -13,7 +14,8 @@ curve per force, with the target's ±2 N peak band. curved_force.png and
 curved_coverage.png (with --curved): for each of the curved study's points, f − F_d
 along the raster (the force along the normal under the pad), and its coverage map (the
 raster's rectangle in surface coordinates, where the pad pressed within ±10 % of F_d,
-the pad's centre's path drawn over it).
+the pad's centre's path drawn over it). spiral_force.png and spiral_coverage.png (with
+--spiral): the same for the spiral study's points (its disc in surface coordinates).
 """
 
 import argparse
@@ -117,7 +119,7 @@ def _curved_record(study: Path, run_id: str):
                               surface_geometry(scenario, arm))
 
 
-def curved_figures(study: Path, out: Path) -> None:
+def curved_figures(study: Path, out: Path, name: str = "curved") -> None:
     from tjhic_drake.run.metrics import coverage_map
 
     runs = _runs(study).sort_values("case")
@@ -136,7 +138,7 @@ def curved_figures(study: Path, out: Path) -> None:
                      f"{run['force_error_moving_max_N']:.2f} N while it runs", fontsize=9)
     axes[-1].set_xlabel("t (s)")
     fig.tight_layout()
-    _save(fig, out / "curved_force.png")
+    _save(fig, out / f"{name}_force.png")
 
     fig = Figure(figsize=(4 * len(records), 4.2))
     axes = fig.subplots(1, len(records), squeeze=False)[0]
@@ -153,7 +155,7 @@ def curved_figures(study: Path, out: Path) -> None:
         ax.set_xlabel("u (m)")
     axes[0].set_ylabel("v (m)")
     fig.tight_layout()
-    _save(fig, out / "curved_coverage.png")
+    _save(fig, out / f"{name}_coverage.png")
 
 
 def main() -> int:
@@ -162,9 +164,12 @@ def main() -> int:
     parser.add_argument("seam", type=Path, help="surfaces_seam.study.yaml's output")
     parser.add_argument("--curved", type=Path,
                         help="surfaces_curved.study.yaml's output (its two figures)")
+    parser.add_argument("--spiral", type=Path,
+                        help="surfaces_spiral.study.yaml's output (its two figures)")
     parser.add_argument("--out", type=Path, default=Path("docs/surfaces"))
     args = parser.parse_args()
-    for study in (args.plane, args.seam) + ((args.curved,) if args.curved else ()):
+    for study in (args.plane, args.seam) + tuple(s for s in (args.curved, args.spiral)
+                                                  if s):
         if not (study / "results.csv").is_file():
             print(f"error: {study}: no results.csv; run the study first "
                   "(see this script's --help)", file=sys.stderr)
@@ -174,6 +179,8 @@ def main() -> int:
     seam_figure(args.seam, args.out)
     if args.curved:
         curved_figures(args.curved, args.out)
+    if args.spiral:
+        curved_figures(args.spiral, args.out, "spiral")
     return 0
 
 

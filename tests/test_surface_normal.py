@@ -294,23 +294,46 @@ def test_the_force_estimate_turns_away_from_the_centre_of_pressure(friction):
         r_W[:2]), atol=1e-9)
 
 
-def test_the_model_estimate_is_the_normal_under_the_pad_s_desired_centre():
-    """On a cylinder along T's y, R 0.15 m, the pad's desired centre at (0.05, 0.1,
-    0.02) in T: both frames' z are the radial direction from the axis, (0.05, 0, 0.17)
-    / |·| in T (the axis 0.15 m below the crown), turned into W, whatever the measured
-    pose (here 3 cm off along x: the measured position does not feed the orientation
-    reference, surface_frame's docstring)."""
+def test_the_model_estimate_is_the_normal_under_the_desired_centre_and_the_slow_error():
+    """On a cylinder along T's y, R 0.15 m, the pad's desired centre p_d at (0.05, 0.1,
+    0.02) in T and its measured one 3 cm further along x: both frames' z are the radial
+    direction from the axis, (x, 0, z + 0.15) / |·| in T (the axis 0.15 m below the
+    crown), turned into W, at p_d + ē, ē the tracking error through its low-pass
+    (surface_frame's docstring): at initialization the error itself (the measured
+    centre), and from ē = 0 after k ticks e (1 − (1 − T / τ)^k)."""
+    from tjhic_drake.controller.surface_frame import TRACKING_FILTER_S
+
     geometry = SurfaceGeometry("cylinder", X_WT, 0.15, [0.0, 0.0], "y")
-    p = X_WT @ np.array([0.05, 0.1, 0.02])
-    X_d = np.concatenate((p, np.eye(3).reshape(9)))
-    X = np.concatenate((X_WT @ np.array([0.08, 0.1, 0.02]), np.eye(3).reshape(9)))
-    system, context = _frame_ticks(SurfaceNormalFrame(X_WT.rotation().matrix(), "model",
-                                                      geometry), X, np.zeros(6), 3, X_d)
-    radial = X_WT.rotation().matrix() @ (np.array([0.05, 0.0, 0.17]) / math.hypot(0.05,
-                                                                                 0.17))
-    for port in ("R_WC", "R_WF"):
+    p_d_T, error = np.array([0.05, 0.1, 0.02]), 0.03
+    X_d = np.concatenate((X_WT @ p_d_T, np.eye(3).reshape(9)))
+    X = np.concatenate((X_WT @ (p_d_T + [error, 0.0, 0.0]), np.eye(3).reshape(9)))
+    R_WT = X_WT.rotation().matrix()
+
+    def radial(x):
+        return R_WT @ (np.array([x, 0.0, 0.02 + 0.15]) / math.hypot(x, 0.17))
+
+    frame = SurfaceNormalFrame(R_WT, "model", geometry)
+    system, context = _frame_ticks(frame, X, np.zeros(6), 1, X_d)
+    for port in ("R_WC", "R_WF"):                     # initialized: at the measured one
         R = system.GetOutputPort(port).Eval(context).reshape(3, 3, order="F")
-        np.testing.assert_allclose(R[:, 2], radial, atol=1e-12)
+        np.testing.assert_allclose(R[:, 2], radial(0.05 + error), atol=1e-12)
+    builder = DiagramBuilder()
+    frame = builder.AddSystem(SurfaceNormalFrame(R_WT, "model", geometry))
+    for name, value in (("X", X), ("F_e", np.zeros(6)), ("X_d", X_d)):
+        builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(),
+                        frame.GetInputPort(name))
+    simulator = Simulator(builder.Build())
+    simulator.Initialize()
+    own = frame.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    state = own.get_discrete_state(0).value().copy()
+    state[3:] = 0.0                                   # ē = 0: then it rises to e
+    own.SetDiscreteState(0, state)
+    k = 50
+    simulator.AdvanceTo((k - 0.5) * 0.001)            # k ticks, at 0, 1, ..., k − 1 ms
+    filtered = error * (1 - (1 - 0.001 / TRACKING_FILTER_S) ** k)
+    for port in ("R_WC", "R_WF"):
+        R = frame.GetOutputPort(port).Eval(own).reshape(3, 3, order="F")
+        np.testing.assert_allclose(R[:, 2], radial(0.05 + filtered), atol=1e-12)
 
 
 # --- the metrics --------------------------------------------------------------------------

@@ -17,6 +17,9 @@ from tjhic_drake.task_space import POSE_DIM, TASK_DIM, smallest_rotation
 NORMAL_SOURCES = ("model", "force")
 #: s, the time constant of the low-pass filter on the centre of pressure.
 PRESSURE_CENTRE_FILTER_S = 0.01
+#: s, the time constant of the low-pass filter on the pad's tracking error, p − p_d,
+#: under which the model's normal is taken (SurfaceNormalFrame, ``model``).
+TRACKING_FILTER_S = 0.1
 
 
 def aligned_frame(R_WC0: np.ndarray, n_W: np.ndarray) -> np.ndarray:
@@ -39,14 +42,16 @@ class SurfaceNormalFrame(PythonLeafSystem):
     They come from one of (TaskConfig.normal_from):
 
     * ``model``: the known geometry: n̂ = n_c, the normal at the surface's point closest
-      to the pad's desired centre p_d (SurfaceGeometry.normal_at), each tick, at the
-      CTGM's X_d. Not at the measured p_WE: the normal under a pad displaced by e turns
-      by e / R, so the measured position would feed back into the orientation the
-      wrist is asked to hold, with the gain K_o / R (orientation stiffness over the
-      radius). The Panda's wrist rang so on the 0.15 m cylinder's crown, joint 5
-      saturating at its 12 N·m from the landing on (lateral force ±7 N), and held at
-      0.39 N·m with the desired centre (the study of docs/surfaces.md). Its price is
-      the tracking error's: e / R, 0.4° per mm on R 0.15 m;
+      to p_d + ē (SurfaceGeometry.normal_at), each tick: p_d the pad's desired centre
+      (the CTGM's X_d) and ē its tracking error p_WE − p_d through a first-order
+      low-pass (TRACKING_FILTER_S). A complementary filter: where the pad is, at low
+      frequency (the pad trails X_d by 5-6 mm at 50 mm/s, which under p_d alone tilts
+      the pad 1° from the normal under it on R 0.3 m, 2° on R 0.15 m), but without the
+      measured position's fast part. At p_WE itself the normal under a pad displaced
+      by e turns by e / R, which feeds the position back into the orientation the
+      wrist is asked to hold with the gain K_o / R (orientation stiffness over the
+      radius), and the Panda's wrist rang so on the 0.15 m cylinder's crown, joint 5
+      saturating at its 12 N·m from the landing on (lateral force ±7 N; docs/surfaces.md);
     * ``force``: the measured wrench, for a surface whose normals are not known.
 
       The contact's normal n_c. A flat face pressed on a convex surface touches it
@@ -80,7 +85,8 @@ class SurfaceNormalFrame(PythonLeafSystem):
       of radius R a tilt θ moves the centre by R θ, so the estimate converges with the
       time constant 1 / (g R), and lags a normal turning at ω by ω / (g R).
 
-    State: n̂ (3), r̄ (3); the outputs R_WC and R_WF (9 each, column by column).
+    State: n̂ (3), r̄ (3) (for ``model``: ē instead of r̄); the outputs R_WC and R_WF
+    (9 each, column by column).
 
     Ports::
 
@@ -88,8 +94,8 @@ class SurfaceNormalFrame(PythonLeafSystem):
         E, in W), X_d (12: the CTGM's desired pose of E, for the model)
             ──▶ SurfaceNormalFrame ──▶ R_WC (9: the HICM's), R_WF (9: the CTGM's)
 
-    (X and F_e are read for ``force``, X_d for ``model``: a port the source does not
-    read may be left unconnected.)
+    (X and F_e are read for ``force``, X and X_d for ``model``: a port the source does
+    not read may be left unconnected.)
     """
 
     def __init__(self, R_WC0: np.ndarray, source: str, geometry=None,
@@ -111,6 +117,7 @@ class SurfaceNormalFrame(PythonLeafSystem):
         self._step = gain * control_period
         self._press = press_force
         self._filter = min(1.0, control_period / PRESSURE_CENTRE_FILTER_S)
+        self._tracking_filter = min(1.0, control_period / TRACKING_FILTER_S)
         self._X = self.DeclareVectorInputPort("X", POSE_DIM)
         self._F_e = self.DeclareVectorInputPort("F_e", TASK_DIM)
         self._X_d = self.DeclareVectorInputPort("X_d", POSE_DIM)
@@ -128,18 +135,24 @@ class SurfaceNormalFrame(PythonLeafSystem):
         return context.get_discrete_state(self._state).value()[:3].copy()
 
     def _initialize(self, context, discrete_state) -> None:
-        if self._source == "model":
-            self._update(context, discrete_state)
+        X = self._X.Eval(context)
+        if self._source == "model":               # ē starts at the error itself
+            p_d = self._X_d.Eval(context)[:3]
+            e = X[:3] - p_d
+            n = self._geometry.normal_at(p_d + e)
+            self._write(discrete_state, n, n, e)
         else:
-            self._write(discrete_state, self._R_WC0[:, 2], -self._X.Eval(context)[9:12],
-                        np.zeros(3))
+            self._write(discrete_state, self._R_WC0[:, 2], -X[9:12], np.zeros(3))
 
     def _update(self, context, discrete_state) -> None:
-        if self._source == "model":
-            n = self._geometry.normal_at(self._X_d.Eval(context)[:3])
-            self._write(discrete_state, n, n, np.zeros(3))
-            return
         X = self._X.Eval(context)
+        if self._source == "model":
+            p_d = self._X_d.Eval(context)[:3]
+            e = context.get_discrete_state(self._state).value()[3:]
+            e = e + self._tracking_filter * (X[:3] - p_d - e)
+            n = self._geometry.normal_at(p_d + e)
+            self._write(discrete_state, n, n, e)
+            return
         state = context.get_discrete_state(self._state).value()
         n, r = state[:3], state[3:]
         F_e = self._F_e.Eval(context)
@@ -154,8 +167,8 @@ class SurfaceNormalFrame(PythonLeafSystem):
 
     def _write(self, discrete_state, n: np.ndarray, n_c: np.ndarray,
                r: np.ndarray) -> None:
-        """Holds n̂, r̄ and the frames of n̂ (R_WF) and n_c (R_WC; the same one when
-        n_c is n̂, the model's)."""
+        """Holds n̂, r̄ (the model's: ē) and the frames of n̂ (R_WF) and n_c (R_WC;
+        the same one when n_c is n̂, the model's)."""
         discrete_state.set_value(self._state, np.concatenate((n, r)))
         facing = aligned_frame(self._R_WC0, n).reshape(9, order="F")
         discrete_state.set_value(self._facing, facing)
