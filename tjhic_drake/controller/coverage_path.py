@@ -223,6 +223,15 @@ class SpiralConfig(CoverageConfig):
     def farthest_from_origin(self) -> float:
         return math.hypot(*self.center) + self.radius
 
+    def design_points(self) -> tuple:
+        """(u, v) arrays: the disc's centre and eight points round its edge, 45° apart
+        (its bounding box's corners lie off the disc, and off a sphere for a disc of
+        more than R / √2)."""
+        phi = np.arange(8) * math.pi / 4
+        u0, v0 = self.center
+        return (u0 + np.concatenate(([0.0], self.radius * np.cos(phi))),
+                v0 + np.concatenate(([0.0], self.radius * np.sin(phi))))
+
     def path(self) -> np.ndarray:
         """The spiral in surface coordinates, (M, 2) points (u, v), about ``point_spacing``
         apart along it: r = b θ from the centre, b = d / 2π (d the actual spacing, at
