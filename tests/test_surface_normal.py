@@ -458,6 +458,22 @@ CYLINDER = ("surface: {compliant: surface, shape: cylinder, radius: 0.15, "
     (SPHERE + ", task: {spiral: {radius: 0.05}}", "task.spiral", "path: spiral"),
     (SPHERE + ", task: {path: spiral, raster: {spacing: 0.03}}", "task.raster",
      "path: raster"),
+    (SPHERE + ", task: {path: spiral, spiral: {center: [5.0, 5.0]}}",
+     "task.spiral.center", "larger than the surface"),
+    (SPHERE + ", task: {normal_gain: 5.0}", "task.normal_gain", "surface_normal"),
+    (SPHERE + ", task: {path: raster, raster: {spacing: 1.0e-9}}", "task.raster.spacing",
+     "below"),
+    (SPHERE + ", task: {path: spiral, spiral: {point_spacing: 1.0e-9}}",
+     "task.spiral.point_spacing", "within"),
+    (SPHERE + ", task: {path: spiral, spiral: {point_spacing: 0.2}}",
+     "task.spiral.point_spacing", "spacing / 2"),
+    (SPHERE + ", task: {path: raster, raster: {size: [0.02, 0.1], spacing: 0.05}}",
+     "task.raster.size", "no length"),
+    (SPHERE + ", task: {path: spiral, spiral: {radius: 1.0e-6}}", "task.spiral.radius",
+     "a point"),
+    ("surface: {compliant: surface, layer_size: [8.0, 8.0]}, task: {path: raster, "
+     "raster: {size: [7.0, 7.0], spacing: 0.005, point_spacing: 0.001}}",
+     "task.raster.point_spacing", "points"),
 ])
 def test_a_bad_raster_or_moving_frame_is_refused_naming_its_field(override, field, says):
     with pytest.raises(ConfigurationError) as raised:
@@ -490,6 +506,31 @@ def test_a_raster_the_arm_cannot_reach_is_refused_naming_its_center():
         check_scenario_against_arm(scenario, arm, task_frame(scenario, arm))
     message = str(raised.value)
     assert message.startswith("task.raster.center") and "reach" in message, message
+
+
+@pytest.mark.parametrize("override, field, says", [
+    ("{simulation_duration: 20.0, surface: {compliant: surface}, task: {path: spiral, "
+     "spiral: {radius: 0.1}}}", "simulation_duration", "before the spiral"),
+    ("{surface: {compliant: surface, layer_size: [12.0, 12.0]}, task: {path: raster, "
+     "raster: {size: [5.0, 5.0], spacing: 0.1, point_spacing: 0.01}}}",
+     "task.raster.size", "reach"),
+    ("{surface: {compliant: surface}, task: {path: spiral, spiral: {hover: 3.0}}}",
+     "task.spiral.hover", "reach"),
+])
+def test_a_path_the_run_or_the_arm_cannot_carry_is_refused_naming_its_field(
+        override, field, says):
+    """Refused before anything runs (the run's checks against the arm): a path that
+    ends after the run (simulation_duration), one whose far side is beyond REDIESTRO's
+    reach sphere while its centre is not (its size), a hover point beyond it."""
+    from tjhic_drake.run.checks import check_scenario_against_arm
+    from tjhic_drake.run.execute import task_frame
+
+    scenario = _main(override)
+    arm = scenario.arm_model()
+    with pytest.raises(ConfigurationError) as raised:
+        check_scenario_against_arm(scenario, arm, task_frame(scenario, arm))
+    message = str(raised.value)
+    assert message.startswith(field) and says in message, message
 
 
 def test_the_ctgm_turns_the_desired_orientation_with_the_pad_s_frame():
@@ -531,7 +572,8 @@ def test_the_ctgm_turns_the_desired_orientation_with_the_pad_s_frame():
 
 @pytest.mark.parametrize("name, path", [("surfaces_curved", "raster"),
                                         ("surfaces_curved_variants", "raster"),
-                                        ("surfaces_spiral", "spiral")])
+                                        ("surfaces_spiral", "spiral"),
+                                        ("surfaces_curved_arms", None)])
 def test_every_point_of_the_curved_studies_is_a_coverage_its_arm_and_shape_carry(name,
                                                                                   path):
     """docs/surfaces.md's curved studies: every point resolves to a raster (or a
@@ -552,7 +594,8 @@ def test_every_point_of_the_curved_studies_is_a_coverage_its_arm_and_shape_carry
     assert len(study.points) >= 4
     for point in study.points:
         scenario = yaml_load_typed(schema=Scenario, data=point.scenario_yaml)
-        assert scenario.task.path == path and scenario.task.frame == "surface_normal"
+        assert scenario.task.path == (path or scenario.task.path) in ("raster", "spiral")
+        assert scenario.task.frame == "surface_normal"
         check_surface_carries_the_task(scenario)
         arm = scenario.arm_model()
         check_scenario_against_arm(scenario, arm, task_frame(scenario, arm))
@@ -614,7 +657,7 @@ def test_the_spacing_is_held_to_the_pad_s_side_across_the_lanes(axis, side):
     naming task.raster.spacing and the side."""
     base = ("{surface: {compliant: surface, shape: cylinder, radius: 0.15, "
             f"cylinder_axis: {axis}, crown: [-0.15, 0.0]}}, task: {{path: raster, "
-            "raster: {size: [0.2, 0.2], spacing: SPACING}}}")
+            "raster: {size: [0.3, 0.2], spacing: SPACING}}}")
     _main(base.replace("SPACING", f"{side - 0.001}"))
     with pytest.raises(ConfigurationError) as raised:
         _main(base.replace("SPACING", f"{side + 0.001}"))

@@ -56,6 +56,13 @@ COVERAGE_PATHS = ("raster", "spiral")
 RAMP_S = 1.0
 #: s, X_d's way down the normal from the hover point to the surface.
 DESCENT_S = 1.0
+#: m, the smallest spacing between passes, and between a path's dense points (the pad
+#: is 0.15-0.2 m wide: finer is no use, and costs a point every micrometre).
+MIN_SPACING = 0.005
+MIN_POINT_SPACING = 0.001
+#: The most dense points a coverage path may have (2 × 10⁵: a 2 × 2 m raster at the
+#: smallest spacings has 8 × 10⁵; at the defaults a 0.2 × 0.2 m one has 1,100).
+MAX_PATH_POINTS = 200_000
 
 
 @dc.dataclass
@@ -94,11 +101,33 @@ class CoverageConfig:
         require_positive(f"{field}.point_spacing", self.point_spacing, "m", 0.005)
         require_positive(f"{field}.start_time", self.start_time, "s", 10.0)
         require_positive(f"{field}.hover", self.hover, "m", 0.05)
+        if self.spacing < MIN_SPACING:
+            raise config_error(f"{field}.spacing", self.spacing, f"is below "
+                               f"{MIN_SPACING:g} m: passes that close under a pad "
+                               "0.15 m wide press the same strip again; give at least "
+                               f"{MIN_SPACING:g} m (e.g. 0.04)")
+        if not MIN_POINT_SPACING <= self.point_spacing <= self.spacing / 2:
+            raise config_error(f"{field}.point_spacing", self.point_spacing,
+                               f"must be within [{MIN_POINT_SPACING:g}, spacing / 2 = "
+                               f"{self.spacing / 2:g}] m: the path is straight between "
+                               "its points, so points further apart than half the "
+                               "spacing cut its turns short (e.g. 0.005)")
         if self.start_time < align_time + DESCENT_S:
             raise config_error(f"{field}.start_time", self.start_time,
                                f"must be >= task.align_time + {DESCENT_S:g} s "
                                f"({align_time + DESCENT_S:g} s): the pad is over the "
                                "path's start at align_time and presses from then")
+        points = self.area() / (self.spacing * self.point_spacing)
+        if points > MAX_PATH_POINTS:
+            raise config_error(f"{field}.point_spacing", self.point_spacing,
+                               f"gives the path about {points:.2g} points (its area "
+                               "over spacing and point_spacing; at most "
+                               f"{MAX_PATH_POINTS:.0e}): make the area smaller or the "
+                               "spacings wider")
+
+    def area(self) -> float:
+        """m², the area asked for, in surface coordinates."""
+        raise NotImplementedError
 
     def path(self) -> np.ndarray:
         """The path in surface coordinates, (M, 2) points (u, v), start to end."""
@@ -147,6 +176,17 @@ class RasterConfig(CoverageConfig):
         require_vector(f"{field}.size", self.size, 2, positive=True)
         require_one_of(f"{field}.lanes_along", self.lanes_along, ("u", "v"))
         super().validate(field, align_time)
+        along = self.size[0] if self.lanes_along == "u" else self.size[1]
+        if along <= 2 * self.turn_reach() + self.point_spacing:
+            raise config_error(f"{field}.size", self.size, f"is {along:g} m along its "
+                               f"lanes ({self.lanes_along}), no more than the half "
+                               f"circles' diameter (the lanes' actual spacing, "
+                               f"{2 * self.turn_reach():g} m) and a point: its lanes "
+                               "would have no length; make it longer along its lanes, "
+                               "or lay the lanes the other way (lanes_along)")
+
+    def area(self) -> float:
+        return self.size[0] * self.size[1]
 
     def half_extent(self) -> tuple:
         return self.size[0] / 2, self.size[1] / 2
@@ -212,6 +252,14 @@ class SpiralConfig(CoverageConfig):
     def validate(self, field: str, align_time: float) -> None:
         require_positive(f"{field}.radius", self.radius, "m", 0.1)
         super().validate(field, align_time)
+        if self.radius < 2 * self.point_spacing:
+            raise config_error(f"{field}.radius", self.radius, "is less than two of "
+                               f"its points' spacing ({self.point_spacing:g} m): the "
+                               "spiral would be a point; give a radius of at least "
+                               f"{2 * self.point_spacing:g} m (e.g. 0.1)")
+
+    def area(self) -> float:
+        return math.pi * self.radius ** 2
 
     def half_extent(self) -> tuple:
         return self.radius, self.radius
@@ -367,6 +415,9 @@ def check_task_on_surface(task, surface, controller_kind: str, pad_size) -> None
     if surface.shape == "sphere":
         reach = math.degrees(math.asin(min(1.0, c.farthest_from_origin()
                                            / surface.radius)))
+        if math.degrees(math.asin(min(1.0, math.hypot(*c.center) / surface.radius))) \
+                > SPHERE_MAX_POLAR_DEG:          # the centre itself is off the cap
+            size_field, size = f"{name}.center", c.center
         if reach > SPHERE_MAX_POLAR_DEG:
             raise config_error(size_field, size, f"reaches {reach:.0f}° from the "
                                f"sphere's crown (radius {surface.radius:g} m; at most "
@@ -374,6 +425,8 @@ def check_task_on_surface(task, surface, controller_kind: str, pad_size) -> None
                                "than the surface; make it smaller or move its center")
     elif surface.shape == "cylinder":
         arc = math.degrees(v_far / surface.radius)
+        if math.degrees(abs(c.center[1]) / surface.radius) > CYLINDER_MAX_ARC_DEG:
+            size_field, size = f"{name}.center", c.center
         if arc > CYLINDER_MAX_ARC_DEG:
             raise config_error(size_field, size, f"reaches {arc:.0f}° around the "
                                f"cylinder from its crown line (v is the arc length, "

@@ -203,9 +203,12 @@ class TaskConfig:
                                    f"{name} out")
         if self.frame != "surface_normal" and (self.normal_from, self.normal_gain) != (
                 "model", 20.0):
-            raise config_error(f"{field}.normal_from", self.normal_from, "and "
-                               "normal_gain apply to the moving task frame only: set "
-                               f"{field}.frame: surface_normal, or leave them out")
+            name, value = (("normal_from", self.normal_from)
+                           if self.normal_from != "model"
+                           else ("normal_gain", self.normal_gain))
+            raise config_error(f"{field}.{name}", value, "applies to the moving task "
+                               f"frame only, as normal_from and normal_gain do: set "
+                               f"{field}.frame: surface_normal, or leave it out")
         if self.path in COVERAGE_PATHS:
             self.coverage().validate(f"{field}.{self.path}", self.align_time)
             if len(self.waypoints) > 1 or self.target_changes:

@@ -10,6 +10,7 @@ from the same model directives as the station. Each failure is a ConfigurationEr
 naming the field.
 """
 
+import math
 import typing
 
 import numpy as np
@@ -385,8 +386,17 @@ def _check_start(scenario: "Scenario", arm: ArmModel, q0: np.ndarray, R_WC: Rota
               else p_start + R_WC @ np.asarray(w.offset, dtype=float)
               for w in task.waypoints]
     _check_surface_under_the_path(scenario, plant, context, points)
+    coverage = None
+    if task.coverage() is not None:
+        from tjhic_drake.controller.coverage_path import plan_coverage
+        from tjhic_drake.surface_geometry import SurfaceGeometry
+
+        geometry = SurfaceGeometry.from_scenario(scenario, plant)
+        coverage = plan_coverage(task.coverage(), geometry, task.align_time)
     sphere = reach_sphere(plant, context, arm.end_effector_frame)
     if sphere is None:
+        if coverage is not None:
+            _check_coverage_ends_in_the_run(scenario, coverage)
         return
     centre, radius = sphere
     for i, (w, p) in enumerate(zip(task.waypoints, points)):
@@ -397,29 +407,58 @@ def _check_start(scenario: "Scenario", arm: ArmModel, q0: np.ndarray, R_WC: Rota
                 f"puts the end-effector at {np.round(p, 3).tolist()} m, "
                 f"{distance:.3f} m from the arm's first joint: beyond its reach "
                 f"({radius:.3f} m at most)")
-    if task.coverage() is not None:
-        _check_coverage_in_reach(scenario, plant, centre, radius)
+    if coverage is not None:
+        _check_coverage_in_reach(scenario, geometry, coverage, centre, radius)
+        _check_coverage_ends_in_the_run(scenario, coverage)
 
 
-def _check_coverage_in_reach(scenario, plant, centre, radius) -> None:
+def _check_coverage_ends_in_the_run(scenario, coverage) -> None:
+    """A coverage path that ends after the run does (simulation_duration) is refused:
+    the run would stop part-way, or before it starts, and its metrics would judge
+    what did run."""
+    task = scenario.task
+    if coverage.end_time > scenario.simulation_duration:
+        raise config_error(
+            "simulation_duration", scenario.simulation_duration,
+            f"ends the run before the {task.path} does (it runs "
+            f"{task.coverage().start_time:g}-{coverage.end_time:.1f} s at "
+            f"task.{task.path}.speed = {task.coverage().speed:g} m/s): set it to at "
+            f"least {math.ceil(coverage.end_time + 1.0):g} s, or make the path "
+            "shorter or faster")
+
+
+def _check_coverage_in_reach(scenario, geometry, coverage, centre, radius) -> None:
     """Every point of a coverage path (task.raster or task.spiral, on the surface
-    placed as the station places it) within the arm's reach sphere, or a
-    ConfigurationError naming its center."""
-    from tjhic_drake.controller.coverage_path import coverage_points
-    from tjhic_drake.surface_geometry import SurfaceGeometry
+    placed as the station places it, and the hover point above its start) within the
+    arm's reach sphere, or a ConfigurationError naming its center (its size or
+    radius, or its hover, when the center itself is within reach)."""
+    from tjhic_drake.controller.coverage_path import RasterConfig
 
     task = scenario.task
-    points = coverage_points(task.coverage(),
-                             SurfaceGeometry.from_scenario(scenario, plant))
+    c, name = task.coverage(), f"task.{task.path}"
+    hover_point = coverage.positions[0]
+    (_, points), = coverage.pieces.values()
     distance = np.linalg.norm(points - centre, axis=1)
     far = int(np.argmax(distance))
     if distance[far] > radius:
+        middle = geometry.points([c.center[0]], [c.center[1]])[0][0]
+        inside = np.linalg.norm(middle - centre) <= radius
+        field, value = ((f"{name}.size", c.size) if isinstance(c, RasterConfig)
+                        else (f"{name}.radius", c.radius)) if inside else \
+            (f"{name}.center", c.center)
         raise config_error(
-            f"task.{task.path}.center", task.coverage().center,
+            field, value,
             f"puts the {task.path}'s point {np.round(points[far], 3).tolist()} m "
             f"{distance[far]:.3f} m from the arm's first joint: beyond its reach "
             f"({radius:.3f} m at most); move it (or the surface) nearer, or make "
             "it smaller")
+    if np.linalg.norm(hover_point - centre) > radius:
+        raise config_error(
+            f"{name}.hover", c.hover,
+            f"puts the point above the {task.path}'s start "
+            f"{np.round(hover_point, 3).tolist()} m "
+            f"{np.linalg.norm(hover_point - centre):.3f} m from the arm's first joint: "
+            f"beyond its reach ({radius:.3f} m at most); make it smaller (e.g. 0.05)")
 
 
 def _check_surface_under_the_path(scenario: "Scenario", plant, context,

@@ -129,8 +129,9 @@ def _check_patch(surface, pad_size, force: float, kappa: float) -> None:
             "surface.stiffness", surface.stiffness,
             f"is too soft for this {surface.shape}: {force:g} N would press it "
             f"{1000 * depth:.1f} mm deep, a patch {2000 * half_width:.0f} mm wide, more "
-            f"than 80 % of the pad's {1000 * across:.0f} mm across it. Use a stiffer "
-            "surface, a smaller force or a larger surface.radius")
+            f"than 80 % of the pad's {1000 * across:.0f} mm across it (the patch is "
+            "√(2 R δ) wide). Use a stiffer surface, a smaller force or a smaller "
+            "surface.radius, or surface.shape plane for a surface this flat")
 
 
 def shape_geometry(surface):
