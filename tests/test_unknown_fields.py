@@ -95,6 +95,41 @@ def test_a_misspelled_field_in_every_section_names_its_path(path, schema, tag):
     assert all(name in message for name in _schema_fields(schema))
 
 
+NUMBER_FIELDS = [(path + (name,), tag) for path, schema, tag in SECTIONS
+                 if schema.__module__.startswith("tjhic_drake")
+                 for name, kind in _schema_fields(schema).items() if kind is float]
+
+
+@pytest.mark.parametrize("path,tag", NUMBER_FIELDS,
+                         ids=[dotted(p) for p, _ in NUMBER_FIELDS])
+def test_a_word_for_a_number_in_every_section_names_its_path(path, tag):
+    """A word where a number goes (every float field of this project's sections): one
+    error naming the field's whole path, "must be a number" (Drake's reader alone says
+    "could not convert string to float" and names none)."""
+    text = yaml.safe_dump(nest(path, "abc"), default_flow_style=True)
+    if tag:
+        text = text.replace("{" + path[-1], f"{tag} {{" + path[-1], 1)
+    with pytest.raises(ConfigurationError) as error:
+        load_scenario(MAIN, NAME, text)
+    assert error.value.field == dotted(path), str(error.value)
+    assert "must be a number" in str(error.value)
+
+
+@pytest.mark.parametrize("text, field, says", [
+    ("{task: {path: raster, raster: [0.1, 0.1]}}", "task.raster", "section"),
+    ("{task: {path: spiral, spiral: null}}", "task.spiral", "section"),
+    ("{task: {path: raster, raster: {size: abc}}}", "task.raster.size", "list"),
+    ("{task: {path: raster, raster: {size: [[0.1, 0.1], 0.1]}}}", "task.raster.size[0]",
+     "number"),
+    ("{surface: {compliant: surface, materials: [3]}}", "surface.materials[0]",
+     "section"),
+])
+def test_a_value_of_the_wrong_shape_names_its_path(text, field, says):
+    with pytest.raises(ConfigurationError) as error:
+        load_scenario(MAIN, NAME, text)
+    assert error.value.field == field and says in str(error.value), str(error.value)
+
+
 def test_a_misspelled_field_in_a_scenario_file_and_in_a_study(tmp_path):
     """A scenario file: the same line, exit 2 from a diagram script. A study's
     overrides: refused when the study loads, naming the field."""

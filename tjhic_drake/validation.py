@@ -192,8 +192,11 @@ def _schema_fields(schema) -> "dict | None":
 
 
 def _require_known_in(kind, value, path: str) -> None:
-    """require_known_fields for a value of the annotated type ``kind``."""
+    """require_known_fields for a value of the annotated type ``kind``; a value of the
+    wrong shape for it (a word for a number, a number or a word for a list or a
+    section) is refused here too, by its path (Drake's reader names no field)."""
     origin, args = typing.get_origin(kind), typing.get_args(kind)
+    _require_shape(kind, origin, value, path)
     if origin is typing.Union:
         options = [a for a in args if a is not type(None)]
         tag = value.get("_tag", "").lstrip("!") if isinstance(value, dict) else ""
@@ -208,6 +211,45 @@ def _require_known_in(kind, value, path: str) -> None:
         return
     if _schema_fields(kind) is not None:
         require_known_fields(kind, value, path)
+
+
+def _require_shape(kind, origin, value, path: str) -> None:
+    """A ConfigurationError on ``path`` when ``value`` cannot be a ``kind``: a float or
+    int field given a word (or a list, or a section), a list field given a scalar or a
+    section, a section (a dataclass) given a scalar or a list."""
+    if kind in (float, int) and not isinstance(value, bool):
+        if isinstance(value, (int, float)):
+            return
+        if isinstance(value, str):
+            try:
+                float(value)
+                return
+            except ValueError:
+                pass
+        raise config_error(path, value, f"must be a number{', a whole one' if kind is int else ''}"
+                           f", not {_shape_name(value)}")
+    if origin in (list, typing.List) and not isinstance(value, list):
+        raise config_error(path, value, f"must be a list, [a, b, ...], not "
+                           f"{_shape_name(value)}")
+    if _schema_fields(kind) is not None and dc.is_dataclass(kind) \
+            and not isinstance(value, dict):
+        raise config_error(path, value, "must be a section of fields, {name: value, ...} "
+                           f"(its fields: {', '.join(_schema_fields(kind))}), not "
+                           f"{_shape_name(value)}")
+
+
+def _shape_name(value) -> str:
+    if value is None:
+        return "nothing (null)"
+    if isinstance(value, dict):
+        return "a section"
+    if isinstance(value, list):
+        return "a list"
+    if isinstance(value, str):
+        return "a word"
+    if isinstance(value, bool):
+        return "true or false"
+    return "a number"
 
 
 def _in(unit: str) -> str:
