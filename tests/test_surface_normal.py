@@ -328,7 +328,7 @@ def test_the_model_estimate_is_the_normal_under_the_desired_centre_and_the_slow_
     state = own.get_discrete_state(0).value().copy()
     state[3:] = 0.0                                   # ē = 0: then it rises to e
     own.SetDiscreteState(0, state)
-    k = 50
+    k = 5
     simulator.AdvanceTo((k - 0.5) * 0.001)            # k ticks, at 0, 1, ..., k − 1 ms
     filtered = error * (1 - (1 - 0.001 / TRACKING_FILTER_S) ** k)
     for port in ("R_WC", "R_WF"):

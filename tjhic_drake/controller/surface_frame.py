@@ -18,8 +18,11 @@ NORMAL_SOURCES = ("model", "force")
 #: s, the time constant of the low-pass filter on the centre of pressure.
 PRESSURE_CENTRE_FILTER_S = 0.01
 #: s, the time constant of the low-pass filter on the pad's tracking error, p − p_d,
-#: under which the model's normal is taken (SurfaceNormalFrame, ``model``).
-TRACKING_FILTER_S = 0.1
+#: under which the model's normal is taken (SurfaceNormalFrame, ``model``): measured
+#: on REDIESTRO's sphere raster and the Panda's cylinder, 0 rang the Panda, 0.01 held
+#: both, and the sphere's RMS rose with it beyond (0.250, 0.273, 0.312, 0.355 N at
+#: 0.01, 0.02, 0.04, 0.1 s; 0.243 N at 0).
+TRACKING_FILTER_S = 0.01
 
 
 def aligned_frame(R_WC0: np.ndarray, n_W: np.ndarray) -> np.ndarray:
@@ -44,14 +47,16 @@ class SurfaceNormalFrame(PythonLeafSystem):
     * ``model``: the known geometry: n̂ = n_c, the normal at the surface's point closest
       to p_d + ē (SurfaceGeometry.normal_at), each tick: p_d the pad's desired centre
       (the CTGM's X_d) and ē its tracking error p_WE − p_d through a first-order
-      low-pass (TRACKING_FILTER_S). A complementary filter: where the pad is, at low
-      frequency (the pad trails X_d by 5-6 mm at 50 mm/s, which under p_d alone tilts
-      the pad 1° from the normal under it on R 0.3 m, 2° on R 0.15 m), but without the
-      measured position's fast part. At p_WE itself the normal under a pad displaced
-      by e turns by e / R, which feeds the position back into the orientation the
-      wrist is asked to hold with the gain K_o / R (orientation stiffness over the
-      radius), and the Panda's wrist rang so on the 0.15 m cylinder's crown, joint 5
-      saturating at its 12 N·m from the landing on (lateral force ±7 N; docs/surfaces.md);
+      low-pass of 10 ms (TRACKING_FILTER_S). A complementary filter: where the pad is
+      (it trails X_d by 5-6 mm at 50 mm/s, the friction against the HICM's position
+      stiffness; under p_d alone the pad faced a normal 1° off the one under it on
+      R 0.3 m, 2° on R 0.15 m, and REDIESTRO's force error grew 0.15 → 0.41 N RMS), but
+      without the measured position's fastest part. At p_WE itself the normal under a
+      pad displaced by e turns by e / R: the position feeds back into the orientation
+      the wrist is asked to hold, with the gain K_o / R (orientation stiffness over the
+      radius), and the Panda's wrist rang so on the 0.15 m cylinder's crown from the
+      landing on, joint 5's torque swinging between ±12 N·m (its limit) from one 10 ms
+      log sample to the next (lateral force ±7 N; docs/surfaces.md);
     * ``force``: the measured wrench, for a surface whose normals are not known.
 
       The contact's normal n_c. A flat face pressed on a convex surface touches it
