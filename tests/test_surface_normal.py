@@ -571,7 +571,7 @@ def test_the_ctgm_turns_the_desired_orientation_with_the_pad_s_frame():
 
 
 @pytest.mark.parametrize("name, path", [("surfaces_curved", "raster"),
-                                        ("surfaces_curved_variants", "raster"),
+                                        ("surfaces_curved_variants", None),
                                         ("surfaces_spiral", "spiral"),
                                         ("surfaces_curved_arms", None)])
 def test_every_point_of_the_curved_studies_is_a_coverage_its_arm_and_shape_carry(name,

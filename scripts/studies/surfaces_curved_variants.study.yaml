@@ -4,7 +4,8 @@
 #
 # The lanes' spacing must stay within the patch the pad presses: 2 √(2 R δ) on a sphere
 # (δ the depth at F_d: the secant surface.stiffness at 20 N, F ∝ δ²), 62 mm at 15 N on
-# 10 kN/m, 37 mm at 15 N on 30 kN/m; so the stiff sphere's raster is 3 cm apart.
+# 10 kN/m, 37 mm at 15 N on 30 kN/m; so the stiff sphere's raster is 3 cm apart (and
+# its spiral's turns 2.5 cm).
 base:
   scenario_file: ../../diagrams/simulation_surface_cleaning.scenario.yaml
   scenario_name: simulation_surface_cleaning
@@ -36,6 +37,15 @@ points:
     surface: {compliant: surface, shape: sphere, radius: 0.3, crown: [-0.05, 0.0],
               stiffness: 30000.0}
     task: {normal_from: model, raster: {size: [0.2, 0.2], spacing: 0.03, speed: 0.05}}
+  pass_if: model
+- name: sphere_model_15N_30kNm_spiral
+  overrides:
+    simulation_duration: 50.0
+    desired_force: -15.0
+    surface: {compliant: surface, shape: sphere, radius: 0.3, crown: [-0.05, 0.0],
+              stiffness: 30000.0}
+    task: {normal_from: model, path: spiral,
+           spiral: {radius: 0.1, spacing: 0.03, speed: 0.05}}
   pass_if: model
 - name: cylinder_model_30N
   overrides:
