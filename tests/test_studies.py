@@ -422,7 +422,13 @@ def test_a_stopped_study_resumes_where_it_stopped(tmp_path):
     """SIGINT while the study runs: exit 130, every finished point has its row (and only
     those); the same command again runs only the rest and leaves the finished runs as
     they were."""
-    path = study_file(tmp_path, FOUR)
+    # eight points, so that the signal, sent once the first row is written, finds
+    # several still to run however the points' ends bunch up (with four, a CI run once
+    # saw the study finish first: exit 1)
+    path = study_file(tmp_path, FOUR.replace("surface.stiffness: [5000.0, 20000.0]",
+                                             "surface.stiffness: [5000.0, 10000.0, "
+                                             "20000.0, 40000.0]"))
+    total = 8
     out = tmp_path / "out"
     command = [sys.executable, str(STUDY_SCRIPT), str(path), "--out", str(out),
                "--workers", "2", "--quiet"]
@@ -435,19 +441,19 @@ def test_a_stopped_study_resumes_where_it_stopped(tmp_path):
         time.sleep(0.1)
     first.send_signal(signal.SIGINT)
     stdout, stderr = first.communicate(timeout=120)
-    assert first.returncode == 130, stderr[-2000:]
+    assert first.returncode == 130, stdout[-1000:] + stderr[-2000:]
     finished = pd.read_csv(out / "results.csv", dtype={"id": str})
-    assert 1 <= len(finished) < 4
+    assert 1 <= len(finished) < total
     assert set(finished["status"]) == {"completed"}
     stamps = {i: (out / "runs" / i / "metrics.json").stat().st_mtime_ns
               for i in finished["id"]}
     second = subprocess.run(command, capture_output=True, text=True, timeout=300)
     table = pd.read_csv(out / "results.csv")
-    assert len(table) == 4
+    assert len(table) == total
     # Exit 0 only if every point passed its criteria (the -10 N points touch down later
     # than pass_if's 2 s, so this study has failures).
     assert second.returncode == (0 if table["passed"].all() else 1), second.stderr[-2000:]
-    assert f"ran {4 - len(finished)}, skipped {len(finished)}" in second.stdout
+    assert f"ran {total - len(finished)}, skipped {len(finished)}" in second.stdout
     assert all((out / "runs" / i / "metrics.json").stat().st_mtime_ns == stamp
                for i, stamp in stamps.items())
 
