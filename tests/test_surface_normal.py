@@ -594,7 +594,7 @@ def test_every_point_of_the_curved_studies_is_a_coverage_its_arm_and_shape_carry
     assert len(study.points) >= 4
     for point in study.points:
         scenario = yaml_load_typed(schema=Scenario, data=point.scenario_yaml)
-        assert scenario.task.path == (path or scenario.task.path) in ("raster", "spiral")
+        assert scenario.task.path in ((path,) if path else ("raster", "spiral"))
         assert scenario.task.frame == "surface_normal"
         check_surface_carries_the_task(scenario)
         arm = scenario.arm_model()

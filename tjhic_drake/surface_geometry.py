@@ -110,11 +110,3 @@ class SurfaceGeometry:
             dA = np.ones_like(u)
         P = P_T @ self._R_WT.T + self.X_WT.translation()
         return P, n_T @ self._R_WT.T, dA
-
-    def polar_angle_deg(self, u: float, v: float) -> float:
-        """Degrees between the normal at (u, v) and the crown's (the plane's: 0)."""
-        if self.shape == "plane":
-            return 0.0
-        if self.shape == "sphere":
-            return math.degrees(math.asin(min(1.0, math.hypot(u, v) / self.R)))
-        return math.degrees(abs(v) / self.R)

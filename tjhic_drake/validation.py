@@ -231,8 +231,7 @@ def _require_shape(kind, origin, value, path: str) -> None:
     if origin in (list, typing.List) and not isinstance(value, list):
         raise config_error(path, value, f"must be a list, [a, b, ...], not "
                            f"{_shape_name(value)}")
-    if _schema_fields(kind) is not None and dc.is_dataclass(kind) \
-            and not isinstance(value, dict):
+    if dc.is_dataclass(kind) and isinstance(kind, type) and not isinstance(value, dict):
         raise config_error(path, value, "must be a section of fields, {name: value, ...} "
                            f"(its fields: {', '.join(_schema_fields(kind))}), not "
                            f"{_shape_name(value)}")

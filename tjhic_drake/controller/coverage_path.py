@@ -87,6 +87,9 @@ class CoverageConfig:
             before it presses (module docstring, "Timing").
     """
 
+    #: the field that sets the area's extent (a raster's size, a spiral's radius)
+    EXTENT: typing.ClassVar[str] = ""
+
     center: typing.List[float] = dc.field(default_factory=lambda: [0.0, 0.0])
     spacing: float = 0.04
     speed: float = 0.04
@@ -169,6 +172,8 @@ class RasterConfig(CoverageConfig):
         lanes_along: "u" or "v", the coordinate the lanes run along.
     """
 
+    EXTENT: typing.ClassVar[str] = "size"
+
     size: typing.List[float] = dc.field(default_factory=lambda: [0.2, 0.2])
     lanes_along: str = "u"
 
@@ -247,6 +252,8 @@ class SpiralConfig(CoverageConfig):
         radius: m, the disc's radius in surface coordinates, about ``center``.
     """
 
+    EXTENT: typing.ClassVar[str] = "radius"
+
     radius: float = 0.1
 
     def validate(self, field: str, align_time: float) -> None:
@@ -301,12 +308,6 @@ class SpiralConfig(CoverageConfig):
         r = np.concatenate((r, np.full(circle.size, self.radius)))
         return np.stack((r * np.cos(theta), r * np.sin(theta)), axis=1) + \
             np.asarray(self.center, dtype=float)
-
-
-def coverage_points(coverage: CoverageConfig, geometry) -> np.ndarray:
-    """Every point of a coverage path on the surface, (N, 3) in W."""
-    uv = coverage.path()
-    return geometry.points(uv[:, 0], uv[:, 1])[0]
 
 
 class CoveragePlan(typing.NamedTuple):
@@ -408,15 +409,14 @@ def check_task_on_surface(task, surface, controller_kind: str, pad_size) -> None
                            f"strips between them unpressed; set it to at most {side:g} m "
                            "(narrower for a curved surface, whose pressed patch is "
                            "narrower than the pad)")
-    size_field = f"{name}.{'size' if isinstance(c, RasterConfig) else 'radius'}"
-    size = c.size if isinstance(c, RasterConfig) else c.radius
+    size_field, size = f"{name}.{c.EXTENT}", getattr(c, c.EXTENT)
     u_far, v_far = c.far()
     half = np.asarray(pad_size[:2], dtype=float) / 2
     if surface.shape == "sphere":
-        reach = math.degrees(math.asin(min(1.0, c.farthest_from_origin()
-                                           / surface.radius)))
-        if math.degrees(math.asin(min(1.0, math.hypot(*c.center) / surface.radius))) \
-                > SPHERE_MAX_POLAR_DEG:          # the centre itself is off the cap
+        def polar(d):            # degrees from the crown of a point d from it in (u, v)
+            return math.degrees(math.asin(min(1.0, d / surface.radius)))
+        reach = polar(c.farthest_from_origin())
+        if polar(math.hypot(*c.center)) > SPHERE_MAX_POLAR_DEG:   # the centre is off
             size_field, size = f"{name}.center", c.center
         if reach > SPHERE_MAX_POLAR_DEG:
             raise config_error(size_field, size, f"reaches {reach:.0f}° from the "

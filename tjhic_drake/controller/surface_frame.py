@@ -141,11 +141,9 @@ class SurfaceNormalFrame(PythonLeafSystem):
 
     def _initialize(self, context, discrete_state) -> None:
         X = self._X.Eval(context)
-        if self._source == "model":               # ē starts at the error itself
-            p_d = self._X_d.Eval(context)[:3]
-            e = X[:3] - p_d
-            n = self._geometry.normal_at(p_d + e)
-            self._write(discrete_state, n, n, e)
+        if self._source == "model":        # ē starts at the error itself: n̂ at p_WE
+            n = self._geometry.normal_at(X[:3])
+            self._write(discrete_state, n, n, X[:3] - self._X_d.Eval(context)[:3])
         else:
             self._write(discrete_state, self._R_WC0[:, 2], -X[9:12], np.zeros(3))
 

@@ -432,8 +432,6 @@ def _check_coverage_in_reach(scenario, geometry, coverage, centre, radius) -> No
     placed as the station places it, and the hover point above its start) within the
     arm's reach sphere, or a ConfigurationError naming its center (its size or
     radius, or its hover, when the center itself is within reach)."""
-    from tjhic_drake.controller.coverage_path import RasterConfig
-
     task = scenario.task
     c, name = task.coverage(), f"task.{task.path}"
     hover_point = coverage.positions[0]
@@ -443,9 +441,8 @@ def _check_coverage_in_reach(scenario, geometry, coverage, centre, radius) -> No
     if distance[far] > radius:
         middle = geometry.points([c.center[0]], [c.center[1]])[0][0]
         inside = np.linalg.norm(middle - centre) <= radius
-        field, value = ((f"{name}.size", c.size) if isinstance(c, RasterConfig)
-                        else (f"{name}.radius", c.radius)) if inside else \
-            (f"{name}.center", c.center)
+        field, value = ((f"{name}.{c.EXTENT}", getattr(c, c.EXTENT)) if inside
+                        else (f"{name}.center", c.center))
         raise config_error(
             field, value,
             f"puts the {task.path}'s point {np.round(points[far], 3).tolist()} m "
