@@ -555,7 +555,9 @@ def run_controller(scenario: "Scenario", out_dir, lcm_url: str, stop, stream=Non
     except TjhicDrakeError as e:
         reason = str(e)
     except Exception as e:  # noqa: BLE001 -- the run stops, its outputs are kept
-        reason = f"{type(e).__name__}: {e}"
+        # A signal that lands inside the bus's wait interrupts it (LCM's
+        # lcm_handle_timeout() returns -1: OSError); the signal is then the reason.
+        reason = stop.reason if stop.received else f"{type(e).__name__}: {e}"
     finally:
         loop.stop()
     with claim:
